@@ -1,0 +1,76 @@
+//! Density by summation (8) and its rate by the continuity equation (10).
+
+use crate::{Kernel, par};
+use glam::DVec2;
+use sph_neighbors::{Domain, NeighborList};
+
+/// Summation density (8): `ρ_i = Σ_j m_j W_ij`, the self term `m_i W(0)`
+/// included.
+pub fn summation<K: Kernel>(
+    kernel: &K,
+    list: &NeighborList,
+    domain: &Domain,
+    x: &[DVec2],
+    m: &[f64],
+    rho: &mut [f64],
+) {
+    let w0 = kernel.w0();
+    par::for_each_mut(rho, |i, out| {
+        let xi = x[i];
+        let mut s = m[i] * w0;
+        for &j in list.neighbors(i) {
+            let j = j as usize;
+            let r = domain.min_image(xi - x[j]).length();
+            s += m[j] * kernel.w(r);
+        }
+        *out = s;
+    });
+}
+
+/// Continuity equation (10): `dρ_i/dt = Σ_j m_j (v_i − v_j) · ∇_i W_ij`.
+pub fn continuity_rate<K: Kernel>(
+    kernel: &K,
+    list: &NeighborList,
+    domain: &Domain,
+    x: &[DVec2],
+    v: &[DVec2],
+    m: &[f64],
+    drho: &mut [f64],
+) {
+    par::for_each_mut(drho, |i, out| {
+        let xi = x[i];
+        let vi = v[i];
+        let mut s = 0.0;
+        for &j in list.neighbors(i) {
+            let j = j as usize;
+            let rij = domain.min_image(xi - x[j]);
+            let r = rij.length();
+            s += m[j] * (vi - v[j]).dot(kernel.grad(rij, r));
+        }
+        *out = s;
+    });
+}
+
+/// Shepard-type kernel sum `Σ_j (m_j/ρ_j) W_ij` (self included): one on a
+/// full, uniform neighbourhood; below one near a free surface or a wall.
+pub fn kernel_sum<K: Kernel>(
+    kernel: &K,
+    list: &NeighborList,
+    domain: &Domain,
+    x: &[DVec2],
+    m: &[f64],
+    rho: &[f64],
+    out: &mut [f64],
+) {
+    let w0 = kernel.w0();
+    par::for_each_mut(out, |i, o| {
+        let xi = x[i];
+        let mut s = m[i] / rho[i] * w0;
+        for &j in list.neighbors(i) {
+            let j = j as usize;
+            let r = domain.min_image(xi - x[j]).length();
+            s += m[j] / rho[j] * kernel.w(r);
+        }
+        *o = s;
+    });
+}

@@ -1,0 +1,63 @@
+//! The Tait equation of state (15)–(16).
+
+use crate::par;
+use serde::{Deserialize, Serialize};
+
+/// Tait's equation of state for a weakly compressible liquid (15)–(16):
+/// `p = k ((ρ/ρ0)^γ − 1)` with `k = ρ0 c_s² / γ`, so that `p(ρ0) = 0` and
+/// `dp/dρ(ρ0) = c_s²`. Water: `γ = 7`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Tait {
+    /// Reference density `ρ0`.
+    pub rho0: f64,
+    /// Reference sound speed `c_s` (m/s).
+    pub c0: f64,
+    /// Exponent `γ`.
+    pub gamma: f64,
+}
+
+impl Tait {
+    /// Stiffness `k = ρ0 c_s² / γ` (16).
+    #[inline]
+    pub fn k(&self) -> f64 {
+        self.rho0 * self.c0 * self.c0 / self.gamma
+    }
+
+    /// Pressure `p(ρ)` (15).
+    #[inline]
+    pub fn pressure(&self, rho: f64) -> f64 {
+        self.k() * ((rho / self.rho0).powf(self.gamma) - 1.0)
+    }
+
+    /// Local sound speed `c = sqrt(dp/dρ) = c_s (ρ/ρ0)^((γ−1)/2)`.
+    #[inline]
+    pub fn sound_speed(&self, rho: f64) -> f64 {
+        self.c0 * (rho / self.rho0).powf(0.5 * (self.gamma - 1.0))
+    }
+
+    /// The density at which the pressure is `p` (the inverse of (15)).
+    pub fn density(&self, p: f64) -> f64 {
+        self.rho0 * (p / self.k() + 1.0).powf(1.0 / self.gamma)
+    }
+
+    /// Fills pressures and sound speeds from densities.
+    pub fn apply(&self, rho: &[f64], p: &mut [f64], c: &mut [f64]) {
+        let k = self.k();
+        let inv_rho0 = 1.0 / self.rho0;
+        let half = 0.5 * (self.gamma - 1.0);
+        // γ = 7 (water) is by far the common case: integer powers are exact
+        // and several times cheaper than powf.
+        let seven = self.gamma == 7.0;
+        par::for_each_mut2(p, c, |i, pi, ci| {
+            let s = rho[i] * inv_rho0;
+            if seven {
+                let s3 = s * s * s;
+                *pi = k * (s3 * s3 * s - 1.0);
+                *ci = self.c0 * s3;
+            } else {
+                *pi = k * (s.powf(self.gamma) - 1.0);
+                *ci = self.c0 * s.powf(half);
+            }
+        });
+    }
+}

@@ -1,0 +1,39 @@
+//! SPH physics on particles, in 2D (paper §II).
+//!
+//! - [`kernel`]: smoothing kernels `W(r, h)` behind one trait: the cubic
+//!   B-spline of Monaghan & Lattanzio (1985, the paper's), Wendland C2 and
+//!   the quintic spline.
+//! - [`particles`]: the particle state as a struct of arrays.
+//! - [`density`]: density by summation (8) and its rate by the continuity
+//!   equation (10).
+//! - [`eos`]: the Tait equation of state (15)–(16).
+//! - [`viscosity`]: Monaghan's artificial viscosity (14) and the laminar
+//!   viscosity of Morris, Fox & Zhu (1997), as pair terms.
+//! - [`forces`]: the momentum equation (13) in its symmetric `p/ρ²` form with
+//!   a viscous pair term and a body force, as one gather pass.
+//! - [`integrate`]: kick-drift-kick leapfrog.
+//! - [`timestep`]: the time-step rule and which of its limits binds.
+//!
+//! Every per-particle loop is gather-style: particle `i` writes only its own
+//! entries, reading its neighbours in ascending order, so results are
+//! bit-identical whatever the thread count.
+#![warn(missing_docs)]
+
+pub mod density;
+pub mod eos;
+pub mod forces;
+pub mod integrate;
+pub mod kernel;
+mod par;
+pub mod particles;
+pub mod timestep;
+pub mod viscosity;
+
+pub use eos::Tait;
+pub use kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2};
+pub use particles::Particles;
+pub use timestep::{Limit, TimeStepLimits, TimeStepRule};
+pub use viscosity::{Artificial, Laminar, NoViscosity, PairViscosity};
+
+pub use glam::DVec2;
+pub use sph_neighbors::{Domain, NeighborList};

@@ -1,0 +1,119 @@
+//! Viscous pair terms for the momentum equation.
+//!
+//! A [`PairViscosity`] adds, for one neighbour `j`, its contribution to
+//! `dv_i/dt`. Every term here is antisymmetric under `i ↔ j` (for equal
+//! pair data), so it conserves total linear momentum; the artificial term
+//! acts along `r_ij` and also conserves angular momentum.
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+/// Everything a pair term may need about the pair `(i, j)`.
+#[derive(Debug, Clone, Copy)]
+pub struct Pair {
+    /// `r_ij = x_i − x_j` (minimum image).
+    pub rij: DVec2,
+    /// `|r_ij|²`.
+    pub r2: f64,
+    /// `v_ij = v_i − v_j`.
+    pub vij: DVec2,
+    /// `∇_i W_ij`.
+    pub grad: DVec2,
+    /// `ρ_i`.
+    pub rho_i: f64,
+    /// `ρ_j`.
+    pub rho_j: f64,
+    /// `c_i`.
+    pub c_i: f64,
+    /// `c_j`.
+    pub c_j: f64,
+    /// `m_j`.
+    pub m_j: f64,
+    /// Smoothing length `h`.
+    pub h: f64,
+}
+
+/// A viscous contribution of neighbour `j` to `dv_i/dt`.
+pub trait PairViscosity: Copy + Send + Sync + std::fmt::Debug {
+    /// The contribution (m/s²).
+    fn accel(&self, pair: &Pair) -> DVec2;
+}
+
+/// No viscosity (inviscid Euler equations).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct NoViscosity;
+
+impl PairViscosity for NoViscosity {
+    #[inline(always)]
+    fn accel(&self, _: &Pair) -> DVec2 {
+        DVec2::ZERO
+    }
+}
+
+/// Monaghan's artificial viscosity (14), active only for approaching pairs
+/// (`v_ij · r_ij < 0`):
+/// `Π_ij = (−α c̄_ij μ_ij + β μ_ij²) / ρ̄_ij`,
+/// `μ_ij = h v_ij·r_ij / (|r_ij|² + ε h²)`, `ε = 0.01`,
+/// contributing `−m_j Π_ij ∇_i W_ij`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Artificial {
+    /// Linear coefficient `α` (the paper quotes 0.01–0.1).
+    pub alpha: f64,
+    /// Quadratic coefficient `β`.
+    pub beta: f64,
+}
+
+impl PairViscosity for Artificial {
+    #[inline(always)]
+    fn accel(&self, p: &Pair) -> DVec2 {
+        let vr = p.vij.dot(p.rij);
+        if vr >= 0.0 {
+            return DVec2::ZERO;
+        }
+        let mu = p.h * vr / (p.r2 + 0.01 * p.h * p.h);
+        let c = 0.5 * (p.c_i + p.c_j);
+        let rho = 0.5 * (p.rho_i + p.rho_j);
+        let pi = (-self.alpha * c * mu + self.beta * mu * mu) / rho;
+        -(p.m_j * pi) * p.grad
+    }
+}
+
+/// Laminar viscosity of Morris, Fox & Zhu (1997), with kinematic viscosity
+/// `ν` (dynamic `μ = ρ ν`):
+/// `Σ_j m_j (μ_i + μ_j) r_ij·∇_i W_ij / (ρ_i ρ_j (|r_ij|² + 0.01 h²)) v_ij`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Laminar {
+    /// Kinematic viscosity `ν` (m²/s).
+    pub nu: f64,
+}
+
+impl PairViscosity for Laminar {
+    #[inline(always)]
+    fn accel(&self, p: &Pair) -> DVec2 {
+        let mu_sum = self.nu * (p.rho_i + p.rho_j);
+        let f =
+            p.m_j * mu_sum * p.rij.dot(p.grad) / (p.rho_i * p.rho_j * (p.r2 + 0.01 * p.h * p.h));
+        f * p.vij
+    }
+}
+
+/// Two terms together (for example laminar viscosity plus a little
+/// artificial viscosity for stability).
+impl<A: PairViscosity, B: PairViscosity> PairViscosity for (A, B) {
+    #[inline(always)]
+    fn accel(&self, p: &Pair) -> DVec2 {
+        self.0.accel(p) + self.1.accel(p)
+    }
+}
+
+/// Kinematic viscosity that Monaghan's linear term represents in 2D,
+/// `ν ≈ α h c / 8` (MODEL.md §4; 3D: `/10`).
+pub fn artificial_effective_nu(alpha: f64, h: f64, c: f64) -> f64 {
+    alpha * h * c / 8.0
+}
+
+/// The `α` whose artificial viscosity represents kinematic viscosity `ν` in
+/// 2D: `α = 8 ν / (h c)`, the rule that replaces the paper's hand tuning.
+pub fn alpha_for_nu(nu: f64, h: f64, c: f64) -> f64 {
+    8.0 * nu / (h * c)
+}

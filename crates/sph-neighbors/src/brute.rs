@@ -1,0 +1,28 @@
+//! The brute-force oracle: every pair is a candidate.
+
+use crate::{Domain, NeighborError, NeighborList, NeighborSearch, par, validate};
+use glam::DVec2;
+
+/// Tests every pair, O(N²). The reference the faster strategies must match
+/// exactly; usable for scenes of a few thousand particles.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BruteForce;
+
+impl NeighborSearch for BruteForce {
+    fn name(&self) -> &'static str {
+        "brute"
+    }
+
+    fn build(
+        &mut self,
+        positions: &[DVec2],
+        radius: f64,
+        domain: &Domain,
+        out: &mut NeighborList,
+    ) -> Result<(), NeighborError> {
+        validate(positions, radius, domain)?;
+        let n = positions.len() as u32;
+        par::build_rows(positions, radius, domain, out, |_, buf| buf.extend(0..n));
+        Ok(())
+    }
+}

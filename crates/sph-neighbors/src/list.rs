@@ -1,0 +1,104 @@
+//! The compact (CSR) neighbour list that every physics pass reuses.
+
+use crate::Domain;
+use glam::DVec2;
+
+/// Neighbours of every particle in compressed-sparse-row form: the
+/// neighbours of `i` are `indices[offsets[i]..offsets[i + 1]]`, sorted
+/// ascending, never containing `i` itself. Separations are not stored (they
+/// would cost 16 bytes a pair); [`NeighborList::pairs`] recomputes them by
+/// minimum image, which is cheaper than reading them back from memory.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct NeighborList {
+    pub(crate) offsets: Vec<u32>,
+    pub(crate) indices: Vec<u32>,
+}
+
+impl NeighborList {
+    /// Number of particles the list was built for.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// Whether the list holds no particles.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The neighbours of particle `i`, ascending.
+    #[inline(always)]
+    pub fn neighbors(&self, i: usize) -> &[u32] {
+        let a = self.offsets[i] as usize;
+        let b = self.offsets[i + 1] as usize;
+        &self.indices[a..b]
+    }
+
+    /// Total number of (ordered) pairs, i.e. the sum of all row lengths.
+    pub fn total_pairs(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// Mean number of neighbours per particle (0 for an empty list).
+    pub fn mean_neighbors(&self) -> f64 {
+        if self.is_empty() {
+            0.0
+        } else {
+            self.indices.len() as f64 / self.len() as f64
+        }
+    }
+
+    /// The row offsets (length `len() + 1`).
+    pub fn offsets(&self) -> &[u32] {
+        &self.offsets
+    }
+
+    /// All neighbour indices, row after row.
+    pub fn indices(&self) -> &[u32] {
+        &self.indices
+    }
+
+    /// The neighbours of `i` with their minimum-image separation vectors
+    /// `r_ij = x_i − x_j`.
+    #[inline]
+    pub fn pairs<'a>(
+        &'a self,
+        i: usize,
+        positions: &'a [DVec2],
+        domain: &'a Domain,
+    ) -> impl Iterator<Item = (usize, DVec2)> + 'a {
+        let xi = positions[i];
+        self.neighbors(i).iter().map(move |&j| {
+            let j = j as usize;
+            (j, domain.min_image(xi - positions[j]))
+        })
+    }
+
+    /// Bytes held by the list's buffers (capacity, not length).
+    pub fn memory_bytes(&self) -> usize {
+        (self.offsets.capacity() + self.indices.capacity()) * std::mem::size_of::<u32>()
+    }
+
+    /// Replaces the list by per-particle rows produced in chunks: `rows[c]`
+    /// holds the concatenated rows of chunk `c` and `counts[c]` their lengths.
+    pub(crate) fn assemble(&mut self, chunks: &[(Vec<u32>, Vec<u32>)]) {
+        self.offsets.clear();
+        self.indices.clear();
+        self.offsets.push(0);
+        let total: usize = chunks.iter().map(|(rows, _)| rows.len()).sum();
+        assert!(
+            total <= u32::MAX as usize,
+            "neighbour list exceeds 2^32 pairs"
+        );
+        self.indices.reserve(total);
+        let mut off = 0u32;
+        for (rows, counts) in chunks {
+            self.indices.extend_from_slice(rows);
+            for &c in counts {
+                off += c;
+                self.offsets.push(off);
+            }
+        }
+    }
+}

@@ -1,0 +1,2 @@
+//! `cargo xtask`: studies made of many runs.
+fn main() {}
