@@ -4,8 +4,13 @@ use crate::par;
 use serde::{Deserialize, Serialize};
 
 /// Tait's equation of state for a weakly compressible liquid (15)–(16):
-/// `p = k ((ρ/ρ0)^γ − 1)` with `k = ρ0 c_s² / γ`, so that `p(ρ0) = 0` and
-/// `dp/dρ(ρ0) = c_s²`. Water: `γ = 7`.
+/// `p = k ((ρ/ρ0)^γ − 1) + p_b` with `k = ρ0 c_s² / γ`, so that
+/// `p(ρ0) = p_b` and `dp/dρ(ρ0) = c_s²`. Water: `γ = 7`.
+///
+/// The background pressure `p_b` (zero in the paper) is the usual SPH
+/// device (Morris et al. 1997) for keeping a confined liquid pressed
+/// against its walls; it adds no force in the bulk, where only pressure
+/// differences act.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Tait {
     /// Reference density `ρ0`.
@@ -14,6 +19,9 @@ pub struct Tait {
     pub c0: f64,
     /// Exponent `γ`.
     pub gamma: f64,
+    /// Background pressure `p_b` (Pa).
+    #[serde(default)]
+    pub background: f64,
 }
 
 impl Tait {
@@ -26,7 +34,7 @@ impl Tait {
     /// Pressure `p(ρ)` (15).
     #[inline]
     pub fn pressure(&self, rho: f64) -> f64 {
-        self.k() * ((rho / self.rho0).powf(self.gamma) - 1.0)
+        self.k() * ((rho / self.rho0).powf(self.gamma) - 1.0) + self.background
     }
 
     /// Local sound speed `c = sqrt(dp/dρ) = c_s (ρ/ρ0)^((γ−1)/2)`.
@@ -37,7 +45,7 @@ impl Tait {
 
     /// The density at which the pressure is `p` (the inverse of (15)).
     pub fn density(&self, p: f64) -> f64 {
-        self.rho0 * (p / self.k() + 1.0).powf(1.0 / self.gamma)
+        self.rho0 * ((p - self.background) / self.k() + 1.0).powf(1.0 / self.gamma)
     }
 
     /// Fills pressures and sound speeds from densities.
@@ -48,14 +56,15 @@ impl Tait {
         // γ = 7 (water) is by far the common case: integer powers are exact
         // and several times cheaper than powf.
         let seven = self.gamma == 7.0;
+        let pb = self.background;
         par::for_each_mut2(p, c, |i, pi, ci| {
             let s = rho[i] * inv_rho0;
             if seven {
                 let s3 = s * s * s;
-                *pi = k * (s3 * s3 * s - 1.0);
+                *pi = k * (s3 * s3 * s - 1.0) + pb;
                 *ci = self.c0 * s3;
             } else {
-                *pi = k * (s.powf(self.gamma) - 1.0);
+                *pi = k * (s.powf(self.gamma) - 1.0) + pb;
                 *ci = self.c0 * s.powf(half);
             }
         });

@@ -13,12 +13,15 @@
 //!   a viscous pair term and a body force, as one gather pass.
 //! - [`integrate`]: kick-drift-kick leapfrog.
 //! - [`timestep`]: the time-step rule and which of its limits binds.
+//! - [`analytic`]: plane Poiseuille and Couette flows, the references runs
+//!   are checked against.
 //!
 //! Every per-particle loop is gather-style: particle `i` writes only its own
 //! entries, reading its neighbours in ascending order, so results are
 //! bit-identical whatever the thread count.
 #![warn(missing_docs)]
 
+pub mod analytic;
 pub mod density;
 pub mod eos;
 pub mod forces;

@@ -170,6 +170,7 @@ fn tait_equation_of_state() {
         rho0: 1000.0,
         c0: 12.0,
         gamma: 7.0,
+        background: 0.0,
     };
     assert_eq!(eos.pressure(1000.0), 0.0);
     let d = 1e-4;
@@ -194,7 +195,10 @@ fn tait_equation_of_state() {
         rho0: 1.0,
         c0: 3.0,
         gamma: 1.0,
+        background: 5.0,
     };
+    assert_eq!(other.pressure(1.0), 5.0);
+    assert!((other.density(5.0) - 1.0).abs() < 1e-15);
     let dp = (other.pressure(1.0 + d) - other.pressure(1.0 - d)) / (2.0 * d);
     assert!((dp - 9.0).abs() < 1e-9);
 }

@@ -1,0 +1,148 @@
+//! Analytic reference flows (MODEL.md §5) for validating runs.
+
+/// Plane Poiseuille flow between walls at `y = 0` and `y = L`, driven by a
+/// body force per unit mass `F` along the walls, kinematic viscosity `ν`,
+/// starting from rest (Morris, Fox & Zhu 1997):
+///
+/// `u(y,t) = F/(2ν) y (L − y) − Σ_{n≥0} 4 F L² / (ν π³ (2n+1)³) sin(π y (2n+1)/L) exp(−(2n+1)² π² ν t / L²)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Poiseuille {
+    /// Channel width `L` (m).
+    pub width: f64,
+    /// Body force per unit mass `F` (m/s²).
+    pub force: f64,
+    /// Kinematic viscosity `ν` (m²/s).
+    pub nu: f64,
+}
+
+impl Poiseuille {
+    /// Steady velocity `F y (L − y) / (2ν)`.
+    pub fn steady(&self, y: f64) -> f64 {
+        self.force * y * (self.width - y) / (2.0 * self.nu)
+    }
+
+    /// Peak (centreline) steady velocity `F L² / (8ν)`.
+    pub fn peak(&self) -> f64 {
+        self.force * self.width * self.width / (8.0 * self.nu)
+    }
+
+    /// Mean steady velocity `F L² / (12ν)`.
+    pub fn mean(&self) -> f64 {
+        self.force * self.width * self.width / (12.0 * self.nu)
+    }
+
+    /// Transient velocity `u(y, t)` by the series, summed until its terms
+    /// fall below 1e-16 of the peak.
+    pub fn transient(&self, y: f64, t: f64) -> f64 {
+        let l = self.width;
+        let pi = std::f64::consts::PI;
+        let mut u = self.steady(y);
+        let scale = 4.0 * self.force * l * l / (self.nu * pi.powi(3));
+        for n in 0..10_000 {
+            let k = (2 * n + 1) as f64;
+            let decay = (-k * k * pi * pi * self.nu * t / (l * l)).exp();
+            let term = scale / (k * k * k) * (pi * y * k / l).sin() * decay;
+            u -= term;
+            if scale / (k * k * k) * decay < 1e-16 * self.peak() {
+                break;
+            }
+        }
+        u
+    }
+
+    /// Viscous time scale `L² / ν`.
+    pub fn time_scale(&self) -> f64 {
+        self.width * self.width / self.nu
+    }
+
+    /// Settling time of the centreline velocity into a band `±band` (a
+    /// fraction) of its final value: the first time after which
+    /// `|u(L/2, t) − u_max| ≤ band · u_max` holds for good. The approach is
+    /// monotone, so it is the root of `u(L/2, t) = (1 − band) u_max`.
+    pub fn settling_time(&self, band: f64) -> f64 {
+        let target = (1.0 - band) * self.peak();
+        let (mut lo, mut hi) = (0.0, 10.0 * self.time_scale());
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if self.transient(0.5 * self.width, mid) < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// Reynolds number `u_max L / ν`.
+    pub fn reynolds(&self) -> f64 {
+        self.peak() * self.width / self.nu
+    }
+}
+
+/// Plane Couette flow: lower wall at `y = 0` fixed, upper wall at `y = L`
+/// moving at `U`, from rest:
+/// `u(y,t) = U y/L + Σ_{n≥1} 2U/(nπ) (−1)ⁿ sin(nπ y/L) exp(−n² π² ν t / L²)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Couette {
+    /// Gap `L` (m).
+    pub width: f64,
+    /// Lid speed `U` (m/s).
+    pub lid_speed: f64,
+    /// Kinematic viscosity `ν` (m²/s).
+    pub nu: f64,
+}
+
+impl Couette {
+    /// Steady linear profile `U y / L`.
+    pub fn steady(&self, y: f64) -> f64 {
+        self.lid_speed * y / self.width
+    }
+
+    /// Transient velocity by the series.
+    pub fn transient(&self, y: f64, t: f64) -> f64 {
+        let l = self.width;
+        let pi = std::f64::consts::PI;
+        let mut u = self.steady(y);
+        if t <= 0.0 {
+            return if y >= l { self.lid_speed } else { 0.0 };
+        }
+        for n in 1..100_000 {
+            let k = n as f64;
+            let decay = (-k * k * pi * pi * self.nu * t / (l * l)).exp();
+            let amp = 2.0 * self.lid_speed / (k * pi) * decay;
+            let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+            u += sign * amp * (k * pi * y / l).sin();
+            if amp < 1e-16 * self.lid_speed {
+                break;
+            }
+        }
+        u
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn poiseuille_morris_benchmark() {
+        let p = Poiseuille { width: 1e-3, force: 1e-4, nu: 1e-6 };
+        assert!((p.peak() - 1.25e-5).abs() < 1e-18);
+        assert!((p.reynolds() - 1.25e-2).abs() < 1e-15);
+        // Starts at rest, ends steady.
+        for y in [0.1e-3, 0.5e-3, 0.77e-3] {
+            assert!(p.transient(y, 0.0).abs() < 1e-12 * p.peak());
+            assert!((p.transient(y, 10.0) - p.steady(y)).abs() < 1e-12 * p.peak());
+        }
+        // Slowest mode: centre within 2% after about 0.4 L²/ν (MODEL.md §5).
+        let ts = p.settling_time(0.02) / p.time_scale();
+        assert!((0.35..0.45).contains(&ts), "{ts}");
+    }
+
+    #[test]
+    fn couette_limits() {
+        let c = Couette { width: 1e-3, lid_speed: 2e-5, nu: 1e-6 };
+        assert!((c.transient(0.5e-3, 10.0) - 1e-5).abs() < 1e-15);
+        assert!(c.transient(0.5e-3, 1e-6).abs() < 1e-7);
+    }
+}
