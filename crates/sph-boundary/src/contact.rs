@@ -122,6 +122,40 @@ impl Contact {
         f
     }
 
+    /// The contact force as an explicit time step of size `dt` applies it to
+    /// a particle of mass `mass`: as [`Contact::force`], except that the
+    /// friction is capped at `m |ẋ_T| / dt`, the force that stops the
+    /// sliding within the step (the discrete stick condition). Without the
+    /// cap, Coulomb friction whose impulse `μ_k |f_d| dt` exceeds the
+    /// particle's tangential momentum overshoots and chatters around zero
+    /// slip, and on average holds far less than `μ_k |f_d|`.
+    #[inline(always)]
+    pub fn force_stepped(&self, proj: &Projection, v_rel: DVec2, mass: f64, dt: f64) -> DVec2 {
+        let delta = self.radius - proj.distance;
+        if delta <= 0.0 {
+            return DVec2::ZERO;
+        }
+        let n = proj.normal;
+        let vn = n.dot(v_rel);
+        let fd = self.k_s * delta - self.b_s * vn;
+        let mut f = fd * n;
+        if self.mu_k > 0.0 {
+            let vt = v_rel - vn * n;
+            let speed = vt.length();
+            let scale = speed.max(self.slip_eps);
+            if scale > 0.0 {
+                let mut mag = self.mu_k * fd.abs() * (speed / scale);
+                if dt > 0.0 {
+                    mag = mag.min(mass * speed / dt);
+                }
+                if speed > 0.0 {
+                    f -= (mag / speed) * vt;
+                }
+            }
+        }
+        f
+    }
+
     /// Natural frequency `ω = sqrt(k_s / m)` for a particle of mass `mass`.
     pub fn natural_frequency(&self, mass: f64) -> f64 {
         (self.k_s / mass).sqrt()

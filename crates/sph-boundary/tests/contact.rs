@@ -242,3 +242,26 @@ fn contact_never_adds_energy() {
         );
     }
 }
+
+#[test]
+fn stepped_friction_sticks_instead_of_chattering() {
+    // A particle pressed on the floor, sliding slowly, with a step so long
+    // that one step of full Coulomb friction would reverse its motion.
+    let m = 0.01;
+    let contact =
+        Contact::new(ContactSpec::Stiffness { k_s: 1e3, b_s: 0.0 }, m).with_friction(0.5, 1e-9);
+    let wall = floor(contact);
+    let proj = sph_boundary::Surface::project(&wall, DVec2::new(0.0, -1e-3));
+    let v = DVec2::new(1e-4, 0.0);
+    let dt = 1e-3;
+    let free = contact.force(&proj, v);
+    let stepped = contact.force_stepped(&proj, v, m, dt);
+    // Normal part untouched; friction capped at m v / dt (stops it exactly).
+    assert_eq!(free.y, stepped.y);
+    assert!((free.x + 0.5 * 1.0).abs() < 1e-12, "{}", free.x);
+    assert!((stepped.x + m * 1e-4 / dt).abs() < 1e-15, "{}", stepped.x);
+    assert!((v.x + stepped.x / m * dt).abs() < 1e-18);
+    // Fast sliding is plain Coulomb friction.
+    let fast = contact.force_stepped(&proj, DVec2::new(10.0, 0.0), m, dt);
+    assert!((fast.x + 0.5).abs() < 1e-12);
+}

@@ -126,7 +126,11 @@ mod tests {
 
     #[test]
     fn poiseuille_morris_benchmark() {
-        let p = Poiseuille { width: 1e-3, force: 1e-4, nu: 1e-6 };
+        let p = Poiseuille {
+            width: 1e-3,
+            force: 1e-4,
+            nu: 1e-6,
+        };
         assert!((p.peak() - 1.25e-5).abs() < 1e-18);
         assert!((p.reynolds() - 1.25e-2).abs() < 1e-15);
         // Starts at rest, ends steady.
@@ -141,7 +145,11 @@ mod tests {
 
     #[test]
     fn couette_limits() {
-        let c = Couette { width: 1e-3, lid_speed: 2e-5, nu: 1e-6 };
+        let c = Couette {
+            width: 1e-3,
+            lid_speed: 2e-5,
+            nu: 1e-6,
+        };
         assert!((c.transient(0.5e-3, 10.0) - 1e-5).abs() < 1e-15);
         assert!(c.transient(0.5e-3, 1e-6).abs() < 1e-7);
     }

@@ -15,13 +15,16 @@ pub fn summation<K: Kernel>(
     rho: &mut [f64],
 ) {
     let w0 = kernel.w0();
+    let s2 = kernel.support() * kernel.support();
     par::for_each_mut(rho, |i, out| {
         let xi = x[i];
         let mut s = m[i] * w0;
         for &j in list.neighbors(i) {
             let j = j as usize;
-            let r = domain.min_image(xi - x[j]).length();
-            s += m[j] * kernel.w(r);
+            let r2 = domain.min_image(xi - x[j]).length_squared();
+            if r2 < s2 {
+                s += m[j] * kernel.w(r2.sqrt());
+            }
         }
         *out = s;
     });
@@ -37,6 +40,7 @@ pub fn continuity_rate<K: Kernel>(
     m: &[f64],
     drho: &mut [f64],
 ) {
+    let s2 = kernel.support() * kernel.support();
     par::for_each_mut(drho, |i, out| {
         let xi = x[i];
         let vi = v[i];
@@ -44,8 +48,10 @@ pub fn continuity_rate<K: Kernel>(
         for &j in list.neighbors(i) {
             let j = j as usize;
             let rij = domain.min_image(xi - x[j]);
-            let r = rij.length();
-            s += m[j] * (vi - v[j]).dot(kernel.grad(rij, r));
+            let r2 = rij.length_squared();
+            if r2 < s2 {
+                s += m[j] * (vi - v[j]).dot(kernel.grad(rij, r2.sqrt()));
+            }
         }
         *out = s;
     });

@@ -40,6 +40,7 @@ pub fn accelerations<K: Kernel, V: PairViscosity>(
     a: &mut [DVec2],
 ) {
     let h = kernel.h();
+    let s2 = kernel.support() * kernel.support();
     par::for_each_mut(a, |i, out| {
         let xi = f.x[i];
         let vi = f.v[i];
@@ -51,6 +52,10 @@ pub fn accelerations<K: Kernel, V: PairViscosity>(
             let j = j as usize;
             let rij = domain.min_image(xi - f.x[j]);
             let r2 = rij.length_squared();
+            // Lists may hold pairs beyond the support (a Verlet skin).
+            if r2 >= s2 {
+                continue;
+            }
             let r = r2.sqrt();
             let grad = kernel.grad(rij, r);
             let rho_j = f.rho[j];

@@ -1,2 +1,300 @@
-//! The `sph` command line.
-fn main() {}
+//! The `sph` command line: `sph run`, `sph check`, `sph cases`.
+
+use clap::{Parser, Subcommand};
+use sph_neighbors::Strategy;
+use sph_run::{
+    EXIT_BAD_INPUT, EXIT_IO, EXIT_SIMULATION, RunError, RunOptions, Scene, Simulation, cases,
+    read_scene_source,
+};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// SPH simulator of confined, nearly incompressible liquid flow in 2D, with
+/// walls as boundary surfaces.
+#[derive(Parser)]
+#[command(name = "sph", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Scene-selection arguments shared by `run` and `check`.
+#[derive(clap::Args)]
+struct SceneArgs {
+    /// Scene file (RON) or built-in case name; default: the paper's tube.
+    scene: Option<String>,
+    /// Fluid particle count (the nearest lattice keeping the aspect ratio).
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Neighbour search strategy.
+    #[arg(long)]
+    neighbors: Option<Strategy>,
+    /// Override any scene value by its path, e.g. `--set viscosity.alpha=0.05`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene and write its outputs.
+    Run {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Output folder (default: out/<scene name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validate a scene and print what the run will be.
+    Check {
+        #[command(flatten)]
+        scene: SceneArgs,
+    },
+    /// List the built-in scenes.
+    Cases,
+}
+
+fn load(args: &SceneArgs) -> Result<Scene, sph_run::SceneError> {
+    let (text, file) = read_scene_source(args.scene.as_deref())?;
+    let mut over = Vec::new();
+    if let Some(n) = args.particles {
+        over.push(format!("resolution.particles={n}"));
+    }
+    if let Some(s) = args.neighbors {
+        over.push(format!("neighbors={}", s.name()));
+    }
+    over.extend(args.set.iter().cloned());
+    Scene::load(&text, &file, &over)
+}
+
+fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .compact()
+        .init();
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    init_logging();
+    match cli.command {
+        Command::Cases => {
+            for (name, text) in cases::CASES {
+                let desc = Scene::parse(text, name)
+                    .map(|s| s.description)
+                    .unwrap_or_default();
+                println!("{name:<12} {desc}");
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Check { scene } => match load(&scene) {
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(EXIT_BAD_INPUT as u8)
+            }
+            Ok(s) => match Simulation::new(&s) {
+                Ok(sim) => {
+                    print!("{}", describe(&sim));
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: the scene cannot start: {e}");
+                    ExitCode::from(EXIT_BAD_INPUT as u8)
+                }
+            },
+        },
+        Command::Run {
+            scene,
+            out,
+            threads,
+            quiet,
+        } => {
+            let s = match load(&scene) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(EXIT_BAD_INPUT as u8);
+                }
+            };
+            if let Some(t) = threads
+                && let Err(e) = rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build_global()
+            {
+                eprintln!("error: --threads {t}: {e}");
+                return ExitCode::from(EXIT_BAD_INPUT as u8);
+            }
+            let out = out.unwrap_or_else(|| PathBuf::from("out").join(&s.name));
+            let opts = RunOptions {
+                out: out.clone(),
+                progress: !quiet,
+            };
+            match sph_run::run(&s, &opts) {
+                Ok(summary) => {
+                    println!("{}", report(&summary, &out));
+                    ExitCode::SUCCESS
+                }
+                Err(e @ RunError::Io { .. }) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(EXIT_IO as u8)
+                }
+                Err(e) => {
+                    eprintln!(
+                        "error: {e}\n(the summary and time series up to the failure are in {})",
+                        out.display()
+                    );
+                    ExitCode::from(EXIT_SIMULATION as u8)
+                }
+            }
+        }
+    }
+}
+
+/// What `sph check` prints.
+fn describe(sim: &Simulation) -> String {
+    use std::fmt::Write;
+    let d = &sim.derived;
+    let s = &sim.scene;
+    let mut o = String::new();
+    let _ = writeln!(o, "scene        {} — {}", s.name, s.description);
+    let _ = writeln!(o, "particles    {}", d.particles);
+    let _ = writeln!(
+        o,
+        "dx           {:.4e} m  (regions: {:?})",
+        d.dx, d.region_spacing
+    );
+    let _ = writeln!(
+        o,
+        "h            {:.4e} m  (h/dx = {}, {} kernel, support {:.4e} m)",
+        d.h,
+        s.h_over_dx,
+        s.kernel.name(),
+        d.support
+    );
+    let _ = writeln!(o, "mass         {:.4e} kg/m", d.mass);
+    match d.viscous {
+        sph_run::sim::Viscous::Artificial(a) => {
+            let _ = writeln!(
+                o,
+                "viscosity    artificial, alpha = {:.4}, beta = {}; effective nu = alpha h c / 8 = {:.4e} m²/s",
+                a.alpha, a.beta, d.nu
+            );
+        }
+        sph_run::sim::Viscous::Laminar(l) => {
+            let _ = writeln!(o, "viscosity    laminar (Morris), nu = {:.4e} m²/s", l.nu);
+        }
+    }
+    let l = d.limits;
+    let _ = writeln!(
+        o,
+        "time step    acoustic {:.3e} s, viscous {:.3e} s, force {:.3e} s, contact {:.3e} s -> {:.3e} s ({:?} binds)",
+        l.acoustic,
+        l.viscous,
+        l.force,
+        l.contact,
+        l.dt(),
+        d.binding
+    );
+    let _ = writeln!(
+        o,
+        "steps        about {:.0} to t = {} s{}",
+        d.predicted_steps,
+        s.time.end,
+        if s.time.until_settled {
+            " (at most; the run stops once settled)"
+        } else {
+            ""
+        }
+    );
+    if let Some(peak) = d.expected_peak {
+        let _ = writeln!(
+            o,
+            "reference    Poiseuille: peak {:.4e} m/s, Re = {:.4e}, settling ({:.0}% band) at {:.4e} s",
+            peak,
+            d.reynolds.unwrap_or(f64::NAN),
+            100.0 * s.time.settle_band,
+            d.expected_settling_time.unwrap_or(f64::NAN)
+        );
+    } else if s.domain.periodic[0] && !s.domain.periodic[1] && s.body_force[0] != 0.0 {
+        let l = d.channel_width;
+        let peak = s.body_force[0] * l * l / (8.0 * d.nu);
+        let _ = writeln!(
+            o,
+            "estimate     no-slip Poiseuille with nu = {:.4e}: peak {:.4e} m/s, Re = {:.3e}",
+            d.nu,
+            peak,
+            peak * l / d.nu
+        );
+    }
+    for (i, w) in d.walls.iter().enumerate() {
+        let _ = writeln!(
+            o,
+            "wall {i}       k_s = {:.3e}, omega = {:.3e} rad/s, zeta = {:.3}, mu_k = {}, contact radius {:.3e} m, dt limit {:.3e} s",
+            w.k_s, w.omega, w.zeta, w.friction, w.contact_radius, w.dt_limit
+        );
+    }
+    let _ = writeln!(o, "neighbours   {}", s.neighbors.name());
+    o
+}
+
+/// The lines `sph run` prints at the end.
+fn report(s: &sph_run::Summary, out: &std::path::Path) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{}: {} particles, {} steps to t = {:.4e} s in {:.2} s ({:.3e} particle-steps/s, {} threads)",
+        s.scene.name,
+        s.derived.particles,
+        s.steps,
+        s.end_time,
+        s.wall_time,
+        s.particle_steps_per_second,
+        s.threads
+    );
+    let _ = writeln!(
+        o,
+        "centre velocity {:.4e} m/s, peak {:.4e} m/s, max |rho/rho0 - 1| = {:.2e}, particles outside: {}",
+        s.final_centre_velocity, s.peak_velocity, s.max_density_deviation, s.particles_outside
+    );
+    if let Some(st) = s.settling {
+        let _ = write!(
+            o,
+            "settled ({:.0}% band) at t = {:.4e} s ({:.2} s wall)",
+            100.0 * st.band,
+            st.time,
+            st.wall_time
+        );
+        if let Some(a) = st.analytic_time {
+            let _ = write!(o, "; analytic {:.4e} s", a);
+        }
+        o.push('\n');
+    }
+    if let Some(f) = s.profile_fit {
+        let _ = writeln!(
+            o,
+            "profile: parabola explains {:.4}% of the variance, asymmetry {:.2e}",
+            100.0 * f.r_squared,
+            f.asymmetry
+        );
+    }
+    if let Some(r) = s.reference_errors {
+        let _ = writeln!(
+            o,
+            "against the analytic profile: L2 {:.3e}, max {:.3e} (of the peak {:.4e} m/s)",
+            r.l2, r.max, r.peak
+        );
+    }
+    let _ = write!(o, "outputs in {}", out.display());
+    o
+}

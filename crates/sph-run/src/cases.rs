@@ -1,0 +1,15 @@
+//! The scenes built into the binary (copies of `cases/*.ron`).
+
+/// `(name, RON text)` of every built-in case.
+pub const CASES: &[(&str, &str)] = &[
+    ("tube", include_str!("../../../cases/tube.ron")),
+    ("poiseuille", include_str!("../../../cases/poiseuille.ron")),
+];
+
+/// The default scene: the paper's tube.
+pub const DEFAULT: &str = "tube";
+
+/// The RON text of a built-in case.
+pub fn get(name: &str) -> Option<&'static str> {
+    CASES.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}

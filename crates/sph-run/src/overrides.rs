@@ -1,0 +1,163 @@
+//! `--set key=value` overrides on a parsed scene.
+//!
+//! The scene is turned into a JSON tree, each override replaces the value at
+//! its dotted path (`viscosity.alpha`, `walls.0.friction`, `time.end`), and
+//! the tree is read back as a scene, so a misspelt key or a value of the
+//! wrong type is refused with the key named.
+//!
+//! Paths go through enum variants transparently: `viscosity.alpha` reaches
+//! the `alpha` of whichever variant is there, and naming another variant
+//! switches to it (`viscosity.laminar.nu=1e-6`, `resolution.spacing=1e-4`).
+//! Values are JSON (`0.1`, `true`, `[1e-4, 0]`, `"text"`); a bare word is a
+//! string, which is how unit variants are given (`density=summation`), and
+//! `( … )` may stand for `[ … ]`.
+
+use crate::scene::Scene;
+use serde_json::{Map, Value};
+
+/// Applies every override in order; errors are `(key, reason)`.
+pub fn apply(scene: &Scene, overrides: &[String]) -> Result<Scene, (String, String)> {
+    let mut tree = serde_json::to_value(scene).map_err(|e| {
+        (
+            "<scene>".to_string(),
+            format!("cannot apply overrides to a scene with non-finite values: {e}"),
+        )
+    })?;
+    for item in overrides {
+        let (key, raw) = item
+            .split_once('=')
+            .ok_or_else(|| (item.clone(), "an override must read key=value".to_string()))?;
+        let key = key.trim();
+        if key.is_empty() {
+            return Err((item.clone(), "empty key".into()));
+        }
+        let value = parse_value(raw.trim());
+        let path: Vec<&str> = key.split('.').collect();
+        set(&mut tree, &path, value).map_err(|m| (key.to_string(), m))?;
+    }
+    serde_json::from_value::<Scene>(tree).map_err(|e| {
+        let key = overrides
+            .iter()
+            .map(|o| o.split('=').next().unwrap_or("").to_string())
+            .collect::<Vec<_>>()
+            .join(", ");
+        (key, format!("override gives an invalid scene: {e}"))
+    })
+}
+
+/// JSON if it parses, with `(…)` read as `[…]`; otherwise a string.
+fn parse_value(raw: &str) -> Value {
+    if let Ok(v) = serde_json::from_str::<Value>(raw) {
+        return v;
+    }
+    if raw.starts_with('(') && raw.ends_with(')') {
+        let inner = format!("[{}]", &raw[1..raw.len() - 1]);
+        if let Ok(v) = serde_json::from_str::<Value>(&inner) {
+            return v;
+        }
+    }
+    Value::String(raw.to_string())
+}
+
+fn set(node: &mut Value, path: &[&str], value: Value) -> Result<(), String> {
+    set_in(node, path, value, false)
+}
+
+/// Sets the value at `path`; `create` allows new keys (inside a variant
+/// that the path has just switched to).
+fn set_in(node: &mut Value, path: &[&str], value: Value, create: bool) -> Result<(), String> {
+    let Some((head, rest)) = path.split_first() else {
+        *node = value;
+        return Ok(());
+    };
+    match node {
+        Value::Array(items) => {
+            let idx: usize = head
+                .parse()
+                .map_err(|_| format!("`{head}` is not an index into a list"))?;
+            let len = items.len();
+            let item = items
+                .get_mut(idx)
+                .ok_or_else(|| format!("index {idx} is out of range (the list has {len})"))?;
+            set_in(item, rest, value, create)
+        }
+        Value::Object(map) => {
+            if let Some(child) = map.get_mut(*head) {
+                return set_in(child, rest, value, create);
+            }
+            if create {
+                let child = map.entry(head.to_string()).or_insert(Value::Null);
+                return set_in(child, rest, value, true);
+            }
+            // An enum variant (a single-key object): look inside it, or
+            // switch to the variant the path names.
+            if map.len() == 1 {
+                let inner = map.values_mut().next().expect("one entry");
+                if let Value::Object(fields) = inner
+                    && fields.contains_key(*head)
+                {
+                    return set_in(inner, path, value, false);
+                }
+                map.clear();
+                let child = map.entry(head.to_string()).or_insert(Value::Null);
+                return set_in(child, rest, value, true);
+            }
+            let known: Vec<&str> = map.keys().map(|k| k.as_str()).collect();
+            Err(format!(
+                "unknown key `{head}` (expected one of: {})",
+                known.join(", ")
+            ))
+        }
+        // A unit variant (or nothing yet) replaced by a variant with fields.
+        Value::String(_) | Value::Null => {
+            *node = Value::Object(Map::new());
+            set_in(node, path, value, true)
+        }
+        _ => Err(format!("`{head}` reaches into a value that has no fields")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{DensityMode, Resolution, ViscositySpec};
+
+    fn over(s: &[&str]) -> Result<Scene, (String, String)> {
+        let o: Vec<String> = s.iter().map(|x| x.to_string()).collect();
+        apply(&Scene::default(), &o)
+    }
+
+    #[test]
+    fn paths_values_and_variants() {
+        let s = over(&["viscosity.alpha=0.3", "time.end=2", "density=summation"]).unwrap();
+        assert_eq!(
+            s.viscosity,
+            ViscositySpec::Artificial {
+                alpha: 0.3,
+                beta: 0.0
+            }
+        );
+        assert_eq!(s.time.end, 2.0);
+        assert_eq!(s.density, DensityMode::Summation);
+        let s = over(&["viscosity.laminar.nu=1e-6", "resolution.spacing=1e-4"]).unwrap();
+        assert_eq!(s.viscosity, ViscositySpec::Laminar { nu: 1e-6 });
+        assert_eq!(s.resolution, Resolution::Spacing(1e-4));
+        let s = over(&["body_force=(1e-4, 0)", "probes.bins=12"]).unwrap();
+        assert_eq!(s.body_force, [1e-4, 0.0]);
+        assert_eq!(s.probes.bins, Some(12));
+        let s = over(&["fluid.0.max=[0.01, 0.01]"]).unwrap();
+        assert_eq!(s.fluid[0].max, [0.01, 0.01]);
+    }
+
+    #[test]
+    fn bad_overrides_name_the_key() {
+        let e = over(&["time.ned=2"]).unwrap_err();
+        assert_eq!(e.0, "time.ned");
+        assert!(e.1.contains("unknown key"), "{}", e.1);
+        let e = over(&["time.end=soon"]).unwrap_err();
+        assert!(e.1.contains("invalid"), "{}", e.1);
+        let e = over(&["fluid.3.max=[0,0]"]).unwrap_err();
+        assert!(e.1.contains("out of range"));
+        assert!(over(&["novalue"]).is_err());
+    }
+}

@@ -1,0 +1,348 @@
+//! The paper's measurements: the mean velocity and pressure profiles across
+//! the channel in its central slab, the centre velocity, and its settling.
+
+use crate::sim::Simulation;
+use serde::Serialize;
+
+/// One bin of a profile across the channel.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct Bin {
+    /// Bin centre across the channel (m).
+    pub y: f64,
+    /// Mean axial velocity of the particles in the bin (m/s).
+    pub u_mean: f64,
+    /// Mean pressure (Pa).
+    pub p_mean: f64,
+    /// Particles in the bin.
+    pub count: usize,
+}
+
+/// One sample of the time series.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct Sample {
+    /// Simulated time (s).
+    pub t: f64,
+    /// Wall-clock time since the run started (s).
+    pub wall: f64,
+    /// Mean axial velocity at the centre of the channel (m/s).
+    pub u_centre: f64,
+    /// Total kinetic energy (J per metre of depth).
+    pub kinetic_energy: f64,
+    /// `max |ρ/ρ0 − 1|` at this instant.
+    pub max_density_deviation: f64,
+}
+
+/// Where the probes look: the slab along the flow (x) and the bins across
+/// it (y).
+#[derive(Debug, Clone, Copy)]
+pub struct Probes {
+    x_lo: f64,
+    x_hi: f64,
+    y_lo: f64,
+    y_hi: f64,
+    bins: usize,
+    centre_lo: f64,
+    centre_hi: f64,
+}
+
+impl Probes {
+    /// Probes of a simulation's scene.
+    pub fn new(sim: &Simulation) -> Self {
+        let s = &sim.scene;
+        let (x0, x1) = (s.domain.min[0], s.domain.max[0]);
+        let (y0, y1) = (s.domain.min[1], s.domain.max[1]);
+        let xc = 0.5 * (x0 + x1);
+        let half = 0.5 * s.probes.slab * (x1 - x0);
+        let yc = 0.5 * (y0 + y1);
+        let band = 0.5 * s.probes.centre_band * (y1 - y0);
+        // At least one lattice row on each side of the centreline.
+        let band = band.max(0.5 * sim.derived.dx * 1.01);
+        Self {
+            x_lo: xc - half,
+            x_hi: xc + half,
+            y_lo: y0,
+            y_hi: y1,
+            bins: s.probes.bins.unwrap_or(sim.derived.rows).max(1),
+            centre_lo: yc - band,
+            centre_hi: yc + band,
+        }
+    }
+
+    fn in_slab(&self, x: f64) -> bool {
+        x >= self.x_lo && x <= self.x_hi
+    }
+
+    /// The profile across the channel (bins of equal width over the domain's
+    /// y extent), in the central slab.
+    pub fn profile(&self, sim: &Simulation) -> Vec<Bin> {
+        let p = &sim.particles;
+        let width = (self.y_hi - self.y_lo) / self.bins as f64;
+        let mut sum_u = vec![0.0; self.bins];
+        let mut sum_p = vec![0.0; self.bins];
+        let mut count = vec![0usize; self.bins];
+        for i in 0..p.len() {
+            let x = p.x[i];
+            if !self.in_slab(x.x) || x.y < self.y_lo || x.y > self.y_hi {
+                continue;
+            }
+            let b = (((x.y - self.y_lo) / width) as usize).min(self.bins - 1);
+            sum_u[b] += p.v[i].x;
+            sum_p[b] += p.p[i];
+            count[b] += 1;
+        }
+        (0..self.bins)
+            .map(|b| Bin {
+                y: self.y_lo + (b as f64 + 0.5) * width,
+                u_mean: if count[b] > 0 {
+                    sum_u[b] / count[b] as f64
+                } else {
+                    f64::NAN
+                },
+                p_mean: if count[b] > 0 {
+                    sum_p[b] / count[b] as f64
+                } else {
+                    f64::NAN
+                },
+                count: count[b],
+            })
+            .collect()
+    }
+
+    /// Mean axial velocity of the particles near the centreline of the slab.
+    pub fn centre_velocity(&self, sim: &Simulation) -> f64 {
+        let p = &sim.particles;
+        let (mut s, mut n) = (0.0, 0usize);
+        for i in 0..p.len() {
+            let x = p.x[i];
+            if self.in_slab(x.x) && x.y >= self.centre_lo && x.y <= self.centre_hi {
+                s += p.v[i].x;
+                n += 1;
+            }
+        }
+        if n == 0 { f64::NAN } else { s / n as f64 }
+    }
+
+    /// A time-series sample of the current state.
+    pub fn sample(&self, sim: &Simulation, wall: f64) -> Sample {
+        Sample {
+            t: sim.time,
+            wall,
+            u_centre: self.centre_velocity(sim),
+            kinetic_energy: sim.particles.kinetic_energy(),
+            max_density_deviation: sim.extremes.density_dev,
+        }
+    }
+}
+
+/// Samples on each side of the centred moving average that settling is
+/// judged on (so the particle noise of the centre velocity, a few percent
+/// with a few dozen particles in the band, does not mask the approach).
+pub const SMOOTHING_HALF_WIDTH: usize = 4;
+
+/// Settling (MODEL.md §6): the first sample after which the centre velocity
+/// stays within `band · |u_final|` of its final value. The final value is
+/// the mean over the last tenth of the samples, and the signal is judged
+/// through a centred moving average of `2·SMOOTHING_HALF_WIDTH + 1` samples.
+/// Returns `(simulated, wall)` seconds; `None` when there is no flow to
+/// settle or too few samples.
+pub fn settling(samples: &[Sample], band: f64) -> Option<(f64, f64)> {
+    if samples.len() < 3 || samples.iter().any(|s| !s.u_centre.is_finite()) {
+        return None;
+    }
+    let n = samples.len();
+    let tail = (n / 10).max(1);
+    let u_final = samples[n - tail..].iter().map(|s| s.u_centre).sum::<f64>() / tail as f64;
+    if u_final == 0.0 {
+        return None;
+    }
+    let tol = band * u_final.abs();
+    let k = SMOOTHING_HALF_WIDTH;
+    let mut first_in = 0;
+    for i in 0..n {
+        let (lo, hi) = (i.saturating_sub(k), (i + k).min(n - 1));
+        let mean = samples[lo..=hi].iter().map(|s| s.u_centre).sum::<f64>() / (hi - lo + 1) as f64;
+        if (mean - u_final).abs() > tol {
+            first_in = i + 1;
+        }
+    }
+    let s = samples.get(first_in)?;
+    Some((s.t, s.wall))
+}
+
+/// Whether a run may stop for "until settled": over the last third of the
+/// elapsed time, the mean centre velocity of its second half differs from
+/// that of its first half by less than a tenth of the band. For an
+/// exponential approach `u∞ (1 − e^{−t/τ})` the halves differ by about
+/// `u∞ e^{−t/τ} (e^{t/(6τ)} − 1)`, so once the test passes the remaining
+/// distance to the final value is well inside the band (tested on the
+/// analytic Poiseuille transient); averaging over halves makes the test
+/// robust to particle noise.
+pub fn settled_now(samples: &[Sample], band: f64) -> bool {
+    if samples.len() < 60 {
+        return false;
+    }
+    let last = samples[samples.len() - 1];
+    let t_from = 2.0 / 3.0 * last.t;
+    let window: Vec<f64> = samples
+        .iter()
+        .filter(|s| s.t >= t_from)
+        .map(|s| s.u_centre)
+        .collect();
+    if window.len() < 20 || window.iter().any(|u| !u.is_finite()) {
+        return false;
+    }
+    let half = window.len() / 2;
+    let m1 = window[..half].iter().sum::<f64>() / half as f64;
+    let m2 = window[half..].iter().sum::<f64>() / (window.len() - half) as f64;
+    m2 != 0.0 && (m2 - m1).abs() < 0.1 * band * m2.abs()
+}
+
+/// Least-squares parabola `u ≈ c0 + c1 y + c2 y²` through the points, and
+/// the fraction of variance it explains (R²).
+pub fn fit_parabola(points: &[(f64, f64)]) -> Option<([f64; 3], f64)> {
+    if points.len() < 3 {
+        return None;
+    }
+    // Centre and scale y for conditioning; solve the 3×3 normal equations.
+    let n = points.len() as f64;
+    let ym = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let ys = points
+        .iter()
+        .map(|p| (p.0 - ym).abs())
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    let mut a = [[0.0f64; 3]; 3];
+    let mut b = [0.0f64; 3];
+    for &(y, u) in points {
+        let t = (y - ym) / ys;
+        let phi = [1.0, t, t * t];
+        for r in 0..3 {
+            for c in 0..3 {
+                a[r][c] += phi[r] * phi[c];
+            }
+            b[r] += phi[r] * u;
+        }
+    }
+    let coef = solve3(a, b)?;
+    let um = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let (mut ss_res, mut ss_tot) = (0.0, 0.0);
+    for &(y, u) in points {
+        let t = (y - ym) / ys;
+        let f = coef[0] + coef[1] * t + coef[2] * t * t;
+        ss_res += (u - f).powi(2);
+        ss_tot += (u - um).powi(2);
+    }
+    let r2 = if ss_tot > 0.0 {
+        1.0 - ss_res / ss_tot
+    } else {
+        1.0
+    };
+    // Back to the unscaled variable.
+    let c2 = coef[2] / (ys * ys);
+    let c1 = coef[1] / ys - 2.0 * c2 * ym;
+    let c0 = coef[0] - coef[1] * ym / ys + c2 * ym * ym;
+    Some(([c0, c1, c2], r2))
+}
+
+fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
+    for col in 0..3 {
+        let piv = (col..3).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[piv][col].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(col, piv);
+        b.swap(col, piv);
+        for r in col + 1..3 {
+            let f = a[r][col] / a[col][col];
+            let pivot_row = a[col];
+            for (x, p) in a[r].iter_mut().zip(pivot_row).skip(col) {
+                *x -= f * p;
+            }
+            b[r] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; 3];
+    for r in (0..3).rev() {
+        let s: f64 = (r + 1..3).map(|c| a[r][c] * x[c]).sum();
+        x[r] = (b[r] - s) / a[r][r];
+    }
+    Some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn s(t: f64, u: f64) -> Sample {
+        Sample {
+            t,
+            wall: t * 10.0,
+            u_centre: u,
+            kinetic_energy: 0.0,
+            max_density_deviation: 0.0,
+        }
+    }
+
+    #[test]
+    fn settling_of_an_exponential() {
+        let tau = 0.1;
+        let samples: Vec<Sample> = (0..=1000)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                s(t, 1.0 - (-t / tau).exp())
+            })
+            .collect();
+        let (ts, wall) = settling(&samples, 0.02).unwrap();
+        // u(1) differs from 1 by e^-10; the 2% crossing is at τ ln 50.
+        let expect = tau * 50f64.ln();
+        assert!((ts - expect).abs() < 1.5e-3, "{ts} vs {expect}");
+        assert!((wall - 10.0 * ts).abs() < 1e-12);
+        assert!(settled_now(&samples, 0.02));
+        assert!(!settled_now(&samples[..150], 0.02));
+        // Wherever the stop test first passes, the signal is already within
+        // the band of its final value.
+        let first = (60..samples.len())
+            .find(|&n| settled_now(&samples[..n], 0.02))
+            .unwrap();
+        let u = samples[first - 1].u_centre;
+        assert!((u - 1.0).abs() < 0.02, "stopped at u = {u}");
+        // And on the Poiseuille transient.
+        let p = sph_core::analytic::Poiseuille {
+            width: 1e-3,
+            force: 1e-4,
+            nu: 1e-6,
+        };
+        let series: Vec<Sample> = (0..=2000)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                s(t, p.transient(0.5e-3, t))
+            })
+            .collect();
+        let first = (60..series.len())
+            .find(|&n| settled_now(&series[..n], 0.02))
+            .unwrap();
+        let u = series[first - 1].u_centre;
+        assert!(
+            (u / p.peak() - 1.0).abs() < 0.02,
+            "stopped at u/peak = {}",
+            u / p.peak()
+        );
+        let (ts, _) = settling(&series, 0.02).unwrap();
+        assert!((ts / p.settling_time(0.02) - 1.0).abs() < 0.01, "{ts}");
+    }
+
+    #[test]
+    fn parabola_fit_recovers_coefficients() {
+        let pts: Vec<(f64, f64)> = (0..20)
+            .map(|k| {
+                let y = 1e-3 * k as f64 / 19.0;
+                (y, 3.0 + 2e3 * y - 4e6 * y * y)
+            })
+            .collect();
+        let (c, r2) = fit_parabola(&pts).unwrap();
+        assert!(
+            (c[0] - 3.0).abs() < 1e-9 && (c[1] - 2e3).abs() < 1e-6 && (c[2] + 4e6).abs() < 1e-3
+        );
+        assert!((r2 - 1.0).abs() < 1e-12);
+    }
+}

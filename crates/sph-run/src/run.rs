@@ -1,0 +1,457 @@
+//! One run from a scene to its output folder.
+
+use crate::output::{self, VtkSeries, write_atomic};
+use crate::probes::{self, Bin, Probes, Sample};
+use crate::scene::{Reference, Scene};
+use crate::sim::{Derived, PhaseTimes, Simulation, StepError};
+use serde::Serialize;
+use sph_core::analytic::Poiseuille;
+use sph_core::{Limit, TimeStepLimits};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Why a run did not complete.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The output folder could not be prepared or a file not written.
+    #[error("{path}: {source}")]
+    Io {
+        /// File or folder.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The simulation failed; the summary and time series up to the last
+    /// good step were written.
+    #[error("simulation failed: {0}")]
+    Simulation(#[from] StepError),
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Options of a run that are not part of the scene.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Show a progress bar (on a terminal) or periodic log lines.
+    pub progress: bool,
+}
+
+/// Settling of the centre velocity.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Settling {
+    /// Band, a fraction of the final value.
+    pub band: f64,
+    /// Simulated settling time (s).
+    pub time: f64,
+    /// Wall-clock time the run took to get there (s).
+    pub wall_time: f64,
+    /// Analytic settling time, where there is a reference (s).
+    pub analytic_time: Option<f64>,
+    /// `(time − analytic_time) / analytic_time`.
+    pub relative_error: Option<f64>,
+}
+
+/// The parabola fitted to the final profile.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ProfileFit {
+    /// `u ≈ c0 + c1 y + c2 y²`.
+    pub coefficients: [f64; 3],
+    /// Fraction of the profile's variance the parabola explains.
+    pub r_squared: f64,
+    /// `max |u(y) − u(L − y)| / max |u|` over mirrored bins.
+    pub asymmetry: f64,
+    /// Where the parabola peaks (m).
+    pub vertex_y: f64,
+}
+
+/// Errors against the analytic profile, normalised by the analytic peak.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ReferenceErrors {
+    /// Analytic peak velocity (m/s).
+    pub peak: f64,
+    /// Relative L2 error of the binned profile.
+    pub l2: f64,
+    /// Relative max error.
+    pub max: f64,
+    /// Simulated time the analytic profile is taken at (its transient).
+    pub time: f64,
+}
+
+/// Everything `summary.json` holds.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// `completed` or `failed`.
+    pub status: String,
+    /// What went wrong, for a failed run.
+    pub error: Option<String>,
+    /// The scene with every default filled in.
+    pub scene: Scene,
+    /// Derived quantities.
+    pub derived: Derived,
+    /// Worker threads.
+    pub threads: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated end time (s).
+    pub end_time: f64,
+    /// Whether the run stopped because the centre velocity had settled.
+    pub stopped_settled: bool,
+    /// Wall-clock time of the run (s).
+    pub wall_time: f64,
+    /// Particle-steps per wall-clock second.
+    pub particle_steps_per_second: f64,
+    /// Wall-clock time per phase (s).
+    pub phases: PhaseTimes,
+    /// Settling of the centre velocity.
+    pub settling: Option<Settling>,
+    /// Centre velocity at the end (m/s).
+    pub final_centre_velocity: f64,
+    /// Largest bin mean of the final profile (m/s).
+    pub peak_velocity: f64,
+    /// Effective kinematic viscosity implied by the peak,
+    /// `F L² / (8 u_max)` (m²/s), for a driven channel.
+    pub implied_nu: Option<f64>,
+    /// Mean axial velocity of the bins next to the walls (m/s).
+    pub wall_slip_velocity: Option<f64>,
+    /// The parabola fitted to the final profile.
+    pub profile_fit: Option<ProfileFit>,
+    /// Errors against the analytic reference.
+    pub reference_errors: Option<ReferenceErrors>,
+    /// Largest `max |ρ/ρ0 − 1|` over the run.
+    pub max_density_deviation: f64,
+    /// `max |ρ/ρ0 − 1|` at the end.
+    pub final_density_deviation: f64,
+    /// Particles past a wall by more than half a spacing or out of the domain.
+    pub particles_outside: usize,
+    /// Deepest wall penetration over the run, in spacings.
+    pub max_penetration_dx: f64,
+    /// Each wall's total contact force on the fluid at the end, `[normal,
+    /// tangential x]` (N per metre of depth).
+    pub final_wall_forces: Vec<[f64; 2]>,
+    /// Mean neighbours per particle at the end.
+    pub mean_neighbors: f64,
+    /// The time-step limits of the last step.
+    pub final_limits: TimeStepLimits,
+    /// The limit that bound the last step.
+    pub final_binding: Limit,
+}
+
+fn reference_of(sim: &Simulation) -> Option<Poiseuille> {
+    match sim.scene.reference {
+        Reference::Poiseuille => Some(Poiseuille {
+            width: sim.derived.channel_width,
+            force: sim.scene.body_force[0],
+            nu: sim.derived.nu,
+        }),
+        Reference::None => None,
+    }
+}
+
+fn fit(bins: &[Bin]) -> Option<ProfileFit> {
+    let pts: Vec<(f64, f64)> = bins
+        .iter()
+        .filter(|b| b.u_mean.is_finite())
+        .map(|b| (b.y, b.u_mean))
+        .collect();
+    let (c, r2) = probes::fit_parabola(&pts)?;
+    let n = bins.len();
+    let umax = pts.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+    let mut asym: f64 = 0.0;
+    for b in 0..n / 2 {
+        let (u, v) = (bins[b].u_mean, bins[n - 1 - b].u_mean);
+        if u.is_finite() && v.is_finite() {
+            asym = asym.max((u - v).abs());
+        }
+    }
+    Some(ProfileFit {
+        coefficients: c,
+        r_squared: r2,
+        asymmetry: if umax > 0.0 { asym / umax } else { 0.0 },
+        vertex_y: if c[2] != 0.0 {
+            -c[1] / (2.0 * c[2])
+        } else {
+            f64::NAN
+        },
+    })
+}
+
+/// Runs a validated scene and writes its outputs into `opts.out`.
+///
+/// The step loop itself runs on a worker of rayon's pool, so each parallel
+/// pass starts without handing work across threads (which otherwise costs
+/// a context switch per pass).
+pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
+    if rayon::current_thread_index().is_some() {
+        run_here(scene, opts)
+    } else {
+        let mut result = None;
+        rayon::scope(|_| result = Some(run_here(scene, opts)));
+        result.expect("the scope ran the closure")
+    }
+}
+
+fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
+    let out = &opts.out;
+    output::prepare_dir(out).map_err(io(out))?;
+    let wall0 = Instant::now();
+    let mut sim = Simulation::new(scene)?;
+    let probes = Probes::new(&sim);
+    let end = scene.time.end;
+    let interval = scene.probes.sample_interval.unwrap_or(end / 400.0);
+    let band = scene.time.settle_band;
+    let span = tracing::info_span!("run", scene = %scene.name, particles = sim.derived.particles);
+    let _enter = span.enter();
+    tracing::info!(
+        particles = sim.derived.particles,
+        dx = sim.derived.dx,
+        h = sim.derived.h,
+        predicted_steps = sim.derived.predicted_steps.round(),
+        binding = ?sim.derived.binding,
+        "starting"
+    );
+
+    let mut samples: Vec<Sample> = vec![probes.sample(&sim, 0.0)];
+    let mut next_sample = interval;
+    let mut vtk = match scene.output.vtk_interval {
+        Some(_) => {
+            let mut v = VtkSeries::new(out).map_err(io(out))?;
+            v.write_frame(&sim).map_err(io(out))?;
+            Some(v)
+        }
+        None => None,
+    };
+    let mut next_vtk = scene.output.vtk_interval.unwrap_or(f64::INFINITY);
+    let bar = (opts.progress && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% ETA {eta} {msg}",
+            )
+            .expect("valid template"),
+        );
+        b
+    });
+    let mut next_log = 0.1 * end;
+    let mut stopped_settled = false;
+    let mut failure: Option<StepError> = None;
+    let eps = 1e-12 * end;
+    while sim.time < end - eps {
+        if let Err(e) = sim.step(end) {
+            failure = Some(e);
+            break;
+        }
+        if sim.time >= next_sample - eps {
+            let t = Instant::now();
+            samples.push(probes.sample(&sim, secs(wall0)));
+            next_sample += interval;
+            if scene.time.until_settled && probes::settled_now(&samples, band) {
+                stopped_settled = true;
+            }
+            sim.phases.probes += t.elapsed().as_secs_f64();
+        }
+        if sim.time >= next_vtk - eps {
+            let t = Instant::now();
+            if let Some(v) = vtk.as_mut() {
+                v.write_frame(&sim).map_err(io(out))?;
+            }
+            next_vtk += scene.output.vtk_interval.unwrap_or(f64::INFINITY);
+            sim.phases.probes += t.elapsed().as_secs_f64();
+        }
+        if sim.steps % 64 == 0 || stopped_settled {
+            let rate = sim.steps as f64 / secs(wall0).max(1e-9);
+            if let Some(b) = &bar {
+                b.set_position((1000.0 * sim.time / end) as u64);
+                b.set_message(format!(
+                    "t={:.3e}s step {} ({:.0} steps/s)",
+                    sim.time, sim.steps, rate
+                ));
+            } else if opts.progress && sim.time >= next_log {
+                tracing::info!(
+                    "t = {:.4e} s of {:.4e} ({:.0}%), step {}, {:.0} steps/s",
+                    sim.time,
+                    end,
+                    100.0 * sim.time / end,
+                    sim.steps,
+                    rate
+                );
+                next_log += 0.1 * end;
+            }
+        }
+        if stopped_settled {
+            break;
+        }
+    }
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    // Always end the series with the final state.
+    if failure.is_none() && samples.last().is_none_or(|s| s.t < sim.time) {
+        samples.push(probes.sample(&sim, secs(wall0)));
+    }
+    let wall = secs(wall0);
+    let t_out = Instant::now();
+    let reference = reference_of(&sim);
+    let settle = probes::settling(&samples, band).map(|(time, wall_time)| {
+        let analytic_time = reference.map(|r| r.settling_time(band));
+        Settling {
+            band,
+            time,
+            wall_time,
+            analytic_time,
+            relative_error: analytic_time.map(|a| (time - a) / a),
+        }
+    });
+    let bins = if failure.is_none() {
+        probes.profile(&sim)
+    } else {
+        Vec::new()
+    };
+    let profile_fit = fit(&bins);
+    let peak = bins
+        .iter()
+        .map(|b| b.u_mean)
+        .filter(|u| u.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let channel = sim.derived.channel_width;
+    let force = scene.body_force[0];
+    let driven = !scene.domain.periodic[1] && scene.domain.periodic[0] && force != 0.0;
+    let reference_errors = reference.filter(|_| !bins.is_empty()).map(|r| {
+        let (mut se, mut sr, mut mx) = (0.0, 0.0, 0.0f64);
+        let peak = r.peak();
+        for b in bins.iter().filter(|b| b.u_mean.is_finite()) {
+            let ua = r.transient(b.y - scene.domain.min[1], sim.time);
+            se += (b.u_mean - ua).powi(2);
+            sr += peak * peak;
+            mx = mx.max((b.u_mean - ua).abs() / peak);
+        }
+        ReferenceErrors {
+            peak,
+            l2: (se / sr).sqrt(),
+            max: mx,
+            time: sim.time,
+        }
+    });
+    let wall_bins: Vec<f64> = [bins.first(), bins.last()]
+        .into_iter()
+        .flatten()
+        .map(|b| b.u_mean)
+        .filter(|u| u.is_finite())
+        .collect();
+    let summary = Summary {
+        status: if failure.is_none() {
+            "completed"
+        } else {
+            "failed"
+        }
+        .into(),
+        error: failure.as_ref().map(|e| e.to_string()),
+        scene: sim.scene.clone(),
+        derived: sim.derived.clone(),
+        threads: rayon::current_num_threads(),
+        steps: sim.steps,
+        end_time: sim.time,
+        stopped_settled,
+        wall_time: wall,
+        particle_steps_per_second: sim.derived.particles as f64 * sim.steps as f64
+            / wall.max(1e-12),
+        phases: sim.phases,
+        settling: settle,
+        final_centre_velocity: samples.last().map_or(f64::NAN, |s| s.u_centre),
+        peak_velocity: peak,
+        implied_nu: (driven && peak > 0.0).then(|| force * channel * channel / (8.0 * peak)),
+        wall_slip_velocity: (driven && !wall_bins.is_empty())
+            .then(|| wall_bins.iter().sum::<f64>() / wall_bins.len() as f64),
+        profile_fit,
+        reference_errors,
+        max_density_deviation: sim.max_density_deviation,
+        final_density_deviation: sim.extremes.density_dev,
+        particles_outside: sim.particles_outside(),
+        final_wall_forces: sim.wall_forces(),
+        max_penetration_dx: sim.max_penetration,
+        mean_neighbors: sim.neighbor_list().mean_neighbors(),
+        final_limits: sim.limits,
+        final_binding: sim.limits.binding(),
+    };
+    write_outputs(&sim, &summary, &samples, &bins, reference, out)?;
+    tracing::debug!(seconds = secs_of(t_out), "outputs written");
+    match failure {
+        Some(e) => Err(RunError::Simulation(e)),
+        None => Ok(summary),
+    }
+}
+
+fn secs(t0: Instant) -> f64 {
+    t0.elapsed().as_secs_f64()
+}
+
+fn secs_of(t0: Instant) -> f64 {
+    t0.elapsed().as_secs_f64()
+}
+
+fn write_outputs(
+    sim: &Simulation,
+    summary: &Summary,
+    samples: &[Sample],
+    bins: &[Bin],
+    reference: Option<Poiseuille>,
+    out: &Path,
+) -> Result<(), RunError> {
+    let scene = &sim.scene;
+    let put = |name: &str, bytes: &[u8]| {
+        let path = out.join(name);
+        write_atomic(&path, bytes).map_err(|source| RunError::Io { path, source })
+    };
+    put("timeseries.csv", output::timeseries_csv(samples).as_bytes())?;
+    let y0 = scene.domain.min[1];
+    let t_end = sim.time;
+    let steady = reference.map(|r| move |y: f64| r.transient(y - y0, t_end));
+    let centre = reference.map(|r| move |t: f64| r.transient(0.5 * r.width, t));
+    let analytic = steady.as_ref().map(|f| f as &dyn Fn(f64) -> f64);
+    if !bins.is_empty() {
+        put(
+            "profile.csv",
+            output::profile_csv(bins, analytic).as_bytes(),
+        )?;
+        put("pressure.csv", output::pressure_csv(bins).as_bytes())?;
+        if scene.output.particles {
+            put("particles.csv", output::particles_csv(sim).as_bytes())?;
+        }
+        if scene.output.plots {
+            let title = format!(
+                "{}: velocity profile, N = {}, t = {:.3e} s",
+                scene.name, sim.derived.particles, sim.time
+            );
+            let svg = output::profile_svg(bins, analytic, &title).map_err(io(out))?;
+            put("profile.svg", svg.as_bytes())?;
+        }
+    }
+    if scene.output.plots {
+        let title = format!(
+            "{}: centre velocity, N = {}",
+            scene.name, sim.derived.particles
+        );
+        let svg = output::settling_svg(
+            samples,
+            scene.time.settle_band,
+            summary.settling.map(|s| s.time),
+            centre.as_ref().map(|f| f as &dyn Fn(f64) -> f64),
+            &title,
+        )
+        .map_err(io(out))?;
+        put("settling.svg", svg.as_bytes())?;
+    }
+    let json = serde_json::to_string_pretty(summary).map_err(|e| RunError::Io {
+        path: out.join("summary.json"),
+        source: std::io::Error::other(e),
+    })?;
+    // The summary goes last: its presence means every other output is whole.
+    put("summary.json", json.as_bytes())
+}

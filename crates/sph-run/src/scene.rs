@@ -1,0 +1,482 @@
+//! Scene files: everything a run needs, in the physics's words and SI units.
+//!
+//! A scene is a RON file (see `cases/tube.ron` for a commented example and
+//! `docs/scenes.md` for every field). Every field has a default, so a short
+//! scene is enough; [`Scene::load`] parses, applies `--set` overrides and
+//! validates, and the error of a bad scene names the file, the line and
+//! column (syntax) or the field (values) and what is wrong.
+
+use crate::overrides;
+use serde::{Deserialize, Serialize};
+use sph_core::{KernelKind, TimeStepRule};
+use sph_neighbors::Strategy;
+use std::fmt;
+
+/// A whole scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scene {
+    /// Short name; the default output folder is `out/<name>/`.
+    pub name: String,
+    /// One line saying what the scene is.
+    pub description: String,
+    /// The rectangle the particles live in and its periodic axes.
+    pub domain: DomainSpec,
+    /// Rectangles filled with fluid on a regular lattice at the start.
+    pub fluid: Vec<Region>,
+    /// How finely the fluid is sampled.
+    pub resolution: Resolution,
+    /// The liquid.
+    pub material: Material,
+    /// Viscosity model.
+    pub viscosity: ViscositySpec,
+    /// Density by summation (8) or by the continuity equation (10).
+    pub density: DensityMode,
+    /// Smoothing kernel.
+    pub kernel: KernelKind,
+    /// Smoothing length over particle spacing, `h/dx`.
+    pub h_over_dx: f64,
+    /// Body force per unit mass `g` (m/s²), e.g. the axial driving force.
+    pub body_force: [f64; 2],
+    /// Boundary surfaces.
+    pub walls: Vec<WallSpec>,
+    /// Neighbour search strategy.
+    pub neighbors: Strategy,
+    /// Verlet skin, a fraction of the kernel support: the neighbour list is
+    /// built for `support · (1 + skin)` and rebuilt only once some particle
+    /// has moved half the skin, so it always holds every pair closer than
+    /// the support. 0 rebuilds every step.
+    pub neighbor_skin: f64,
+    /// When the run ends.
+    pub time: TimeSpec,
+    /// Time-step rule coefficients.
+    pub timestep: TimeStepRule,
+    /// What is measured.
+    pub probes: ProbeSpec,
+    /// What is written.
+    pub output: OutputSpec,
+    /// The analytic solution the scene is compared with, if any.
+    pub reference: Reference,
+}
+
+/// The simulation rectangle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DomainSpec {
+    /// Lower-left corner (m).
+    pub min: [f64; 2],
+    /// Upper-right corner (m).
+    pub max: [f64; 2],
+    /// Whether x and y are periodic.
+    pub periodic: [bool; 2],
+}
+
+/// A rectangle of fluid.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    /// Lower-left corner (m).
+    pub min: [f64; 2],
+    /// Upper-right corner (m).
+    pub max: [f64; 2],
+}
+
+/// Lattice spacing, given directly or through a particle count.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Resolution {
+    /// About this many fluid particles in all (the lattice nearest to it
+    /// that keeps each region's aspect ratio; the summary gives the count).
+    Particles(usize),
+    /// Lattice spacing `dx` (m).
+    Spacing(f64),
+}
+
+/// The liquid and its equation of state (15)–(16).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Material {
+    /// Reference density `ρ0` (kg/m³).
+    pub rho0: f64,
+    /// Numerical sound speed `c_s` (m/s), about ten times the fastest flow.
+    pub sound_speed: f64,
+    /// Tait exponent `γ` (7 for water).
+    pub gamma: f64,
+    /// Background pressure `p_b` (Pa) that keeps the liquid pressed against
+    /// its walls (so wall friction has a normal load to act with).
+    pub background_pressure: f64,
+}
+
+/// Viscosity model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ViscositySpec {
+    /// The paper's: Monaghan's artificial viscosity (14) with fixed `α, β`.
+    Artificial {
+        /// Linear coefficient.
+        alpha: f64,
+        /// Quadratic coefficient.
+        beta: f64,
+    },
+    /// Artificial viscosity with `α = 8ν/(h c_s)` chosen per resolution so
+    /// it represents the kinematic viscosity `ν` (MODEL.md §4).
+    ArtificialForNu {
+        /// Target kinematic viscosity (m²/s).
+        nu: f64,
+        /// Quadratic coefficient.
+        beta: f64,
+    },
+    /// Laminar viscosity of Morris et al. (1997) with kinematic viscosity `ν`.
+    Laminar {
+        /// Kinematic viscosity (m²/s).
+        nu: f64,
+    },
+}
+
+/// How density is obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DensityMode {
+    /// Summation (8), recomputed every step.
+    Summation,
+    /// Continuity equation (10), integrated in time.
+    Continuity,
+}
+
+/// A boundary surface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// Geometry.
+    pub shape: ShapeSpec,
+    /// Normal contact law (25)–(26).
+    #[serde(default)]
+    pub contact: ContactLaw,
+    /// Kinetic friction coefficient `μ_k` (27)–(28).
+    #[serde(default)]
+    pub friction: f64,
+    /// Friction regularisation speed `v_ε` (m/s); default `1e-3 c_s`.
+    #[serde(default)]
+    pub slip_eps: Option<f64>,
+    /// Contact radius (m); default half the lattice spacing, the distance
+    /// of the first lattice row from a wall.
+    #[serde(default)]
+    pub contact_radius: Option<f64>,
+    /// Rigid velocity of the surface (m/s), e.g. a Couette lid.
+    #[serde(default)]
+    pub velocity: [f64; 2],
+}
+
+/// Surface geometry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// Straight wall through `point`, fluid on the side of `normal`.
+    Plane {
+        /// A point on the wall.
+        point: [f64; 2],
+        /// Normal into the fluid.
+        normal: [f64; 2],
+    },
+    /// Circle.
+    Circle {
+        /// Centre.
+        center: [f64; 2],
+        /// Radius.
+        radius: f64,
+        /// Fluid inside (container) or outside (obstacle).
+        fluid_inside: bool,
+    },
+    /// Axis-aligned box with the fluid inside.
+    Box {
+        /// Lower-left corner.
+        min: [f64; 2],
+        /// Upper-right corner.
+        max: [f64; 2],
+    },
+    /// Closed polygon.
+    Polygon {
+        /// Vertices, either orientation.
+        vertices: Vec<[f64; 2]>,
+        /// Fluid inside or outside.
+        fluid_inside: bool,
+    },
+    /// Open polyline, fluid on the left of the direction of travel.
+    Polyline {
+        /// Vertices in order.
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+/// Normal contact law of a wall.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ContactLaw {
+    /// Absolute stiffness `k_s` (N/m) and damping `b_s` (N·s/m).
+    Stiffness {
+        /// Spring constant.
+        k_s: f64,
+        /// Damping coefficient.
+        b_s: f64,
+    },
+    /// Natural frequency `ω` (rad/s) and damping ratio `ζ` per particle mass.
+    Frequency {
+        /// Natural frequency.
+        omega: f64,
+        /// Damping ratio.
+        zeta: f64,
+    },
+    /// Frequency tied to the resolution: `ω = ratio · c_s / h`, damping
+    /// ratio `ζ`. With `ratio ≤ 1.25` the contact never binds the time step
+    /// before the acoustic limit does, at any particle count.
+    Acoustic {
+        /// `ω h / c_s`.
+        ratio: f64,
+        /// Damping ratio.
+        zeta: f64,
+    },
+}
+
+impl Default for ContactLaw {
+    fn default() -> Self {
+        ContactLaw::Acoustic {
+            ratio: 1.0,
+            zeta: 0.2,
+        }
+    }
+}
+
+/// When a run ends.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TimeSpec {
+    /// End time (s); with `until_settled`, the longest the run may go.
+    pub end: f64,
+    /// Stop as soon as the centre velocity has settled.
+    pub until_settled: bool,
+    /// Settling band, a fraction of the final value (0.02: 2%).
+    pub settle_band: f64,
+}
+
+/// What is measured during and after the run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Number of bins across the channel; default one per lattice row.
+    pub bins: Option<usize>,
+    /// Fraction of the channel length, centred, over which profiles average.
+    pub slab: f64,
+    /// Fraction of the width, about the centreline, over which the centre
+    /// velocity averages.
+    pub centre_band: f64,
+    /// Simulated time between time-series samples; default `end / 400`.
+    pub sample_interval: Option<f64>,
+}
+
+/// What a run writes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Write `particles.csv` with the final state.
+    pub particles: bool,
+    /// Write `profile.svg` and `settling.svg`.
+    pub plots: bool,
+    /// Simulated time between VTK frames (`vtk/*.vtu` plus `particles.pvd`);
+    /// none by default.
+    pub vtk_interval: Option<f64>,
+}
+
+/// An analytic solution to compare with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Reference {
+    /// None.
+    #[default]
+    None,
+    /// Plane Poiseuille flow between the domain's y walls, driven by the
+    /// body force's x component, with the scene's (effective) viscosity.
+    Poiseuille,
+}
+
+impl Default for Scene {
+    /// The paper's tube (see `cases/tube.ron` for the reasoning).
+    fn default() -> Self {
+        Scene {
+            name: "scene".into(),
+            description: String::new(),
+            domain: DomainSpec::default(),
+            fluid: vec![Region {
+                min: [0.0, 0.0],
+                max: [0.02, 0.01],
+            }],
+            resolution: Resolution::Particles(1000),
+            material: Material::default(),
+            viscosity: ViscositySpec::Artificial {
+                alpha: 0.1,
+                beta: 0.0,
+            },
+            density: DensityMode::Continuity,
+            kernel: KernelKind::CubicSpline,
+            h_over_dx: 1.3,
+            body_force: [9.81, 0.0],
+            walls: Vec::new(),
+            neighbors: Strategy::Grid,
+            neighbor_skin: 0.1,
+            time: TimeSpec::default(),
+            timestep: TimeStepRule::default(),
+            probes: ProbeSpec::default(),
+            output: OutputSpec::default(),
+            reference: Reference::None,
+        }
+    }
+}
+
+impl Default for DomainSpec {
+    fn default() -> Self {
+        Self {
+            min: [0.0, 0.0],
+            max: [0.02, 0.01],
+            periodic: [true, false],
+        }
+    }
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            rho0: 1000.0,
+            sound_speed: 20.0,
+            gamma: 7.0,
+            background_pressure: 0.0,
+        }
+    }
+}
+
+impl Default for TimeSpec {
+    fn default() -> Self {
+        Self {
+            end: 1.0,
+            until_settled: false,
+            settle_band: 0.02,
+        }
+    }
+}
+
+impl Default for ProbeSpec {
+    fn default() -> Self {
+        Self {
+            bins: None,
+            slab: 1.0,
+            centre_band: 0.1,
+            sample_interval: None,
+        }
+    }
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            particles: true,
+            plots: true,
+            vtk_interval: None,
+        }
+    }
+}
+
+
+/// Why a scene was refused.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SceneError {
+    /// The file could not be read.
+    Io {
+        /// File.
+        file: String,
+        /// Reason.
+        message: String,
+    },
+    /// The text is not a valid scene (RON syntax or type).
+    Syntax {
+        /// File.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        col: usize,
+        /// Reason.
+        message: String,
+    },
+    /// A value is out of range or inconsistent.
+    Field {
+        /// File.
+        file: String,
+        /// Field path, e.g. `walls[0].friction`.
+        field: String,
+        /// Reason.
+        message: String,
+    },
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SceneError::Io { file, message } => write!(f, "{file}: {message}"),
+            SceneError::Syntax {
+                file,
+                line,
+                col,
+                message,
+            } => write!(f, "{file}:{line}:{col}: {message}"),
+            SceneError::Field {
+                file,
+                field,
+                message,
+            } => write!(f, "{file}: field `{field}`: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+impl Scene {
+    /// Parses scene text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
+        ron::from_str::<Scene>(text).map_err(|e| SceneError::Syntax {
+            file: file.to_string(),
+            line: e.span.start.line,
+            col: e.span.start.col,
+            message: e.code.to_string(),
+        })
+    }
+
+    /// Parses, applies `key=value` overrides and validates.
+    pub fn load(text: &str, file: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+        let scene = Scene::parse(text, file)?;
+        scene.validate(file)?;
+        if overrides.is_empty() {
+            return Ok(scene);
+        }
+        let scene =
+            overrides::apply(&scene, overrides).map_err(|(field, message)| SceneError::Field {
+                file: file.to_string(),
+                field,
+                message,
+            })?;
+        scene.validate(file)?;
+        Ok(scene)
+    }
+
+    /// Checks every value; the first problem found is returned.
+    pub fn validate(&self, file: &str) -> Result<(), SceneError> {
+        crate::validate::validate(self).map_err(|(field, message)| SceneError::Field {
+            file: file.to_string(),
+            field,
+            message,
+        })
+    }
+
+    /// The scene as RON text (every default filled in).
+    pub fn to_ron(&self) -> String {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .unwrap_or_else(|e| format!("/* could not serialise the scene: {e} */"))
+    }
+}

@@ -1,0 +1,709 @@
+//! A built simulation and its time step.
+//!
+//! [`Simulation::new`] turns a validated [`Scene`] into particles on their
+//! lattice, walls, the equation of state and the chosen physics terms;
+//! [`Simulation::step`] advances one kick-drift-kick step. The step is
+//! assembled from the terms the scene enables: the kernel and viscosity are
+//! chosen once per step by a `match` outside the particle loops (each
+//! combination is its own monomorphised pass), the contact pass runs only
+//! when there are walls, and the continuity or summation density is picked
+//! the same way.
+
+use crate::scene::*;
+use glam::DVec2;
+use serde::Serialize;
+use sph_boundary::{
+    BoundarySurface, BoxInterior, Circle, Contact, ContactSpec, HalfPlane, Polygon, Polyline,
+    Shape, Surface,
+};
+use sph_core::forces::{Fields, accelerations};
+use sph_core::viscosity::{alpha_for_nu, artificial_effective_nu};
+use sph_core::{
+    Artificial, Domain, Kernel, Laminar, NeighborList, PairViscosity, Particles, Tait,
+    TimeStepLimits, analytic::Poiseuille, density, integrate, with_kernel,
+};
+use sph_neighbors::{NeighborError, NeighborSearch};
+use std::time::{Duration, Instant};
+
+/// The viscous term a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Viscous {
+    /// Monaghan's artificial viscosity with the resolved `α`.
+    Artificial(Artificial),
+    /// Morris laminar viscosity.
+    Laminar(Laminar),
+}
+
+/// One wall's resolved contact law, for the summary.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct WallInfo {
+    /// Stiffness `k_s` (N/m per unit depth).
+    pub k_s: f64,
+    /// Damping `b_s`.
+    pub b_s: f64,
+    /// Natural frequency `sqrt(k_s/m)` (rad/s).
+    pub omega: f64,
+    /// Damping ratio.
+    pub zeta: f64,
+    /// Friction coefficient.
+    pub friction: f64,
+    /// Friction regularisation speed (m/s).
+    pub slip_eps: f64,
+    /// Contact radius (m).
+    pub contact_radius: f64,
+    /// Time-step limit this wall sets (s).
+    pub dt_limit: f64,
+}
+
+/// Quantities derived from the scene before the run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Derived {
+    /// Fluid particle count.
+    pub particles: usize,
+    /// Nominal lattice spacing `sqrt(area/N)` (m).
+    pub dx: f64,
+    /// Lattice spacing of each region along x and y (m).
+    pub region_spacing: Vec<[f64; 2]>,
+    /// Lattice rows of the first region across the channel.
+    pub rows: usize,
+    /// Smoothing length (m).
+    pub h: f64,
+    /// Kernel support radius (m).
+    pub support: f64,
+    /// Nominal particle mass `ρ0 dx²` (kg per metre of depth).
+    pub mass: f64,
+    /// The viscous term, with `α` resolved.
+    pub viscous: Viscous,
+    /// Kinematic viscosity of the run: `ν` of the laminar term, or the
+    /// effective `α h c_s / 8` of the artificial one (m²/s).
+    pub nu: f64,
+    /// Width of the channel across the flow (domain extent in y, m).
+    pub channel_width: f64,
+    /// Analytic steady peak velocity, where the scene has a reference (m/s).
+    pub expected_peak: Option<f64>,
+    /// Reynolds number `u_max L / ν` of the reference.
+    pub reynolds: Option<f64>,
+    /// Analytic settling time of the centre velocity (s).
+    pub expected_settling_time: Option<f64>,
+    /// The time-step limits at the start (with the expected peak velocity
+    /// and the body force as the speeds and accelerations).
+    pub limits: TimeStepLimits,
+    /// The limit that binds.
+    pub binding: sph_core::Limit,
+    /// `time.end / dt`.
+    pub predicted_steps: f64,
+    /// Each wall's contact law.
+    pub walls: Vec<WallInfo>,
+}
+
+/// Why a built simulation could not go on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// The neighbour search refused the positions (non-finite, or outside
+    /// the periodic range).
+    #[error("neighbour search failed: {0}")]
+    Neighbors(#[from] NeighborError),
+    /// A value became NaN or infinite.
+    #[error("non-finite {quantity} at particle {particle} (step {step}, t = {time:.6e} s)")]
+    NonFinite {
+        /// Which field.
+        quantity: &'static str,
+        /// Particle index.
+        particle: usize,
+        /// Step number.
+        step: u64,
+        /// Simulated time.
+        time: f64,
+    },
+    /// The step went to zero or below.
+    #[error("time step collapsed to {0:e} s")]
+    TimeStep(f64),
+}
+
+/// Wall-clock time spent in each phase of the step.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct PhaseTimes {
+    /// Neighbour list builds.
+    pub neighbors: f64,
+    /// Density (summation or continuity) and the equation of state.
+    pub density: f64,
+    /// Pressure, viscous and body forces.
+    pub forces: f64,
+    /// Wall contact.
+    pub contact: f64,
+    /// Kicks, drifts and the step-size reductions.
+    pub integration: f64,
+    /// Probes and outputs during the run.
+    pub probes: f64,
+}
+
+impl PhaseTimes {
+    /// Sum of all phases (s).
+    pub fn total(&self) -> f64 {
+        self.neighbors + self.density + self.forces + self.contact + self.integration + self.probes
+    }
+}
+
+fn secs(d: Duration) -> f64 {
+    d.as_secs_f64()
+}
+
+/// Running maxima that set the next step and feed the watchdog.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct Extremes {
+    /// `max |v|`.
+    pub v_max: f64,
+    /// `max |a|`.
+    pub a_max: f64,
+    /// `max c`.
+    pub c_max: f64,
+    /// `max |ρ/ρ0 − 1|`.
+    pub density_dev: f64,
+}
+
+/// A simulation ready to step.
+pub struct Simulation {
+    /// The scene, every default resolved.
+    pub scene: Scene,
+    /// Derived quantities.
+    pub derived: Derived,
+    /// Domain and periodic axes.
+    pub domain: Domain,
+    /// Fluid particles.
+    pub particles: Particles,
+    /// Boundary surfaces.
+    pub walls: Vec<BoundarySurface>,
+    /// Equation of state.
+    pub eos: Tait,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Time per phase so far.
+    pub phases: PhaseTimes,
+    /// The limits of the last step.
+    pub limits: TimeStepLimits,
+    /// Maxima after the last step.
+    pub extremes: Extremes,
+    /// Largest `max |ρ/ρ0 − 1|` seen over the run.
+    pub max_density_deviation: f64,
+    /// Deepest wall penetration seen, in units of `dx`.
+    pub max_penetration: f64,
+    /// Neighbour-list builds so far.
+    pub rebuilds: u64,
+    search: Box<dyn NeighborSearch>,
+    list: NeighborList,
+    /// Positions at the last list build (for the Verlet skin).
+    x_ref: Vec<DVec2>,
+    /// Radius the list is built with: support plus skin.
+    list_radius: f64,
+    /// Whether some particle has moved half the skin since the last build.
+    stale: bool,
+    body: DVec2,
+    contact_period: Option<f64>,
+}
+
+/// Fills the regions with a lattice; returns positions, masses, per-region
+/// spacings and the rows of the first region.
+fn lattice(scene: &Scene) -> (Vec<DVec2>, Vec<f64>, Vec<[f64; 2]>, usize) {
+    let rho0 = scene.material.rho0;
+    let area: f64 = scene
+        .fluid
+        .iter()
+        .map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1]))
+        .sum();
+    let target = match scene.resolution {
+        Resolution::Particles(n) => (area / n as f64).sqrt(),
+        Resolution::Spacing(dx) => dx,
+    };
+    let mut x = Vec::new();
+    let mut m = Vec::new();
+    let mut spacing = Vec::new();
+    let mut rows = 0;
+    for (k, r) in scene.fluid.iter().enumerate() {
+        let w = r.max[0] - r.min[0];
+        let hgt = r.max[1] - r.min[1];
+        let nx = ((w / target).round() as usize).max(1);
+        let ny = ((hgt / target).round() as usize).max(1);
+        let (dx, dy) = (w / nx as f64, hgt / ny as f64);
+        if k == 0 {
+            rows = ny;
+        }
+        spacing.push([dx, dy]);
+        for j in 0..ny {
+            for i in 0..nx {
+                x.push(DVec2::new(
+                    r.min[0] + (i as f64 + 0.5) * dx,
+                    r.min[1] + (j as f64 + 0.5) * dy,
+                ));
+                m.push(rho0 * dx * dy);
+            }
+        }
+    }
+    (x, m, spacing, rows)
+}
+
+fn dvec(p: [f64; 2]) -> DVec2 {
+    DVec2::new(p[0], p[1])
+}
+
+/// Builds a shape (validated scenes only).
+fn shape(spec: &ShapeSpec) -> Shape {
+    match spec {
+        ShapeSpec::Plane { point, normal } => {
+            Shape::HalfPlane(HalfPlane::new(dvec(*point), dvec(*normal)))
+        }
+        ShapeSpec::Circle {
+            center,
+            radius,
+            fluid_inside,
+        } => Shape::Circle(Circle {
+            center: dvec(*center),
+            radius: *radius,
+            fluid_inside: *fluid_inside,
+        }),
+        ShapeSpec::Box { min, max } => Shape::Box(BoxInterior {
+            min: dvec(*min),
+            max: dvec(*max),
+        }),
+        ShapeSpec::Polygon {
+            vertices,
+            fluid_inside,
+        } => Shape::Polygon(
+            Polygon::new(vertices.iter().map(|v| dvec(*v)).collect(), *fluid_inside)
+                .expect("validated polygon"),
+        ),
+        ShapeSpec::Polyline { vertices } => Shape::Polyline(
+            Polyline::new(vertices.iter().map(|v| dvec(*v)).collect()).expect("validated polyline"),
+        ),
+    }
+}
+
+impl Simulation {
+    /// Builds the run of a validated scene.
+    pub fn new(scene: &Scene) -> Result<Self, StepError> {
+        let scene = scene.clone();
+        let (x, masses, region_spacing, rows) = lattice(&scene);
+        let n = x.len();
+        let area: f64 = scene
+            .fluid
+            .iter()
+            .map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1]))
+            .sum();
+        let dx = (area / n as f64).sqrt();
+        let h = scene.h_over_dx * dx;
+        let support = h * scene.kernel.support_factor();
+        let mat = scene.material;
+        let rho0 = mat.rho0;
+        let mass = rho0 * dx * dx;
+        let eos = Tait {
+            rho0,
+            c0: mat.sound_speed,
+            gamma: mat.gamma,
+            background: mat.background_pressure,
+        };
+        let c0 = mat.sound_speed;
+        let (viscous, nu) = match scene.viscosity {
+            ViscositySpec::Artificial { alpha, beta } => (
+                Viscous::Artificial(Artificial { alpha, beta }),
+                artificial_effective_nu(alpha, h, c0),
+            ),
+            ViscositySpec::ArtificialForNu { nu, beta } => (
+                Viscous::Artificial(Artificial {
+                    alpha: alpha_for_nu(nu, h, c0),
+                    beta,
+                }),
+                nu,
+            ),
+            ViscositySpec::Laminar { nu } => (Viscous::Laminar(Laminar { nu }), nu),
+        };
+        let mut walls = Vec::new();
+        let mut infos = Vec::new();
+        for w in &scene.walls {
+            let spec = match w.contact {
+                ContactLaw::Stiffness { k_s, b_s } => ContactSpec::Stiffness { k_s, b_s },
+                ContactLaw::Frequency { omega, zeta } => ContactSpec::Frequency { omega, zeta },
+                ContactLaw::Acoustic { ratio, zeta } => ContactSpec::Frequency {
+                    omega: ratio * c0 / h,
+                    zeta,
+                },
+            };
+            let slip_eps = w.slip_eps.unwrap_or(1e-3 * c0);
+            let radius = w.contact_radius.unwrap_or(0.5 * dx);
+            let contact = Contact::new(spec, mass)
+                .with_friction(w.friction, slip_eps)
+                .with_radius(radius);
+            let mut surface = BoundarySurface::fixed(shape(&w.shape), contact);
+            surface.velocity = dvec(w.velocity);
+            infos.push(WallInfo {
+                k_s: contact.k_s,
+                b_s: contact.b_s,
+                omega: contact.natural_frequency(mass),
+                zeta: contact.damping_ratio(mass),
+                friction: w.friction,
+                slip_eps,
+                contact_radius: radius,
+                dt_limit: contact.max_time_step(mass, scene.timestep.contact),
+            });
+            walls.push(surface);
+        }
+        let contact_period = walls
+            .iter()
+            .map(|w| w.contact.max_time_step(mass, 1.0))
+            .reduce(f64::min);
+        let domain = Domain::new(
+            dvec(scene.domain.min),
+            dvec(scene.domain.max),
+            scene.domain.periodic,
+        );
+        let channel_width = scene.domain.max[1] - scene.domain.min[1];
+        let reference = match scene.reference {
+            Reference::Poiseuille => Some(Poiseuille {
+                width: channel_width,
+                force: scene.body_force[0],
+                nu,
+            }),
+            Reference::None => None,
+        };
+        let expected_peak = reference.map(|r| r.peak());
+        let body = dvec(scene.body_force);
+        let limits = scene.timestep.limits(
+            h,
+            c0,
+            expected_peak.unwrap_or(0.0).abs(),
+            nu,
+            body.length(),
+            contact_period,
+        );
+        let predicted_steps = scene.time.end / limits.dt();
+        let derived = Derived {
+            particles: n,
+            dx,
+            region_spacing,
+            rows,
+            h,
+            support,
+            mass,
+            viscous,
+            nu,
+            channel_width,
+            expected_peak,
+            reynolds: reference.map(|r| r.reynolds()),
+            expected_settling_time: reference.map(|r| r.settling_time(scene.time.settle_band)),
+            limits,
+            binding: limits.binding(),
+            predicted_steps,
+            walls: infos,
+        };
+        let mut particles = Particles::at_rest(x, mass, rho0);
+        particles.m = masses;
+        let list_radius = support * (1.0 + scene.neighbor_skin);
+        let mut sim = Simulation {
+            search: scene.neighbors.make(),
+            scene,
+            derived,
+            domain,
+            particles,
+            walls,
+            eos,
+            time: 0.0,
+            steps: 0,
+            phases: PhaseTimes::default(),
+            limits,
+            extremes: Extremes::default(),
+            max_density_deviation: 0.0,
+            max_penetration: 0.0,
+            rebuilds: 0,
+            list: NeighborList::default(),
+            x_ref: Vec::new(),
+            list_radius,
+            stale: true,
+            body,
+            contact_period,
+        };
+        sim.evaluate(0.0)?;
+        sim.reduce()?;
+        Ok(sim)
+    }
+
+    /// The neighbour list of the current positions.
+    pub fn neighbor_list(&self) -> &NeighborList {
+        &self.list
+    }
+
+    /// Advances one step; the size comes from the time-step rule, cut so
+    /// as not to pass `t_max`.
+    pub fn step(&mut self, t_max: f64) -> Result<f64, StepError> {
+        let e = self.extremes;
+        let limits = self.scene.timestep.limits(
+            self.derived.h,
+            e.c_max,
+            e.v_max,
+            self.derived.nu,
+            e.a_max,
+            self.contact_period,
+        );
+        self.limits = limits;
+        let mut dt = limits.dt();
+        if t_max > self.time {
+            dt = dt.min(t_max - self.time);
+        }
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(StepError::TimeStep(dt));
+        }
+        let half = 0.5 * dt;
+        let t0 = Instant::now();
+        {
+            let p = &mut self.particles;
+            integrate::kick(&mut p.v, &p.a, half);
+            if self.scene.density == DensityMode::Continuity {
+                integrate::kick_density(&mut p.rho, &p.drho, half);
+            }
+            integrate::drift(&mut p.x, &p.v, dt, &self.domain);
+            integrate::predict(&mut p.v_eval, &p.v, &p.a, half);
+        }
+        for w in &mut self.walls {
+            w.advance(dt);
+        }
+        self.phases.integration += secs(t0.elapsed());
+        self.evaluate(half)?;
+        let t1 = Instant::now();
+        {
+            let p = &mut self.particles;
+            integrate::kick(&mut p.v, &p.a, half);
+        }
+        self.time += dt;
+        self.steps += 1;
+        let r = self.reduce();
+        self.phases.integration += secs(t1.elapsed());
+        r?;
+        Ok(dt)
+    }
+
+    /// Neighbours, density, pressure and accelerations at the current
+    /// positions and `v_eval`; `half` is the half step used to complete the
+    /// continuity density.
+    fn evaluate(&mut self, half: f64) -> Result<(), StepError> {
+        let h = self.derived.h;
+        let kind = self.scene.kernel;
+        match self.derived.viscous {
+            Viscous::Artificial(v) => with_kernel!(kind, h, |k| self.evaluate_with(&k, &v, half)),
+            Viscous::Laminar(v) => with_kernel!(kind, h, |k| self.evaluate_with(&k, &v, half)),
+        }
+    }
+
+    fn evaluate_with<K: Kernel, V: PairViscosity>(
+        &mut self,
+        kernel: &K,
+        visc: &V,
+        half: f64,
+    ) -> Result<(), StepError> {
+        let t0 = Instant::now();
+        if self.stale {
+            self.search.build(
+                &self.particles.x,
+                self.list_radius,
+                &self.domain,
+                &mut self.list,
+            )?;
+            self.x_ref.clone_from(&self.particles.x);
+            self.rebuilds += 1;
+            self.stale = false;
+        }
+        let t1 = Instant::now();
+        self.phases.neighbors += secs(t1 - t0);
+        let p = &mut self.particles;
+        match self.scene.density {
+            DensityMode::Summation => {
+                density::summation(kernel, &self.list, &self.domain, &p.x, &p.m, &mut p.rho)
+            }
+            DensityMode::Continuity => {
+                density::continuity_rate(
+                    kernel,
+                    &self.list,
+                    &self.domain,
+                    &p.x,
+                    &p.v_eval,
+                    &p.m,
+                    &mut p.drho,
+                );
+                integrate::kick_density(&mut p.rho, &p.drho, half);
+            }
+        }
+        self.eos.apply(&p.rho, &mut p.p, &mut p.c);
+        let t2 = Instant::now();
+        self.phases.density += secs(t2 - t1);
+        accelerations(
+            kernel,
+            visc,
+            &self.list,
+            &self.domain,
+            Fields {
+                x: &p.x,
+                v: &p.v_eval,
+                rho: &p.rho,
+                p: &p.p,
+                c: &p.c,
+                m: &p.m,
+            },
+            self.body,
+            &mut p.a,
+        );
+        let t3 = Instant::now();
+        self.phases.forces += secs(t3 - t2);
+        if !self.walls.is_empty() {
+            self.contact(2.0 * half);
+            self.phases.contact += secs(t3.elapsed());
+        }
+        Ok(())
+    }
+
+    /// Adds wall contact accelerations `f_c / m` (25)–(28) for a step `dt`
+    /// (friction capped at the stick limit, see `Contact::force_stepped`).
+    fn contact(&mut self, dt: f64) {
+        use rayon::prelude::*;
+        let walls = &self.walls;
+        let p = &mut self.particles;
+        let (x, v, m) = (&p.x, &p.v_eval, &p.m);
+        let inv_dx = 1.0 / self.derived.dx;
+        let deepest =
+            p.a.par_iter_mut()
+                .with_min_len(512)
+                .enumerate()
+                .map(|(i, a)| {
+                    let mut f = DVec2::ZERO;
+                    let mut pen: f64 = 0.0;
+                    for w in walls {
+                        let proj = w.project(x[i]);
+                        let delta = w.contact.radius - proj.distance;
+                        if delta > 0.0 {
+                            f += w.contact.force_stepped(&proj, v[i] - w.velocity, m[i], dt);
+                            pen = pen.max(-proj.distance);
+                        }
+                    }
+                    *a += f / m[i];
+                    pen * inv_dx
+                })
+                .reduce(|| 0.0, f64::max);
+        self.max_penetration = self.max_penetration.max(deepest);
+    }
+
+    /// Maxima of speed, acceleration, sound speed and density deviation,
+    /// with the non-finite check.
+    fn reduce(&mut self) -> Result<(), StepError> {
+        use rayon::prelude::*;
+        let p = &self.particles;
+        let inv_rho0 = 1.0 / self.eos.rho0;
+        let skin = self.list_radius - self.derived.support;
+        let moved2 = 0.25 * skin * skin;
+        let domain = &self.domain;
+        let x_ref = &self.x_ref;
+        let stale = (0..p.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .any(|i| domain.min_image(p.x[i] - x_ref[i]).length_squared() >= moved2);
+        let (e, finite) = (0..p.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|i| {
+                let e = Extremes {
+                    v_max: p.v[i].length(),
+                    a_max: p.a[i].length(),
+                    c_max: p.c[i],
+                    density_dev: (p.rho[i] * inv_rho0 - 1.0).abs(),
+                };
+                // f64::max drops NaN, so finiteness is tracked on its own.
+                let ok =
+                    p.x[i].is_finite() && (e.v_max + e.a_max + e.c_max + e.density_dev).is_finite();
+                (e, ok)
+            })
+            .reduce(
+                || (Extremes::default(), true),
+                |(a, fa), (b, fb)| {
+                    (
+                        Extremes {
+                            v_max: a.v_max.max(b.v_max),
+                            a_max: a.a_max.max(b.a_max),
+                            c_max: a.c_max.max(b.c_max),
+                            density_dev: a.density_dev.max(b.density_dev),
+                        },
+                        fa && fb,
+                    )
+                },
+            );
+        if !finite {
+            return Err(self.first_non_finite());
+        }
+        self.stale = stale;
+        self.extremes = e;
+        self.max_density_deviation = self.max_density_deviation.max(e.density_dev);
+        Ok(())
+    }
+
+    fn first_non_finite(&self) -> StepError {
+        let p = &self.particles;
+        for i in 0..p.len() {
+            for (quantity, ok) in [
+                ("position", p.x[i].is_finite()),
+                ("velocity", p.v[i].is_finite()),
+                ("acceleration", p.a[i].is_finite()),
+                ("density", p.rho[i].is_finite()),
+            ] {
+                if !ok {
+                    return StepError::NonFinite {
+                        quantity,
+                        particle: i,
+                        step: self.steps,
+                        time: self.time,
+                    };
+                }
+            }
+        }
+        StepError::NonFinite {
+            quantity: "sound speed",
+            particle: 0,
+            step: self.steps,
+            time: self.time,
+        }
+    }
+
+    /// Total contact force of each wall on the fluid, split into the part
+    /// along the wall's normal and the tangential (friction) part, summed
+    /// in particle order (N per metre of depth).
+    pub fn wall_forces(&self) -> Vec<[f64; 2]> {
+        let p = &self.particles;
+        self.walls
+            .iter()
+            .map(|w| {
+                let (mut fn_sum, mut ft_sum) = (0.0, 0.0);
+                for i in 0..p.len() {
+                    let proj = w.project(p.x[i]);
+                    let f = w.contact.force(&proj, p.v_eval[i] - w.velocity);
+                    let fnormal = f.dot(proj.normal);
+                    fn_sum += fnormal;
+                    ft_sum += (f - fnormal * proj.normal).x;
+                }
+                [fn_sum, ft_sum]
+            })
+            .collect()
+    }
+
+    /// Particles that have left the fluid's space: past a wall by more than
+    /// half a spacing, or outside the domain along an open axis.
+    pub fn particles_outside(&self) -> usize {
+        let tol = 0.5 * self.derived.dx;
+        self.particles
+            .x
+            .iter()
+            .filter(|x| {
+                let past_wall = self.walls.iter().any(|w| w.signed_distance(**x) < -tol);
+                let out = (0..2).any(|a| {
+                    !self.domain.periodic[a]
+                        && (x[a] < self.domain.min[a] - tol || x[a] > self.domain.max[a] + tol)
+                });
+                past_wall || out
+            })
+            .count()
+    }
+}
