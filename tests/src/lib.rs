@@ -1,1 +1,36 @@
-//! End-to-end tests live in `tests/tests/`; this library is empty.
+//! Helpers shared by the end-to-end tests in `tests/tests/`.
+
+use sph_run::{RunOptions, Scene, Summary};
+use std::path::PathBuf;
+
+/// A fresh, empty folder under the system temp dir.
+pub fn temp_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "sph-test-{tag}-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// A built-in case with `key=value` overrides.
+pub fn case(name: &str, overrides: &[&str]) -> Scene {
+    let text = sph_run::cases::get(name).expect("built-in case");
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scene::load(text, name, &o).expect("valid scene")
+}
+
+/// Runs a scene quietly into a temp folder.
+pub fn run(scene: &Scene, tag: &str) -> (Summary, PathBuf) {
+    let out = temp_dir(tag);
+    let summary = sph_run::run(
+        scene,
+        &RunOptions {
+            out: out.clone(),
+            progress: false,
+        },
+    )
+    .expect("run completes");
+    (summary, out)
+}

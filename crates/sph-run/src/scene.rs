@@ -383,7 +383,6 @@ impl Default for OutputSpec {
     }
 }
 
-
 /// Why a scene was refused.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SceneError {

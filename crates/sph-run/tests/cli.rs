@@ -1,0 +1,269 @@
+//! The `sph` binary: bad scenes are refused with their field named, exit
+//! code 2 and nothing written; a good run writes every output whole.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn sph() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sph"))
+}
+
+fn temp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sph-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A valid small scene with `edit` applied to its text.
+fn scene_text(edit: impl Fn(String) -> String) -> String {
+    let base = r#"Scene(
+    name: "mini",
+    domain: DomainSpec(min: (0.0, 0.0), max: (0.02, 0.01), periodic: (true, false)),
+    fluid: [Region(min: (0.0, 0.0), max: (0.02, 0.01))],
+    resolution: particles(200),
+    kernel: cubic_spline,
+    h_over_dx: 1.3,
+    walls: [
+        WallSpec(shape: plane(point: (0.0, 0.0), normal: (0.0, 1.0)), friction: 0.5),
+        WallSpec(shape: plane(point: (0.0, 0.01), normal: (0.0, -1.0)), friction: 0.5),
+    ],
+    material: Material(background_pressure: 1000.0),
+    time: TimeSpec(end: 0.005),
+)
+"#;
+    edit(base.to_string())
+}
+
+#[test]
+fn bad_scenes_are_refused_with_their_field_named() {
+    let dir = temp("bad");
+    // (what is wrong, edit of the good scene, fragment the error must show)
+    let cases: Vec<(&str, Box<dyn Fn(String) -> String>, &str)> = vec![
+        (
+            "syntax",
+            Box::new(|s| s.replace("h_over_dx: 1.3,", "h_over_dx: 1.3")),
+            "scene.ron:8:5: Expected comma",
+        ),
+        (
+            "negative count",
+            Box::new(|s| s.replace("particles(200)", "particles(-5)")),
+            "scene.ron:5:",
+        ),
+        (
+            "zero particles",
+            Box::new(|s| s.replace("particles(200)", "particles(0)")),
+            "field `resolution`",
+        ),
+        (
+            "zero-width channel",
+            Box::new(|s| s.replace("max: (0.02, 0.01), periodic", "max: (0.02, 0.0), periodic")),
+            "field `domain.max`",
+        ),
+        (
+            "NaN",
+            Box::new(|s| s.replace("h_over_dx: 1.3", "h_over_dx: NaN")),
+            "field `h_over_dx`: must be a finite number",
+        ),
+        (
+            "fluid outside the domain",
+            Box::new(|s| s.replace("max: (0.02, 0.01))]", "max: (0.03, 0.01))]")),
+            "field `fluid[0]`",
+        ),
+        (
+            "open axis without a wall",
+            Box::new(|s| {
+                let start = s.find("walls: [").unwrap();
+                let end = s.find("],\n    material").unwrap();
+                format!("{}walls: [{}", &s[..start], &s[end..])
+            }),
+            "field `walls`: the y axis is not periodic",
+        ),
+        (
+            "unknown kernel",
+            Box::new(|s| s.replace("kernel: cubic_spline", "kernel: gaussian")),
+            "scene.ron:6:",
+        ),
+        (
+            "h/dx out of range",
+            Box::new(|s| s.replace("h_over_dx: 1.3", "h_over_dx: 5.0")),
+            "field `h_over_dx`: 5 is outside",
+        ),
+        (
+            "too many particles",
+            Box::new(|s| s.replace("particles(200)", "particles(4000000000)")),
+            "GiB",
+        ),
+        (
+            "unknown field",
+            Box::new(|s| s.replace("kernel: cubic_spline", "kernal: cubic_spline")),
+            "scene.ron:6:",
+        ),
+        (
+            "negative friction",
+            Box::new(|s| s.replacen("friction: 0.5", "friction: -0.5", 1)),
+            "field `walls[0].friction`: must not be negative",
+        ),
+        (
+            "domain too short for the kernel",
+            Box::new(|s| s.replace("particles(200)", "particles(3)")),
+            "field `domain`",
+        ),
+    ];
+    for (what, edit, fragment) in cases {
+        let file = dir.join("scene.ron");
+        std::fs::write(&file, scene_text(edit)).unwrap();
+        for sub in ["check", "run"] {
+            let out = dir.join(format!("out-{sub}"));
+            let mut cmd = sph();
+            cmd.arg(sub).arg(&file);
+            if sub == "run" {
+                cmd.arg("--out").arg(&out).arg("--quiet");
+            }
+            let o = cmd.output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{what} ({sub}): {err}");
+            assert!(
+                err.contains(fragment),
+                "{what} ({sub}): `{err}` lacks `{fragment}`"
+            );
+            assert!(!err.contains("panicked"), "{what}: {err}");
+            assert!(
+                !out.exists(),
+                "{what}: a refused scene wrote {}",
+                out.display()
+            );
+        }
+    }
+    // A bad override names its key; a missing file is named.
+    let file = dir.join("scene.ron");
+    std::fs::write(&file, scene_text(|s| s)).unwrap();
+    let o = sph()
+        .args(["check"])
+        .arg(&file)
+        .args(["--set", "time.ned=1"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("field `time.ned`"));
+    let o = sph().args(["check", "no/such/scene.ron"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no/such/scene.ron"));
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+fn header(path: &Path) -> String {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap_or("")
+        .to_string()
+}
+
+#[test]
+fn a_run_writes_every_output_whole() {
+    let dir = temp("good");
+    let file = dir.join("scene.ron");
+    std::fs::write(
+        &file,
+        scene_text(|s| {
+            s.replace(
+                "time: TimeSpec(end: 0.005)",
+                "time: TimeSpec(end: 0.005),\n    output: OutputSpec(vtk_interval: Some(0.0025))",
+            )
+        }),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = sph()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(header(&out.join("profile.csv")), "y,u_mean,count");
+    assert_eq!(header(&out.join("pressure.csv")), "y,p_mean,count");
+    assert_eq!(
+        header(&out.join("timeseries.csv")),
+        "t,u_centre,kinetic_energy,max_density_deviation"
+    );
+    assert_eq!(header(&out.join("particles.csv")), "id,x,y,vx,vy,rho,p,m");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "completed");
+    let n = summary["derived"]["particles"].as_u64().unwrap();
+    let rows = std::fs::read_to_string(out.join("particles.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows as u64, n + 1);
+    for key in [
+        "neighbors",
+        "density",
+        "forces",
+        "contact",
+        "integration",
+        "probes",
+    ] {
+        assert!(summary["phases"][key].as_f64().unwrap() >= 0.0, "{key}");
+    }
+    assert!(summary["scene"]["timestep"]["cfl"].as_f64().unwrap() > 0.0);
+    for svg in ["profile.svg", "settling.svg"] {
+        let text = std::fs::read_to_string(out.join(svg)).unwrap();
+        assert!(
+            text.starts_with("<svg") && text.trim_end().ends_with("</svg>"),
+            "{svg}"
+        );
+    }
+    // VTK: frames at 0, 0.0025 and 0.005 s, and the collection naming them.
+    let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 3, "{pvd}");
+    assert!(out.join("vtk/frame_00002.vtu").is_file());
+    // No temporary files are left behind.
+    for e in std::fs::read_dir(&out).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.contains(".tmp-"), "left {name}");
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn unwritable_output_folder_is_refused_before_the_run() {
+    let dir = temp("ro");
+    let blocker = dir.join("file");
+    std::fs::write(&blocker, "not a folder").unwrap();
+    let o = sph()
+        .args(["run", "tube", "--quiet", "--out"])
+        .arg(blocker.join("sub"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("file/sub"), "{err}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn cases_and_check_describe_the_run() {
+    let o = sph().arg("cases").output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("tube") && text.contains("poiseuille"));
+    let o = sph().args(["check", "poiseuille"]).output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("Viscous binds"), "{text}");
+    assert!(text.contains("peak 1.2500e-5 m/s"), "{text}");
+    let o = sph()
+        .args(["check", "--particles", "3000", "tube"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("particles    3003") || text.contains("particles    30"),
+        "{text}"
+    );
+}

@@ -1,0 +1,52 @@
+//! Same scene, same result: every neighbour strategy and any thread count
+//! give bit-identical particle states.
+
+use sph_run::Simulation;
+use sph_tests::case;
+
+fn state(scene: &sph_run::Scene, steps: usize) -> Vec<(u64, u64, u64, u64, u64)> {
+    let mut sim = Simulation::new(scene).expect("builds");
+    for _ in 0..steps {
+        sim.step(f64::INFINITY).expect("steps");
+    }
+    let p = &sim.particles;
+    (0..p.len())
+        .map(|i| {
+            (
+                p.x[i].x.to_bits(),
+                p.x[i].y.to_bits(),
+                p.v[i].x.to_bits(),
+                p.v[i].y.to_bits(),
+                p.rho[i].to_bits(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn strategies_and_threads_agree_bit_for_bit() {
+    // Enough steps for several neighbour-list rebuilds (forced by a zero
+    // skin) and for wall contact and friction to act.
+    let base = case(
+        "tube",
+        &[
+            "resolution.particles=400",
+            "neighbor_skin=0",
+            "body_force=[2000, 0]",
+        ],
+    );
+    let reference = state(&base, 300);
+    for strategy in ["bvh", "brute"] {
+        let mut s = base.clone();
+        s.neighbors = strategy.parse().unwrap();
+        assert!(state(&s, 300) == reference, "{strategy} differs from grid");
+    }
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let got = pool.install(|| state(&base, 300));
+        assert!(got == reference, "{threads} threads differ");
+    }
+}
