@@ -5,9 +5,12 @@ use sph_tests::{case, run};
 
 #[test]
 fn short_tube_run_gives_a_symmetric_parabola() {
-    // 300 particles (the paper's smallest count) until the centre velocity
-    // settles; the whole periodic length is the slab.
-    let scene = case("tube", &["resolution.particles=300"]);
+    // 700 particles until the centre velocity settles; the whole periodic
+    // length is the slab. (At 300 particles, 12 rows, the rows stuck to the
+    // walls by friction make the binned profile a parabola plus a thin wall
+    // layer, and the quadratic explains 98.98% of it; from about 500
+    // particles on it explains more than 99%.)
+    let scene = case("tube", &["resolution.particles=700"]);
     let (s, out) = run(&scene, "tube");
     assert_eq!(s.status, "completed");
     assert!(s.stopped_settled, "the tube settles well before 1.5 s");

@@ -48,6 +48,25 @@ impl Tait {
         self.rho0 * ((p - self.background) / self.k() + 1.0).powf(1.0 / self.gamma)
     }
 
+    /// Pressure and sound speed at density `rho`, with the exact and cheap
+    /// integer-power path for `γ = 7`.
+    #[inline(always)]
+    pub fn state(&self, rho: f64) -> (f64, f64) {
+        let s = rho / self.rho0;
+        if self.gamma == 7.0 {
+            let s3 = s * s * s;
+            (
+                self.k() * (s3 * s3 * s - 1.0) + self.background,
+                self.c0 * s3,
+            )
+        } else {
+            (
+                self.k() * (s.powf(self.gamma) - 1.0) + self.background,
+                self.c0 * s.powf(0.5 * (self.gamma - 1.0)),
+            )
+        }
+    }
+
     /// Fills pressures and sound speeds from densities.
     pub fn apply(&self, rho: &[f64], p: &mut [f64], c: &mut [f64]) {
         let k = self.k();

@@ -12,6 +12,7 @@
 //! - [`forces`]: the momentum equation (13) in its symmetric `p/ρ²` form with
 //!   a viscous pair term and a body force, as one gather pass.
 //! - [`integrate`]: kick-drift-kick leapfrog.
+//! - [`fused`]: the same step as three fused passes, for the step loop.
 //! - [`timestep`]: the time-step rule and which of its limits binds.
 //! - [`analytic`]: plane Poiseuille and Couette flows, the references runs
 //!   are checked against.
@@ -25,6 +26,7 @@ pub mod analytic;
 pub mod density;
 pub mod eos;
 pub mod forces;
+pub mod fused;
 pub mod integrate;
 pub mod kernel;
 mod par;

@@ -23,6 +23,8 @@ pub struct Particles {
     pub p: Vec<f64>,
     /// Local sound speeds `c_i = sqrt(dp/dρ)` (m/s).
     pub c: Vec<f64>,
+    /// `p_i / ρ_i²`, kept by the density pass for the force pass.
+    pub pr2: Vec<f64>,
     /// Masses `m_i` (kg per unit depth).
     pub m: Vec<f64>,
     /// Stable identifiers (the index at creation), kept through reorderings.
@@ -42,6 +44,7 @@ impl Particles {
             drho: vec![0.0; n],
             p: vec![0.0; n],
             c: vec![0.0; n],
+            pr2: vec![0.0; n],
             m: vec![mass; n],
             id: (0..n as u32).collect(),
         }
@@ -81,6 +84,7 @@ impl Particles {
                 + self.drho.capacity()
                 + self.p.capacity()
                 + self.c.capacity()
+                + self.pr2.capacity()
                 + self.m.capacity())
                 * size_of::<f64>()
             + self.id.capacity() * size_of::<u32>()

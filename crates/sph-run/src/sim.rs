@@ -16,11 +16,11 @@ use sph_boundary::{
     BoundarySurface, BoxInterior, Circle, Contact, ContactSpec, HalfPlane, Polygon, Polyline,
     Shape, Surface,
 };
-use sph_core::forces::{Fields, accelerations};
+use sph_core::fused::{self, ForceFields};
 use sph_core::viscosity::{alpha_for_nu, artificial_effective_nu};
 use sph_core::{
     Artificial, Domain, Kernel, Laminar, NeighborList, PairViscosity, Particles, Tait,
-    TimeStepLimits, analytic::Poiseuille, density, integrate, with_kernel,
+    TimeStepLimits, analytic::Poiseuille, with_kernel,
 };
 use sph_neighbors::{NeighborError, NeighborSearch};
 use std::time::{Duration, Instant};
@@ -192,6 +192,8 @@ pub struct Simulation {
     pub max_penetration: f64,
     /// Neighbour-list builds so far.
     pub rebuilds: u64,
+    /// Wall contact accelerations of the current evaluation.
+    contact_acc: Vec<DVec2>,
     search: Box<dyn NeighborSearch>,
     list: NeighborList,
     /// Positions at the last list build (for the Verlet skin).
@@ -415,6 +417,7 @@ impl Simulation {
             max_density_deviation: 0.0,
             max_penetration: 0.0,
             rebuilds: 0,
+            contact_acc: Vec::new(),
             list: NeighborList::default(),
             x_ref: Vec::new(),
             list_radius,
@@ -423,7 +426,6 @@ impl Simulation {
             contact_period,
         };
         sim.evaluate(0.0)?;
-        sim.reduce()?;
         Ok(sim)
     }
 
@@ -454,30 +456,31 @@ impl Simulation {
         }
         let half = 0.5 * dt;
         let t0 = Instant::now();
-        {
-            let p = &mut self.particles;
-            integrate::kick(&mut p.v, &p.a, half);
-            if self.scene.density == DensityMode::Continuity {
-                integrate::kick_density(&mut p.rho, &p.drho, half);
-            }
-            integrate::drift(&mut p.x, &p.v, dt, &self.domain);
-            integrate::predict(&mut p.v_eval, &p.v, &p.a, half);
+        let p = &mut self.particles;
+        let (moved2, finite) = fused::begin_step(
+            &mut p.x,
+            &mut p.v,
+            &mut p.v_eval,
+            &mut p.rho,
+            &p.a,
+            &p.drho,
+            &self.x_ref,
+            self.scene.density == DensityMode::Continuity,
+            dt,
+            &self.domain,
+        );
+        if !finite {
+            return Err(self.first_non_finite());
         }
+        let skin = self.list_radius - self.derived.support;
+        self.stale = moved2 >= 0.25 * skin * skin;
         for w in &mut self.walls {
             w.advance(dt);
         }
         self.phases.integration += secs(t0.elapsed());
         self.evaluate(half)?;
-        let t1 = Instant::now();
-        {
-            let p = &mut self.particles;
-            integrate::kick(&mut p.v, &p.a, half);
-        }
         self.time += dt;
         self.steps += 1;
-        let r = self.reduce();
-        self.phases.integration += secs(t1.elapsed());
-        r?;
         Ok(dt)
     }
 
@@ -514,131 +517,127 @@ impl Simulation {
         let t1 = Instant::now();
         self.phases.neighbors += secs(t1 - t0);
         let p = &mut self.particles;
-        match self.scene.density {
-            DensityMode::Summation => {
-                density::summation(kernel, &self.list, &self.domain, &p.x, &p.m, &mut p.rho)
-            }
-            DensityMode::Continuity => {
-                density::continuity_rate(
-                    kernel,
-                    &self.list,
-                    &self.domain,
-                    &p.x,
-                    &p.v_eval,
-                    &p.m,
-                    &mut p.drho,
-                );
-                integrate::kick_density(&mut p.rho, &p.drho, half);
-            }
-        }
-        self.eos.apply(&p.rho, &mut p.p, &mut p.c);
+        let dm = match self.scene.density {
+            DensityMode::Summation => fused::summation_and_pressure(
+                kernel,
+                &self.list,
+                &self.domain,
+                &p.x,
+                &p.m,
+                &self.eos,
+                &mut p.rho,
+                &mut p.p,
+                &mut p.c,
+                &mut p.pr2,
+            ),
+            DensityMode::Continuity => fused::continuity_and_pressure(
+                kernel,
+                &self.list,
+                &self.domain,
+                &p.x,
+                &p.v_eval,
+                &p.m,
+                &self.eos,
+                half,
+                &mut p.drho,
+                &mut p.rho,
+                &mut p.p,
+                &mut p.c,
+                &mut p.pr2,
+            ),
+        };
         let t2 = Instant::now();
         self.phases.density += secs(t2 - t1);
-        accelerations(
-            kernel,
-            visc,
-            &self.list,
-            &self.domain,
-            Fields {
-                x: &p.x,
-                v: &p.v_eval,
-                rho: &p.rho,
-                p: &p.p,
-                c: &p.c,
-                m: &p.m,
-            },
-            self.body,
-            &mut p.a,
-        );
-        let t3 = Instant::now();
-        self.phases.forces += secs(t3 - t2);
-        if !self.walls.is_empty() {
-            self.contact(2.0 * half);
-            self.phases.contact += secs(t3.elapsed());
-        }
-        Ok(())
-    }
-
-    /// Adds wall contact accelerations `f_c / m` (25)–(28) for a step `dt`
-    /// (friction capped at the stick limit, see `Contact::force_stepped`).
-    fn contact(&mut self, dt: f64) {
-        use rayon::prelude::*;
-        let walls = &self.walls;
-        let p = &mut self.particles;
-        let (x, v, m) = (&p.x, &p.v_eval, &p.m);
-        let inv_dx = 1.0 / self.derived.dx;
-        let deepest =
-            p.a.par_iter_mut()
-                .with_min_len(512)
-                .enumerate()
-                .map(|(i, a)| {
-                    let mut f = DVec2::ZERO;
-                    let mut pen: f64 = 0.0;
-                    for w in walls {
-                        let proj = w.project(x[i]);
-                        let delta = w.contact.radius - proj.distance;
-                        if delta > 0.0 {
-                            f += w.contact.force_stepped(&proj, v[i] - w.velocity, m[i], dt);
-                            pen = pen.max(-proj.distance);
-                        }
-                    }
-                    *a += f / m[i];
-                    pen * inv_dx
-                })
-                .reduce(|| 0.0, f64::max);
-        self.max_penetration = self.max_penetration.max(deepest);
-    }
-
-    /// Maxima of speed, acceleration, sound speed and density deviation,
-    /// with the non-finite check.
-    fn reduce(&mut self) -> Result<(), StepError> {
-        use rayon::prelude::*;
-        let p = &self.particles;
-        let inv_rho0 = 1.0 / self.eos.rho0;
-        let skin = self.list_radius - self.derived.support;
-        let moved2 = 0.25 * skin * skin;
-        let domain = &self.domain;
-        let x_ref = &self.x_ref;
-        let stale = (0..p.len())
-            .into_par_iter()
-            .with_min_len(1024)
-            .any(|i| domain.min_image(p.x[i] - x_ref[i]).length_squared() >= moved2);
-        let (e, finite) = (0..p.len())
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|i| {
-                let e = Extremes {
-                    v_max: p.v[i].length(),
-                    a_max: p.a[i].length(),
-                    c_max: p.c[i],
-                    density_dev: (p.rho[i] * inv_rho0 - 1.0).abs(),
-                };
-                // f64::max drops NaN, so finiteness is tracked on its own.
-                let ok =
-                    p.x[i].is_finite() && (e.v_max + e.a_max + e.c_max + e.density_dev).is_finite();
-                (e, ok)
-            })
-            .reduce(
-                || (Extremes::default(), true),
-                |(a, fa), (b, fb)| {
-                    (
-                        Extremes {
-                            v_max: a.v_max.max(b.v_max),
-                            a_max: a.a_max.max(b.a_max),
-                            c_max: a.c_max.max(b.c_max),
-                            density_dev: a.density_dev.max(b.density_dev),
-                        },
-                        fa && fb,
-                    )
-                },
-            );
-        if !finite {
+        if !dm.finite {
             return Err(self.first_non_finite());
         }
-        self.stale = stale;
-        self.extremes = e;
-        self.max_density_deviation = self.max_density_deviation.max(e.density_dev);
+        let mut t3 = t2;
+        if !self.walls.is_empty() {
+            let deepest = self.contact(2.0 * half);
+            self.max_penetration = self.max_penetration.max(deepest);
+            t3 = Instant::now();
+            self.phases.contact += secs(t3 - t2);
+        }
+        let contact = &self.contact_acc;
+        let p = &mut self.particles;
+        let f = ForceFields {
+            x: &p.x,
+            v_eval: &p.v_eval,
+            rho: &p.rho,
+            pr2: &p.pr2,
+            c: &p.c,
+            m: &p.m,
+        };
+        let fm = if self.walls.is_empty() {
+            fused::forces_and_kick(
+                kernel,
+                visc,
+                &self.list,
+                &self.domain,
+                f,
+                self.body,
+                |_| (DVec2::ZERO, 0.0),
+                half,
+                &mut p.a,
+                &mut p.v,
+            )
+        } else {
+            fused::forces_and_kick(
+                kernel,
+                visc,
+                &self.list,
+                &self.domain,
+                f,
+                self.body,
+                |i| (contact[i], 0.0),
+                half,
+                &mut p.a,
+                &mut p.v,
+            )
+        };
+        self.phases.forces += secs(t3.elapsed());
+        if !fm.finite {
+            return Err(self.first_non_finite());
+        }
+        self.extremes = Extremes {
+            v_max: fm.v_max,
+            a_max: fm.a_max,
+            c_max: dm.c_max,
+            density_dev: dm.density_dev,
+        };
+        self.max_density_deviation = self.max_density_deviation.max(dm.density_dev);
         Ok(())
+    }
+
+    /// Wall contact accelerations `f_c / m` (25)–(28) for a step `dt` into
+    /// `contact_acc` (friction capped at the stick limit, see
+    /// `Contact::force_stepped`); returns the deepest penetration in `dx`.
+    fn contact(&mut self, dt: f64) -> f64 {
+        use rayon::prelude::*;
+        let walls = &self.walls;
+        let p = &self.particles;
+        let (x, v, m) = (&p.x, &p.v_eval, &p.m);
+        let inv_dx = 1.0 / self.derived.dx;
+        self.contact_acc.resize(p.len(), DVec2::ZERO);
+        self.contact_acc
+            .par_iter_mut()
+            .with_min_len(512)
+            .enumerate()
+            .map(|(i, a)| {
+                let mut f = DVec2::ZERO;
+                let mut pen: f64 = 0.0;
+                for w in walls {
+                    let proj = w.project(x[i]);
+                    let delta = w.contact.radius - proj.distance;
+                    if delta > 0.0 {
+                        f += w.contact.force_stepped(&proj, v[i] - w.velocity, m[i], dt);
+                        pen = pen.max(-proj.distance);
+                    }
+                }
+                *a = f / m[i];
+                pen * inv_dx
+            })
+            .reduce(|| 0.0, f64::max)
     }
 
     fn first_non_finite(&self) -> StepError {

@@ -39,7 +39,8 @@ fn scene_text(edit: impl Fn(String) -> String) -> String {
 fn bad_scenes_are_refused_with_their_field_named() {
     let dir = temp("bad");
     // (what is wrong, edit of the good scene, fragment the error must show)
-    let cases: Vec<(&str, Box<dyn Fn(String) -> String>, &str)> = vec![
+    type Edit = Box<dyn Fn(String) -> String>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "syntax",
             Box::new(|s| s.replace("h_over_dx: 1.3,", "h_over_dx: 1.3")),

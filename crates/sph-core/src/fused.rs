@@ -1,0 +1,308 @@
+//! The step loop's passes, fused where the physics allows.
+//!
+//! A kick-drift-kick step (see [`crate::integrate`]) needs, per particle,
+//! only its own state between neighbour sums, so it runs as three passes
+//! over the particles instead of a dozen:
+//!
+//! 1. [`begin_step`]: first kick, drift, velocity prediction (and the first
+//!    density half-kick in continuity mode);
+//! 2. [`continuity_and_pressure`] or [`summation_and_pressure`]: the density
+//!    (a neighbour sum) and, for the same particle, the equation of state;
+//! 3. [`forces_and_kick`]: the momentum equation (a neighbour sum), any
+//!    per-particle force such as wall contact, and the closing kick.
+//!
+//! Each pass writes only particle `i`'s entries and reduces only maxima and
+//! logical ands, so results are bit-identical on any thread count. Every
+//! pass also reports whether what it wrote is finite.
+
+use crate::viscosity::{Pair, PairViscosity};
+use crate::{Kernel, Tait, par};
+use glam::DVec2;
+use sph_neighbors::{Domain, NeighborList};
+
+/// Maxima the density pass reports.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DensityMaxima {
+    /// `max c_i`.
+    pub c_max: f64,
+    /// `max |ρ_i/ρ0 − 1|`.
+    pub density_dev: f64,
+    /// Whether every density and pressure is finite.
+    pub finite: bool,
+}
+
+impl DensityMaxima {
+    fn merge(a: Self, b: Self) -> Self {
+        Self {
+            c_max: a.c_max.max(b.c_max),
+            density_dev: a.density_dev.max(b.density_dev),
+            finite: a.finite && b.finite,
+        }
+    }
+    const START: Self = Self {
+        c_max: 0.0,
+        density_dev: 0.0,
+        finite: true,
+    };
+}
+
+/// Maxima the force pass reports.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ForceMaxima {
+    /// `max |v_i|` after the closing kick.
+    pub v_max: f64,
+    /// `max |a_i|`.
+    pub a_max: f64,
+    /// Largest value the per-particle extra term reported (e.g. the deepest
+    /// wall penetration).
+    pub extra_max: f64,
+    /// Whether every velocity and acceleration is finite.
+    pub finite: bool,
+}
+
+impl ForceMaxima {
+    fn merge(a: Self, b: Self) -> Self {
+        Self {
+            v_max: a.v_max.max(b.v_max),
+            a_max: a.a_max.max(b.a_max),
+            extra_max: a.extra_max.max(b.extra_max),
+            finite: a.finite && b.finite,
+        }
+    }
+    const START: Self = Self {
+        v_max: 0.0,
+        a_max: 0.0,
+        extra_max: 0.0,
+        finite: true,
+    };
+}
+
+/// Pass 1 of a step of size `dt`: `v += dt/2 a`, (`ρ += dt/2 dρ/dt` when
+/// `continuity`), `x = wrap(x + dt v)`, `v_eval = v + dt/2 a`. Returns the
+/// largest squared minimum-image displacement from `x_ref` (the positions
+/// at the last neighbour-list build) and whether every position is finite.
+#[allow(clippy::too_many_arguments)]
+pub fn begin_step(
+    x: &mut [DVec2],
+    v: &mut [DVec2],
+    v_eval: &mut [DVec2],
+    rho: &mut [f64],
+    a: &[DVec2],
+    drho: &[f64],
+    x_ref: &[DVec2],
+    continuity: bool,
+    dt: f64,
+    domain: &Domain,
+) -> (f64, bool) {
+    let half = 0.5 * dt;
+    par::zip4_reduce(
+        x,
+        v,
+        v_eval,
+        rho,
+        (0.0f64, true),
+        |p, q| (p.0.max(q.0), p.1 && q.1),
+        |i, x, v, ve, r| {
+            let ai = a[i];
+            *v += half * ai;
+            if continuity {
+                *r += half * drho[i];
+            }
+            *x = domain.wrap(*x + dt * *v);
+            *ve = *v + half * ai;
+            let d2 = domain.min_image(*x - x_ref[i]).length_squared();
+            (d2, x.is_finite())
+        },
+    )
+}
+
+/// Pass 2, continuity mode: `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) at
+/// the predicted velocities, the second density half-kick
+/// `ρ_i += half · dρ_i/dt`, then Tait (15)–(16): `p_i`, `c_i` and
+/// `P_i = p_i/ρ_i²` for the force pass.
+#[allow(clippy::too_many_arguments)]
+pub fn continuity_and_pressure<K: Kernel>(
+    kernel: &K,
+    list: &NeighborList,
+    domain: &Domain,
+    x: &[DVec2],
+    v_eval: &[DVec2],
+    m: &[f64],
+    eos: &Tait,
+    half: f64,
+    drho: &mut [f64],
+    rho: &mut [f64],
+    p: &mut [f64],
+    c: &mut [f64],
+    pr2: &mut [f64],
+) -> DensityMaxima {
+    let s2 = kernel.support() * kernel.support();
+    let inv_rho0 = 1.0 / eos.rho0;
+    par::zip5_reduce(
+        drho,
+        rho,
+        p,
+        c,
+        pr2,
+        DensityMaxima::START,
+        DensityMaxima::merge,
+        |i, dr, r, pi, ci, pri| {
+            let xi = x[i];
+            let vi = v_eval[i];
+            let mut s = 0.0;
+            for &j in list.neighbors(i) {
+                let j = j as usize;
+                let rij = domain.min_image(xi - x[j]);
+                let r2 = rij.length_squared();
+                if r2 < s2 {
+                    s += m[j] * (vi - v_eval[j]).dot(kernel.grad(rij, r2.sqrt()));
+                }
+            }
+            *dr = s;
+            *r += half * s;
+            let (pp, cc) = eos.state(*r);
+            *pi = pp;
+            *ci = cc;
+            *pri = pp / (*r * *r);
+            DensityMaxima {
+                c_max: cc,
+                density_dev: (*r * inv_rho0 - 1.0).abs(),
+                finite: pp.is_finite() && cc.is_finite(),
+            }
+        },
+    )
+}
+
+/// Pass 2, summation mode: `ρ_i = Σ_j m_j W_ij` (8), then Tait as in
+/// [`continuity_and_pressure`].
+#[allow(clippy::too_many_arguments)]
+pub fn summation_and_pressure<K: Kernel>(
+    kernel: &K,
+    list: &NeighborList,
+    domain: &Domain,
+    x: &[DVec2],
+    m: &[f64],
+    eos: &Tait,
+    rho: &mut [f64],
+    p: &mut [f64],
+    c: &mut [f64],
+    pr2: &mut [f64],
+) -> DensityMaxima {
+    let s2 = kernel.support() * kernel.support();
+    let w0 = kernel.w0();
+    let inv_rho0 = 1.0 / eos.rho0;
+    par::zip4_reduce(
+        rho,
+        p,
+        c,
+        pr2,
+        DensityMaxima::START,
+        DensityMaxima::merge,
+        |i, r, pi, ci, pri| {
+            let xi = x[i];
+            let mut s = m[i] * w0;
+            for &j in list.neighbors(i) {
+                let j = j as usize;
+                let r2 = domain.min_image(xi - x[j]).length_squared();
+                if r2 < s2 {
+                    s += m[j] * kernel.w(r2.sqrt());
+                }
+            }
+            *r = s;
+            let (pp, cc) = eos.state(s);
+            *pi = pp;
+            *ci = cc;
+            *pri = pp / (s * s);
+            DensityMaxima {
+                c_max: cc,
+                density_dev: (s * inv_rho0 - 1.0).abs(),
+                finite: pp.is_finite() && cc.is_finite(),
+            }
+        },
+    )
+}
+
+/// The fields the force pass reads.
+#[derive(Debug, Clone, Copy)]
+pub struct ForceFields<'a> {
+    /// Positions.
+    pub x: &'a [DVec2],
+    /// Predicted velocities (for the viscous terms).
+    pub v_eval: &'a [DVec2],
+    /// Densities.
+    pub rho: &'a [f64],
+    /// `p_i / ρ_i²`.
+    pub pr2: &'a [f64],
+    /// Sound speeds.
+    pub c: &'a [f64],
+    /// Masses.
+    pub m: &'a [f64],
+}
+
+/// Pass 3: `a_i = − Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij + Σ_j visc_ij + g
+/// + extra(i).0` (13), then the closing kick `v_i += half · a_i`.
+///
+/// `extra(i)` returns a per-particle acceleration (wall contact) and a
+/// number whose maximum is reported (the penetration depth).
+#[allow(clippy::too_many_arguments)]
+pub fn forces_and_kick<K, V, E>(
+    kernel: &K,
+    viscosity: &V,
+    list: &NeighborList,
+    domain: &Domain,
+    f: ForceFields<'_>,
+    body_force: DVec2,
+    extra: E,
+    half: f64,
+    a: &mut [DVec2],
+    v: &mut [DVec2],
+) -> ForceMaxima
+where
+    K: Kernel,
+    V: PairViscosity,
+    E: Fn(usize) -> (DVec2, f64) + Sync + Send,
+{
+    let h = kernel.h();
+    let s2 = kernel.support() * kernel.support();
+    par::zip2_reduce(a, v, ForceMaxima::START, ForceMaxima::merge, |i, ai, vi| {
+        let xi = f.x[i];
+        let vei = f.v_eval[i];
+        let rho_i = f.rho[i];
+        let pri = f.pr2[i];
+        let c_i = f.c[i];
+        let mut acc = DVec2::ZERO;
+        for &j in list.neighbors(i) {
+            let j = j as usize;
+            let rij = domain.min_image(xi - f.x[j]);
+            let r2 = rij.length_squared();
+            if r2 >= s2 {
+                continue;
+            }
+            let grad = kernel.grad(rij, r2.sqrt());
+            let m_j = f.m[j];
+            acc -= (m_j * (pri + f.pr2[j])) * grad;
+            acc += viscosity.accel(&Pair {
+                rij,
+                r2,
+                vij: vei - f.v_eval[j],
+                grad,
+                rho_i,
+                rho_j: f.rho[j],
+                c_i,
+                c_j: f.c[j],
+                m_j,
+                h,
+            });
+        }
+        let (e, emax) = extra(i);
+        let total = acc + body_force + e;
+        *ai = total;
+        *vi += half * total;
+        ForceMaxima {
+            v_max: vi.length(),
+            a_max: total.length(),
+            extra_max: emax,
+            finite: total.is_finite() && vi.is_finite(),
+        }
+    })
+}
