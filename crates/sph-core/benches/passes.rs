@@ -2,7 +2,7 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::DVec2;
-use sph_core::forces::{Fields, accelerations};
+use sph_core::forces::{Fields, accelerations, pressure_fields};
 use sph_core::{CubicSpline, Domain, Kernel, Laminar, NeighborList, Particles, density};
 use sph_neighbors::{NeighborSearch, UniformGrid};
 
@@ -37,6 +37,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| density::summation(&k, &list, &domain, &p.x, &p.m, &mut p.rho))
         });
         let mut a = vec![DVec2::ZERO; n];
+        let (inv_rho, pr2) = pressure_fields(&p.rho, &p.p);
         g.bench_with_input(BenchmarkId::new("forces_laminar", n), &n, |b, _| {
             b.iter(|| {
                 accelerations(
@@ -48,7 +49,8 @@ fn bench(c: &mut Criterion) {
                         x: &p.x,
                         v: &p.v,
                         rho: &p.rho,
-                        p: &p.p,
+                        inv_rho: &inv_rho,
+                        pr2: &pr2,
                         c: &p.c,
                         m: &p.m,
                     },

@@ -1,35 +1,98 @@
-//! The momentum equation (13) as one gather pass.
+//! The momentum equation (13): pressure and viscous pair terms.
 
 use crate::viscosity::{Pair, PairViscosity};
 use crate::{Kernel, par};
 use glam::DVec2;
 use sph_neighbors::{Domain, NeighborList};
 
-/// The fields the force pass reads.
+/// The per-particle fields the momentum equation reads.
 #[derive(Debug, Clone, Copy)]
 pub struct Fields<'a> {
     /// Positions.
     pub x: &'a [DVec2],
-    /// Velocities at which to evaluate the viscous terms.
+    /// Velocities at which the viscous terms are evaluated.
     pub v: &'a [DVec2],
-    /// Densities.
+    /// Densities `ρ_i`.
     pub rho: &'a [f64],
-    /// Pressures.
-    pub p: &'a [f64],
+    /// `1/ρ_i`.
+    pub inv_rho: &'a [f64],
+    /// `P_i = p_i / ρ_i²`.
+    pub pr2: &'a [f64],
     /// Sound speeds.
     pub c: &'a [f64],
     /// Masses.
     pub m: &'a [f64],
 }
 
-/// Accelerations from the momentum equation in the symmetric form that
-/// conserves linear and angular momentum (13), with `p/ρ²`:
+/// `1/ρ_i` and `p_i/ρ_i²` from densities and pressures, for callers that
+/// hold only those (the step loop gets them from its density pass).
+pub fn pressure_fields(rho: &[f64], p: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let inv: Vec<f64> = rho.iter().map(|r| 1.0 / r).collect();
+    let pr2 = p.iter().zip(&inv).map(|(p, i)| p * i * i).collect();
+    (inv, pr2)
+}
+
+/// The neighbour sum of the momentum equation for particle `i`:
+/// `− Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij + Σ_j visc_ij` (13).
 ///
+/// Per pair it takes one square root and one division: with
+/// `d = 1/(r (r² + 0.01 h²))`, both `1/r = (r² + 0.01h²) d` (for
+/// `∇W = (∂W/∂r / r) r_ij`) and `1/(r² + 0.01 h²) = r d` (for the viscous
+/// terms) follow by multiplication. Pairs beyond the support (a Verlet
+/// skin) contribute exactly zero, since the kernels vanish there.
+#[inline(always)]
+pub fn particle_accel<K: Kernel, V: PairViscosity>(
+    kernel: &K,
+    viscosity: &V,
+    list: &NeighborList,
+    domain: &Domain,
+    f: &Fields<'_>,
+    i: usize,
+) -> DVec2 {
+    let h = kernel.h();
+    let eps = 0.01 * h * h;
+    let xi = f.x[i];
+    let vi = f.v[i];
+    let rho_i = f.rho[i];
+    let inv_rho_i = f.inv_rho[i];
+    let pri = f.pr2[i];
+    let c_i = f.c[i];
+    let mut acc = DVec2::ZERO;
+    for &j in list.neighbors(i) {
+        let j = j as usize;
+        let rij = domain.min_image(xi - f.x[j]);
+        let r2 = rij.length_squared();
+        let r = r2.sqrt();
+        // Finite even for coincident particles, where ∂W/∂r = 0.
+        let d = 1.0 / (r * (r2 + eps)).max(f64::MIN_POSITIVE);
+        let inv_r = (r2 + eps) * d;
+        let fij = kernel.dw_dr(r) * inv_r;
+        let m_j = f.m[j];
+        acc -= (m_j * (pri + f.pr2[j]) * fij) * rij;
+        acc += viscosity.accel(&Pair {
+            rij,
+            r2,
+            vij: vi - f.v[j],
+            f: fij,
+            inv_r2e: r * d,
+            rho_i,
+            rho_j: f.rho[j],
+            inv_rho_i,
+            inv_rho_j: f.inv_rho[j],
+            c_i,
+            c_j: f.c[j],
+            m_j,
+            h,
+        });
+    }
+    acc
+}
+
+/// Accelerations from the momentum equation (13) plus a body force `g`:
 /// `dv_i/dt = − Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij + Σ_j visc_ij + g`,
-///
-/// where `visc_ij` is the viscous pair term (artificial `Π_ij`, laminar, or
-/// none) and `g` the body force per unit mass. Wall contact forces are added
-/// by the caller.
+/// the symmetric form that conserves linear and angular momentum. Wall
+/// contact is added by the caller. (The step loop uses the same sum through
+/// [`crate::fused::forces_and_kick`].)
 pub fn accelerations<K: Kernel, V: PairViscosity>(
     kernel: &K,
     viscosity: &V,
@@ -39,41 +102,7 @@ pub fn accelerations<K: Kernel, V: PairViscosity>(
     body_force: DVec2,
     a: &mut [DVec2],
 ) {
-    let h = kernel.h();
-    let s2 = kernel.support() * kernel.support();
     par::for_each_mut(a, |i, out| {
-        let xi = f.x[i];
-        let vi = f.v[i];
-        let rho_i = f.rho[i];
-        let pi_term = f.p[i] / (rho_i * rho_i);
-        let c_i = f.c[i];
-        let mut acc = DVec2::ZERO;
-        for &j in list.neighbors(i) {
-            let j = j as usize;
-            let rij = domain.min_image(xi - f.x[j]);
-            let r2 = rij.length_squared();
-            // Lists may hold pairs beyond the support (a Verlet skin).
-            if r2 >= s2 {
-                continue;
-            }
-            let r = r2.sqrt();
-            let grad = kernel.grad(rij, r);
-            let rho_j = f.rho[j];
-            let m_j = f.m[j];
-            acc -= (m_j * (pi_term + f.p[j] / (rho_j * rho_j))) * grad;
-            acc += viscosity.accel(&Pair {
-                rij,
-                r2,
-                vij: vi - f.v[j],
-                grad,
-                rho_i,
-                rho_j,
-                c_i,
-                c_j: f.c[j],
-                m_j,
-                h,
-            });
-        }
-        *out = acc + body_force;
+        *out = particle_accel(kernel, viscosity, list, domain, &f, i) + body_force;
     });
 }

@@ -15,7 +15,8 @@
 //! logical ands, so results are bit-identical on any thread count. Every
 //! pass also reports whether what it wrote is finite.
 
-use crate::viscosity::{Pair, PairViscosity};
+use crate::forces::{Fields, particle_accel};
+use crate::viscosity::PairViscosity;
 use crate::{Kernel, Tait, par};
 use glam::DVec2;
 use sph_neighbors::{Domain, NeighborList};
@@ -119,7 +120,7 @@ pub fn begin_step(
 /// Pass 2, continuity mode: `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) at
 /// the predicted velocities, the second density half-kick
 /// `ρ_i += half · dρ_i/dt`, then Tait (15)–(16): `p_i`, `c_i` and
-/// `P_i = p_i/ρ_i²` for the force pass.
+/// `1/ρ_i` and `P_i = p_i/ρ_i²` for the force pass.
 #[allow(clippy::too_many_arguments)]
 pub fn continuity_and_pressure<K: Kernel>(
     kernel: &K,
@@ -134,19 +135,20 @@ pub fn continuity_and_pressure<K: Kernel>(
     rho: &mut [f64],
     p: &mut [f64],
     c: &mut [f64],
+    inv_rho: &mut [f64],
     pr2: &mut [f64],
 ) -> DensityMaxima {
-    let s2 = kernel.support() * kernel.support();
     let inv_rho0 = 1.0 / eos.rho0;
-    par::zip5_reduce(
+    par::zip6_reduce(
         drho,
         rho,
         p,
         c,
+        inv_rho,
         pr2,
         DensityMaxima::START,
         DensityMaxima::merge,
-        |i, dr, r, pi, ci, pri| {
+        |i, dr, r, pi, ci, ir, pri| {
             let xi = x[i];
             let vi = v_eval[i];
             let mut s = 0.0;
@@ -154,16 +156,15 @@ pub fn continuity_and_pressure<K: Kernel>(
                 let j = j as usize;
                 let rij = domain.min_image(xi - x[j]);
                 let r2 = rij.length_squared();
-                if r2 < s2 {
-                    s += m[j] * (vi - v_eval[j]).dot(kernel.grad(rij, r2.sqrt()));
-                }
+                s += m[j] * (vi - v_eval[j]).dot(kernel.grad(rij, r2.sqrt()));
             }
             *dr = s;
             *r += half * s;
             let (pp, cc) = eos.state(*r);
             *pi = pp;
             *ci = cc;
-            *pri = pp / (*r * *r);
+            *ir = 1.0 / *r;
+            *pri = pp * *ir * *ir;
             DensityMaxima {
                 c_max: cc,
                 density_dev: (*r * inv_rho0 - 1.0).abs(),
@@ -186,33 +187,33 @@ pub fn summation_and_pressure<K: Kernel>(
     rho: &mut [f64],
     p: &mut [f64],
     c: &mut [f64],
+    inv_rho: &mut [f64],
     pr2: &mut [f64],
 ) -> DensityMaxima {
-    let s2 = kernel.support() * kernel.support();
     let w0 = kernel.w0();
     let inv_rho0 = 1.0 / eos.rho0;
-    par::zip4_reduce(
+    par::zip5_reduce(
         rho,
         p,
         c,
+        inv_rho,
         pr2,
         DensityMaxima::START,
         DensityMaxima::merge,
-        |i, r, pi, ci, pri| {
+        |i, r, pi, ci, ir, pri| {
             let xi = x[i];
             let mut s = m[i] * w0;
             for &j in list.neighbors(i) {
                 let j = j as usize;
                 let r2 = domain.min_image(xi - x[j]).length_squared();
-                if r2 < s2 {
-                    s += m[j] * kernel.w(r2.sqrt());
-                }
+                s += m[j] * kernel.w(r2.sqrt());
             }
             *r = s;
             let (pp, cc) = eos.state(s);
             *pi = pp;
             *ci = cc;
-            *pri = pp / (s * s);
+            *ir = 1.0 / s;
+            *pri = pp * *ir * *ir;
             DensityMaxima {
                 c_max: cc,
                 density_dev: (s * inv_rho0 - 1.0).abs(),
@@ -222,35 +223,19 @@ pub fn summation_and_pressure<K: Kernel>(
     )
 }
 
-/// The fields the force pass reads.
-#[derive(Debug, Clone, Copy)]
-pub struct ForceFields<'a> {
-    /// Positions.
-    pub x: &'a [DVec2],
-    /// Predicted velocities (for the viscous terms).
-    pub v_eval: &'a [DVec2],
-    /// Densities.
-    pub rho: &'a [f64],
-    /// `p_i / ρ_i²`.
-    pub pr2: &'a [f64],
-    /// Sound speeds.
-    pub c: &'a [f64],
-    /// Masses.
-    pub m: &'a [f64],
-}
-
 /// Pass 3: `a_i = − Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij + Σ_j visc_ij + g
 /// + extra(i).0` (13), then the closing kick `v_i += half · a_i`.
 ///
-/// `extra(i)` returns a per-particle acceleration (wall contact) and a
-/// number whose maximum is reported (the penetration depth).
+/// `f.v` must be the predicted velocities (not `v`, which this pass
+/// writes). `extra(i)` returns a per-particle acceleration (wall contact)
+/// and a number whose maximum is reported.
 #[allow(clippy::too_many_arguments)]
 pub fn forces_and_kick<K, V, E>(
     kernel: &K,
     viscosity: &V,
     list: &NeighborList,
     domain: &Domain,
-    f: ForceFields<'_>,
+    f: Fields<'_>,
     body_force: DVec2,
     extra: E,
     half: f64,
@@ -262,38 +247,8 @@ where
     V: PairViscosity,
     E: Fn(usize) -> (DVec2, f64) + Sync + Send,
 {
-    let h = kernel.h();
-    let s2 = kernel.support() * kernel.support();
     par::zip2_reduce(a, v, ForceMaxima::START, ForceMaxima::merge, |i, ai, vi| {
-        let xi = f.x[i];
-        let vei = f.v_eval[i];
-        let rho_i = f.rho[i];
-        let pri = f.pr2[i];
-        let c_i = f.c[i];
-        let mut acc = DVec2::ZERO;
-        for &j in list.neighbors(i) {
-            let j = j as usize;
-            let rij = domain.min_image(xi - f.x[j]);
-            let r2 = rij.length_squared();
-            if r2 >= s2 {
-                continue;
-            }
-            let grad = kernel.grad(rij, r2.sqrt());
-            let m_j = f.m[j];
-            acc -= (m_j * (pri + f.pr2[j])) * grad;
-            acc += viscosity.accel(&Pair {
-                rij,
-                r2,
-                vij: vei - f.v_eval[j],
-                grad,
-                rho_i,
-                rho_j: f.rho[j],
-                c_i,
-                c_j: f.c[j],
-                m_j,
-                h,
-            });
-        }
+        let acc = particle_accel(kernel, viscosity, list, domain, &f, i);
         let (e, emax) = extra(i);
         let total = acc + body_force + e;
         *ai = total;

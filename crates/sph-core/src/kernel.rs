@@ -66,30 +66,22 @@ impl Kernel for CubicSpline {
     fn support(&self) -> f64 {
         2.0 * self.h
     }
+    // Written branch-free as `σ [(2−q)³₊/4 − (1−q)³₊]`, which equals both
+    // pieces of the definition (expand the cubes), so the pair loops carry
+    // no unpredictable branch on `q`.
     #[inline(always)]
     fn w(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
-        if q < 1.0 {
-            self.sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            self.sigma * 0.25 * t * t * t
-        } else {
-            0.0
-        }
+        let a = (2.0 - q).max(0.0);
+        let b = (1.0 - q).max(0.0);
+        self.sigma * (0.25 * a * a * a - b * b * b)
     }
     #[inline(always)]
     fn dw_dr(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
-        let s = self.sigma * self.inv_h;
-        if q < 1.0 {
-            s * (-3.0 * q + 2.25 * q * q)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            -0.75 * s * t * t
-        } else {
-            0.0
-        }
+        let a = (2.0 - q).max(0.0);
+        let b = (1.0 - q).max(0.0);
+        self.sigma * self.inv_h * (3.0 * b * b - 0.75 * a * a)
     }
 }
 
@@ -125,23 +117,15 @@ impl Kernel for WendlandC2 {
     #[inline(always)]
     fn w(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
-        if q < 2.0 {
-            let t = 1.0 - 0.5 * q;
-            let t2 = t * t;
-            self.alpha * t2 * t2 * (2.0 * q + 1.0)
-        } else {
-            0.0
-        }
+        let t = (1.0 - 0.5 * q).max(0.0);
+        let t2 = t * t;
+        self.alpha * t2 * t2 * (2.0 * q + 1.0)
     }
     #[inline(always)]
     fn dw_dr(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
-        if q < 2.0 {
-            let t = 1.0 - 0.5 * q;
-            -5.0 * self.alpha * self.inv_h * q * t * t * t
-        } else {
-            0.0
-        }
+        let t = (1.0 - 0.5 * q).max(0.0);
+        -5.0 * self.alpha * self.inv_h * q * t * t * t
     }
 }
 
@@ -183,35 +167,14 @@ impl Kernel for QuinticSpline {
     #[inline(always)]
     fn w(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
-        if q >= 3.0 {
-            return 0.0;
-        }
-        let t3 = 3.0 - q;
-        let mut s = pow4(t3) * t3;
-        if q < 2.0 {
-            let t2 = 2.0 - q;
-            s -= 6.0 * pow4(t2) * t2;
-            if q < 1.0 {
-                let t1 = 1.0 - q;
-                s += 15.0 * pow4(t1) * t1;
-            }
-        }
-        self.sigma * s
+        let (a, b, c) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        self.sigma * (pow4(a) * a - 6.0 * pow4(b) * b + 15.0 * pow4(c) * c)
     }
     #[inline(always)]
     fn dw_dr(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
-        if q >= 3.0 {
-            return 0.0;
-        }
-        let mut s = -5.0 * pow4(3.0 - q);
-        if q < 2.0 {
-            s += 30.0 * pow4(2.0 - q);
-            if q < 1.0 {
-                s -= 75.0 * pow4(1.0 - q);
-            }
-        }
-        self.sigma * self.inv_h * s
+        let (a, b, c) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        self.sigma * self.inv_h * (-5.0 * pow4(a) + 30.0 * pow4(b) - 75.0 * pow4(c))
     }
 }
 

@@ -147,3 +147,50 @@ pub(crate) fn zip5_reduce<A: Send, B: Send, C: Send, D: Send, E: Send, R: Copy +
             })
     }
 }
+
+/// As [`zip2_reduce`] over six slices.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn zip6_reduce<
+    A: Send,
+    B: Send,
+    C: Send,
+    D: Send,
+    E: Send,
+    F: Send,
+    R: Copy + Send + Sync,
+>(
+    a: &mut [A],
+    b: &mut [B],
+    c: &mut [C],
+    d: &mut [D],
+    e: &mut [E],
+    g: &mut [F],
+    id: R,
+    op: impl Fn(R, R) -> R + Sync + Send,
+    f: impl Fn(usize, &mut A, &mut B, &mut C, &mut D, &mut E, &mut F) -> R + Sync + Send,
+) -> R {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        (a, b, c, d, e, g)
+            .into_par_iter()
+            .with_min_len(256)
+            .enumerate()
+            .map(|(i, (a, b, c, d, e, g))| f(i, a, b, c, d, e, g))
+            .reduce(|| id, &op)
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        a.iter_mut()
+            .zip(b.iter_mut())
+            .zip(c.iter_mut())
+            .zip(d.iter_mut())
+            .zip(e.iter_mut())
+            .zip(g.iter_mut())
+            .enumerate()
+            .fold(id, |acc, (i, (((((a, b), c), d), e), g))| {
+                op(acc, f(i, a, b, c, d, e, g))
+            })
+    }
+}

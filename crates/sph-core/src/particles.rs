@@ -23,6 +23,8 @@ pub struct Particles {
     pub p: Vec<f64>,
     /// Local sound speeds `c_i = sqrt(dp/dρ)` (m/s).
     pub c: Vec<f64>,
+    /// `1 / ρ_i`, kept by the density pass for the force pass.
+    pub inv_rho: Vec<f64>,
     /// `p_i / ρ_i²`, kept by the density pass for the force pass.
     pub pr2: Vec<f64>,
     /// Masses `m_i` (kg per unit depth).
@@ -44,6 +46,7 @@ impl Particles {
             drho: vec![0.0; n],
             p: vec![0.0; n],
             c: vec![0.0; n],
+            inv_rho: vec![1.0 / rho0; n],
             pr2: vec![0.0; n],
             m: vec![mass; n],
             id: (0..n as u32).collect(),
@@ -85,6 +88,7 @@ impl Particles {
                 + self.p.capacity()
                 + self.c.capacity()
                 + self.pr2.capacity()
+                + self.inv_rho.capacity()
                 + self.m.capacity())
                 * size_of::<f64>()
             + self.id.capacity() * size_of::<u32>()

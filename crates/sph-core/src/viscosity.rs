@@ -17,12 +17,18 @@ pub struct Pair {
     pub r2: f64,
     /// `v_ij = v_i − v_j`.
     pub vij: DVec2,
-    /// `∇_i W_ij`.
-    pub grad: DVec2,
+    /// `F_ij = (∂W/∂r)/r`, so that `∇_i W_ij = F_ij r_ij`.
+    pub f: f64,
+    /// `1 / (|r_ij|² + 0.01 h²)`.
+    pub inv_r2e: f64,
     /// `ρ_i`.
     pub rho_i: f64,
     /// `ρ_j`.
     pub rho_j: f64,
+    /// `1/ρ_i`.
+    pub inv_rho_i: f64,
+    /// `1/ρ_j`.
+    pub inv_rho_j: f64,
     /// `c_i`.
     pub c_i: f64,
     /// `c_j`.
@@ -66,15 +72,13 @@ pub struct Artificial {
 impl PairViscosity for Artificial {
     #[inline(always)]
     fn accel(&self, p: &Pair) -> DVec2 {
-        let vr = p.vij.dot(p.rij);
-        if vr >= 0.0 {
-            return DVec2::ZERO;
-        }
-        let mu = p.h * vr / (p.r2 + 0.01 * p.h * p.h);
+        // min(v·r, 0): zero for separating pairs, without a branch.
+        let vr = p.vij.dot(p.rij).min(0.0);
+        let mu = p.h * vr * p.inv_r2e;
         let c = 0.5 * (p.c_i + p.c_j);
         let rho = 0.5 * (p.rho_i + p.rho_j);
         let pi = (-self.alpha * c * mu + self.beta * mu * mu) / rho;
-        -(p.m_j * pi) * p.grad
+        -(p.m_j * pi * p.f) * p.rij
     }
 }
 
@@ -90,9 +94,8 @@ pub struct Laminar {
 impl PairViscosity for Laminar {
     #[inline(always)]
     fn accel(&self, p: &Pair) -> DVec2 {
-        let mu_sum = self.nu * (p.rho_i + p.rho_j);
-        let f =
-            p.m_j * mu_sum * p.rij.dot(p.grad) / (p.rho_i * p.rho_j * (p.r2 + 0.01 * p.h * p.h));
+        // (μ_i + μ_j)/(ρ_i ρ_j) = ν (1/ρ_i + 1/ρ_j), and r_ij·∇W = F r².
+        let f = p.m_j * self.nu * (p.inv_rho_i + p.inv_rho_j) * p.f * p.r2 * p.inv_r2e;
         f * p.vij
     }
 }

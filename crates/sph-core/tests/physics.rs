@@ -2,7 +2,7 @@
 #![allow(clippy::needless_range_loop)] // struct-of-arrays tests index several arrays at once
 
 use glam::DVec2;
-use sph_core::forces::{Fields, accelerations};
+use sph_core::forces::{Fields, accelerations, pressure_fields};
 use sph_core::viscosity::{alpha_for_nu, artificial_effective_nu};
 use sph_core::{
     Artificial, CubicSpline, Domain, Kernel, KernelKind, Laminar, NeighborList, NoViscosity,
@@ -50,6 +50,7 @@ fn forces<V: PairViscosity>(
 ) -> Vec<DVec2> {
     let mut a = vec![DVec2::ZERO; p.len()];
     let k = CubicSpline::new(h);
+    let (inv_rho, pr2) = pressure_fields(&p.rho, &p.p);
     accelerations(
         &k,
         &v,
@@ -59,7 +60,8 @@ fn forces<V: PairViscosity>(
             x: &p.x,
             v: &p.v,
             rho: &p.rho,
-            p: &p.p,
+            inv_rho: &inv_rho,
+            pr2: &pr2,
             c: &p.c,
             m: &p.m,
         },

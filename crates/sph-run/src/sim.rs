@@ -16,7 +16,8 @@ use sph_boundary::{
     BoundarySurface, BoxInterior, Circle, Contact, ContactSpec, HalfPlane, Polygon, Polyline,
     Shape, Surface,
 };
-use sph_core::fused::{self, ForceFields};
+use sph_core::forces::Fields;
+use sph_core::fused;
 use sph_core::viscosity::{alpha_for_nu, artificial_effective_nu};
 use sph_core::{
     Artificial, Domain, Kernel, Laminar, NeighborList, PairViscosity, Particles, Tait,
@@ -528,6 +529,7 @@ impl Simulation {
                 &mut p.rho,
                 &mut p.p,
                 &mut p.c,
+                &mut p.inv_rho,
                 &mut p.pr2,
             ),
             DensityMode::Continuity => fused::continuity_and_pressure(
@@ -543,6 +545,7 @@ impl Simulation {
                 &mut p.rho,
                 &mut p.p,
                 &mut p.c,
+                &mut p.inv_rho,
                 &mut p.pr2,
             ),
         };
@@ -560,10 +563,11 @@ impl Simulation {
         }
         let contact = &self.contact_acc;
         let p = &mut self.particles;
-        let f = ForceFields {
+        let f = Fields {
             x: &p.x,
-            v_eval: &p.v_eval,
+            v: &p.v_eval,
             rho: &p.rho,
+            inv_rho: &p.inv_rho,
             pr2: &p.pr2,
             c: &p.c,
             m: &p.m,
