@@ -1,2 +1,164 @@
 //! `cargo xtask`: studies made of many runs.
-fn main() {}
+//!
+//!     cargo xtask sweep [--scene FILE] [--particles 300,600,1000,2000,3000]
+//!                       [--neighbors grid,bvh] [--walls penalty]
+//!                       [--viscosity fixed,compensated,laminar] [--set key=value]...
+//!                       [--out DIR] [--shard i/n] [--jobs J]
+//!     cargo xtask sweep collect --from DIR [--from DIR]... [same matrix flags] [--out DIR]
+
+use clap::{Args, Parser, Subcommand};
+use sph_neighbors::Strategy;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use xtask::sweep::{self, SweepConfig, ViscModel, WallModel};
+
+#[derive(Parser)]
+#[command(name = "xtask", about = "Studies made of many runs of the sph driver")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The paper's particle-count study, crossed with strategies and models.
+    Sweep {
+        #[command(flatten)]
+        args: SweepArgs,
+        #[command(subcommand)]
+        action: Option<SweepAction>,
+    },
+}
+
+#[derive(Subcommand)]
+enum SweepAction {
+    /// Merge the runs of shards (folders given by --from) into one runs.csv,
+    /// plots and report.
+    Collect {
+        /// Sweep folders the shards wrote.
+        #[arg(long, required = true)]
+        from: Vec<PathBuf>,
+    },
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// Scene file or built-in case (default: the tube).
+    #[arg(long, global = true)]
+    scene: Option<String>,
+    /// Particle counts.
+    #[arg(
+        long,
+        global = true,
+        value_delimiter = ',',
+        default_value = "300,600,1000,2000,3000"
+    )]
+    particles: Vec<usize>,
+    /// Neighbour strategies.
+    #[arg(long, global = true, value_delimiter = ',', default_value = "grid,bvh")]
+    neighbors: Vec<Strategy>,
+    /// Wall models.
+    #[arg(long, global = true, value_delimiter = ',', default_value = "penalty")]
+    walls: Vec<WallModel>,
+    /// Viscosity models.
+    #[arg(
+        long,
+        global = true,
+        value_delimiter = ',',
+        default_value = "fixed,compensated,laminar"
+    )]
+    viscosity: Vec<ViscModel>,
+    /// Override a scene value for every run.
+    #[arg(long = "set", global = true, value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Sweep folder (default out/sweep/<scene name>).
+    #[arg(long, global = true)]
+    out: Option<PathBuf>,
+    /// Run only slice i of n (0-based), e.g. 0/4.
+    #[arg(long, global = true)]
+    shard: Option<String>,
+    /// Runs at once; the cores are shared out among them.
+    #[arg(long, global = true, default_value_t = 1)]
+    jobs: usize,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let Command::Sweep { args, action } = cli.command;
+    let scene = match sph_run::read_scene_source(args.scene.as_deref()) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let name = sph_run::Scene::parse(&scene.0, &scene.1)
+        .map(|s| s.name)
+        .unwrap_or_else(|_| "scene".into());
+    let shard = match args.shard.as_deref().map(parse_shard).transpose() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: --shard: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let cfg = SweepConfig {
+        scene,
+        overrides: args.set,
+        particles: args.particles,
+        neighbors: args.neighbors,
+        walls: args.walls,
+        viscosity: args.viscosity,
+        out: args
+            .out
+            .unwrap_or_else(|| PathBuf::from("out").join("sweep").join(&name)),
+        shard,
+        jobs: args.jobs,
+    };
+    let specs = match sweep::plan(&cfg) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let result = match action {
+        Some(SweepAction::Collect { from }) => {
+            sweep::collect(&specs, &from, &cfg.out).map(|missing| {
+                println!(
+                    "collected {} of {} runs into {}",
+                    specs.len() - missing,
+                    specs.len(),
+                    cfg.out.display()
+                );
+            })
+        }
+        None => sweep::run(&cfg, &specs).and_then(|_| {
+            if cfg.shard.is_some() {
+                println!("shard done; merge the shards with `cargo xtask sweep collect --from …`");
+                Ok(())
+            } else {
+                sweep::collect(&specs, std::slice::from_ref(&cfg.out), &cfg.out).map(|_| {
+                    println!("report: {}", cfg.out.join("report.md").display());
+                })
+            }
+        }),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, n) = s.split_once('/').ok_or("expected i/n")?;
+    let i: usize = i.parse().map_err(|e| format!("{e}"))?;
+    let n: usize = n.parse().map_err(|e| format!("{e}"))?;
+    if n == 0 || i >= n {
+        return Err(format!("need 0 <= i < n, got {i}/{n}"));
+    }
+    Ok((i, n))
+}

@@ -1,0 +1,9 @@
+//! Studies made of many runs of the `sph` driver.
+//!
+//! - [`sweep`]: the paper's study over particle counts, crossed with
+//!   neighbour strategies, wall models and viscosity models; resumable,
+//!   shardable, with a report.
+#![warn(missing_docs)]
+
+pub mod plot;
+pub mod sweep;

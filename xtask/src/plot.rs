@@ -1,0 +1,134 @@
+//! Line charts for study reports (SVG).
+
+use plotters::prelude::*;
+
+/// One named series of points.
+pub type Series = (String, Vec<(f64, f64)>);
+
+const COLORS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+fn bounds(series: &[Series], axis: usize, log: bool) -> (f64, f64) {
+    let vals = series
+        .iter()
+        .flat_map(|s| s.1.iter())
+        .map(|p| if axis == 0 { p.0 } else { p.1 });
+    let vals: Vec<f64> = vals
+        .filter(|v| v.is_finite() && (!log || *v > 0.0))
+        .collect();
+    let lo = vals.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = vals.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    if !lo.is_finite() {
+        return (if log { 1.0 } else { 0.0 }, if log { 10.0 } else { 1.0 });
+    }
+    if log {
+        (lo / 1.3, hi * 1.3)
+    } else if hi - lo <= 1e-300 {
+        (lo - 1.0, hi + 1.0)
+    } else {
+        let pad = 0.05 * (hi - lo);
+        (lo - pad, hi + pad)
+    }
+}
+
+/// A line chart with markers, one line per series, as SVG text.
+pub fn chart(
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[Series],
+    log_x: bool,
+    log_y: bool,
+) -> Result<String, String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (760, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (x0, x1) = bounds(series, 0, log_x);
+        let (y0, y1) = bounds(series, 1, log_y);
+        macro_rules! draw {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(x_desc)
+                    .y_desc(y_desc)
+                    .x_label_formatter(&|v| format!("{v:.3e}"))
+                    .y_label_formatter(&|v| format!("{v:.3e}"))
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+                for (k, (name, pts)) in series.iter().enumerate() {
+                    let color = COLORS[k % COLORS.len()];
+                    let pts: Vec<(f64, f64)> = pts
+                        .iter()
+                        .cloned()
+                        .filter(|p| {
+                            p.0.is_finite()
+                                && p.1.is_finite()
+                                && (!log_x || p.0 > 0.0)
+                                && (!log_y || p.1 > 0.0)
+                        })
+                        .collect();
+                    chart
+                        .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+                        .map_err(|e| e.to_string())?
+                        .label(name.clone())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                        });
+                    chart
+                        .draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled())))
+                        .map_err(|e| e.to_string())?;
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+            }};
+        }
+        macro_rules! builder {
+            () => {
+                ChartBuilder::on(&root)
+                    .caption(title, ("sans-serif", 20))
+                    .margin(12)
+                    .x_label_area_size(44)
+                    .y_label_area_size(80)
+            };
+        }
+        match (log_x, log_y) {
+            (false, false) => draw!(
+                builder!()
+                    .build_cartesian_2d(x0..x1, y0..y1)
+                    .map_err(|e| e.to_string())?
+            ),
+            (true, false) => draw!(
+                builder!()
+                    .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                    .map_err(|e| e.to_string())?
+            ),
+            (false, true) => draw!(
+                builder!()
+                    .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                    .map_err(|e| e.to_string())?
+            ),
+            (true, true) => draw!(
+                builder!()
+                    .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                    .map_err(|e| e.to_string())?
+            ),
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}

@@ -1,0 +1,787 @@
+//! `cargo xtask sweep`: the paper's study over particle counts, crossed with
+//! neighbour strategies, wall models and viscosity models.
+//!
+//! Each run is a resolved scene; its output folder is named by a hash of
+//! that scene, so a run whose `summary.json` exists (it is written last)
+//! for the same scene is not run again: an interrupted sweep loses only the
+//! runs in flight, and `--shard i/n` slices can run anywhere and be merged
+//! by `collect`.
+
+use crate::plot::{Series, chart};
+use serde::Serialize;
+use sph_core::viscosity::artificial_effective_nu;
+use sph_neighbors::Strategy;
+use sph_run::scene::{Reference, ViscositySpec};
+use sph_run::{RunOptions, Scene, Simulation};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// How the viscosity of a run is set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscModel {
+    /// The paper's: artificial viscosity with the scene's fixed `α`.
+    Fixed,
+    /// Artificial viscosity with `α = 8ν/(h c)` per resolution, `ν` the
+    /// effective viscosity of the finest run with fixed `α` (the paper's
+    /// hand compensation, done by rule).
+    Compensated,
+    /// Laminar (Morris) viscosity with that same `ν`.
+    Laminar,
+}
+
+impl ViscModel {
+    /// Name in flags and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            ViscModel::Fixed => "fixed",
+            ViscModel::Compensated => "compensated",
+            ViscModel::Laminar => "laminar",
+        }
+    }
+}
+
+impl std::str::FromStr for ViscModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "fixed" => Ok(ViscModel::Fixed),
+            "compensated" => Ok(ViscModel::Compensated),
+            "laminar" => Ok(ViscModel::Laminar),
+            o => Err(format!(
+                "unknown viscosity model `{o}` (fixed, compensated, laminar)"
+            )),
+        }
+    }
+}
+
+/// Wall models a sweep can cross. Only the paper's penalty surfaces exist
+/// so far; the axis is here so studies keep their shape as models land.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallModel {
+    /// The paper's penalty-and-friction boundary surfaces.
+    Penalty,
+}
+
+impl WallModel {
+    /// Name in flags and tables.
+    pub fn name(self) -> &'static str {
+        "penalty"
+    }
+}
+
+impl std::str::FromStr for WallModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "penalty" => Ok(WallModel::Penalty),
+            o => Err(format!("unknown wall model `{o}` (available: penalty)")),
+        }
+    }
+}
+
+/// What a sweep runs.
+#[derive(Debug, Clone)]
+pub struct SweepConfig {
+    /// Scene text and the name errors use.
+    pub scene: (String, String),
+    /// Overrides applied to every run.
+    pub overrides: Vec<String>,
+    /// Particle counts.
+    pub particles: Vec<usize>,
+    /// Neighbour strategies.
+    pub neighbors: Vec<Strategy>,
+    /// Wall models.
+    pub walls: Vec<WallModel>,
+    /// Viscosity models.
+    pub viscosity: Vec<ViscModel>,
+    /// Sweep folder (`out/sweep/<scene name>` by default).
+    pub out: PathBuf,
+    /// `(i, n)`: run only the i-th of n slices.
+    pub shard: Option<(usize, usize)>,
+    /// Runs at once (threads are shared out among them).
+    pub jobs: usize,
+}
+
+/// One run of the matrix.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// Requested particle count.
+    pub particles: usize,
+    /// Strategy.
+    pub neighbors: Strategy,
+    /// Wall model.
+    pub walls: WallModel,
+    /// Viscosity model.
+    pub viscosity: ViscModel,
+    /// The resolved scene.
+    pub scene: Scene,
+    /// Hash of the scene: the run's folder name.
+    pub key: String,
+}
+
+fn fnv1a(text: &str) -> String {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The reference viscosity `ν_ref` and `α` of the base scene at the finest
+/// resolution of the sweep.
+fn reference_nu(base: &Scene, finest: usize) -> Result<(f64, f64), String> {
+    let mut s = base.clone();
+    s.resolution = sph_run::scene::Resolution::Particles(finest);
+    let sim = Simulation::new(&s).map_err(|e| e.to_string())?;
+    let h = sim.derived.h;
+    let c = base.material.sound_speed;
+    Ok(match base.viscosity {
+        ViscositySpec::Artificial { alpha, beta } => (artificial_effective_nu(alpha, h, c), beta),
+        ViscositySpec::ArtificialForNu { nu, beta } => (nu, beta),
+        ViscositySpec::Laminar { nu } => (nu, 0.0),
+    })
+}
+
+/// The whole matrix, in a fixed order.
+pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
+    let (text, file) = &cfg.scene;
+    let base = Scene::load(text, file, &cfg.overrides).map_err(|e| e.to_string())?;
+    let finest = *cfg.particles.iter().max().ok_or("no particle counts")?;
+    let (nu_ref, beta) = reference_nu(&base, finest)?;
+    let channel = base.domain.periodic[0] && !base.domain.periodic[1];
+    let mut specs = Vec::new();
+    for &n in &cfg.particles {
+        for &walls in &cfg.walls {
+            for &visc in &cfg.viscosity {
+                for &strategy in &cfg.neighbors {
+                    let mut s = base.clone();
+                    s.resolution = sph_run::scene::Resolution::Particles(n);
+                    s.neighbors = strategy;
+                    s.viscosity = match (visc, base.viscosity) {
+                        (ViscModel::Fixed, v @ ViscositySpec::Artificial { .. }) => v,
+                        (ViscModel::Fixed, _) | (ViscModel::Compensated, _) => {
+                            ViscositySpec::ArtificialForNu { nu: nu_ref, beta }
+                        }
+                        (ViscModel::Laminar, _) => ViscositySpec::Laminar { nu: nu_ref },
+                    };
+                    if channel {
+                        s.reference = Reference::Poiseuille;
+                    }
+                    s.name = format!(
+                        "{}-{}-{}-{}-{}",
+                        base.name,
+                        n,
+                        walls.name(),
+                        visc.name(),
+                        strategy.name()
+                    );
+                    s.validate("<sweep>").map_err(|e| e.to_string())?;
+                    let key = fnv1a(&s.to_ron());
+                    specs.push(RunSpec {
+                        particles: n,
+                        neighbors: strategy,
+                        walls,
+                        viscosity: visc,
+                        scene: s,
+                        key,
+                    });
+                }
+            }
+        }
+    }
+    Ok(specs)
+}
+
+fn run_dir(root: &Path, key: &str) -> PathBuf {
+    root.join("runs").join(key)
+}
+
+/// Values of one finished run, read from its `summary.json`.
+#[derive(Debug, Clone, Default)]
+pub struct RunResult {
+    /// Actual particle count.
+    pub particles: u64,
+    /// `α` used (artificial viscosity), else NaN.
+    pub alpha: f64,
+    /// Kinematic viscosity of the run.
+    pub nu: f64,
+    /// Steps.
+    pub steps: u64,
+    /// Simulated end time.
+    pub end_time: f64,
+    /// Whether it stopped on settling.
+    pub stopped_settled: bool,
+    /// Settling time (simulated).
+    pub settling_time: f64,
+    /// Wall time to settle.
+    pub settling_wall_time: f64,
+    /// Peak bin velocity.
+    pub peak_velocity: f64,
+    /// Final centre velocity.
+    pub centre_velocity: f64,
+    /// `F L²/(8 u_max)`.
+    pub implied_nu: f64,
+    /// Mean velocity of the wall bins.
+    pub wall_slip: f64,
+    /// Relative L2 error against the analytic profile.
+    pub l2_error: f64,
+    /// Relative max error.
+    pub max_error: f64,
+    /// Largest density deviation.
+    pub max_density_deviation: f64,
+    /// Particles outside.
+    pub particles_outside: u64,
+    /// Wall time of the run.
+    pub wall_time: f64,
+    /// Neighbour-search time per step.
+    pub neighbor_time_per_step: f64,
+    /// Particle-steps per second.
+    pub particle_steps_per_second: f64,
+    /// `(y, u_mean)` of the final profile.
+    pub profile: Vec<(f64, f64)>,
+    /// `(y, p_mean)` of the final pressure profile.
+    pub pressure: Vec<(f64, f64)>,
+    /// The profile file's bytes (for the identity check).
+    pub profile_bytes: Vec<u8>,
+}
+
+fn f(v: &serde_json::Value, path: &[&str]) -> f64 {
+    let mut x = v;
+    for p in path {
+        match x.get(p) {
+            Some(y) => x = y,
+            None => return f64::NAN,
+        }
+    }
+    x.as_f64().unwrap_or(f64::NAN)
+}
+
+fn read_csv2(path: &Path) -> (Vec<(f64, f64)>, Vec<u8>) {
+    let bytes = std::fs::read(path).unwrap_or_default();
+    let text = String::from_utf8_lossy(&bytes);
+    let pts = text
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let mut it = l.split(',');
+            let y = it.next()?.parse().ok()?;
+            let u = it.next()?.parse().ok()?;
+            Some((y, u))
+        })
+        .collect();
+    (pts, bytes)
+}
+
+/// Reads a finished run from its folder (None if absent or for another scene).
+pub fn read_result(dir: &Path, scene: &Scene) -> Option<RunResult> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let s: Scene = serde_json::from_value(v.get("scene")?.clone()).ok()?;
+    if &s != scene || v.get("status")?.as_str()? != "completed" {
+        return None;
+    }
+    let (profile, profile_bytes) = read_csv2(&dir.join("profile.csv"));
+    let (pressure, _) = read_csv2(&dir.join("pressure.csv"));
+    let steps = v.get("steps")?.as_u64()?;
+    let alpha = v["derived"]["viscous"]
+        .get("artificial")
+        .and_then(|a| a.get("alpha"))
+        .and_then(|a| a.as_f64())
+        .unwrap_or(f64::NAN);
+    Some(RunResult {
+        particles: v["derived"]["particles"].as_u64()?,
+        alpha,
+        nu: f(&v, &["derived", "nu"]),
+        steps,
+        end_time: f(&v, &["end_time"]),
+        stopped_settled: v["stopped_settled"].as_bool().unwrap_or(false),
+        settling_time: f(&v, &["settling", "time"]),
+        settling_wall_time: f(&v, &["settling", "wall_time"]),
+        peak_velocity: f(&v, &["peak_velocity"]),
+        centre_velocity: f(&v, &["final_centre_velocity"]),
+        implied_nu: f(&v, &["implied_nu"]),
+        wall_slip: f(&v, &["wall_slip_velocity"]),
+        l2_error: f(&v, &["reference_errors", "l2"]),
+        max_error: f(&v, &["reference_errors", "max"]),
+        max_density_deviation: f(&v, &["max_density_deviation"]),
+        particles_outside: v["particles_outside"].as_u64().unwrap_or(0),
+        wall_time: f(&v, &["wall_time"]),
+        neighbor_time_per_step: f(&v, &["phases", "neighbors"]) / steps.max(1) as f64,
+        particle_steps_per_second: f(&v, &["particle_steps_per_second"]),
+        profile,
+        pressure,
+        profile_bytes,
+    })
+}
+
+/// Runs the matrix (or this shard's slice of it), skipping finished runs;
+/// returns how many ran.
+pub fn run(cfg: &SweepConfig, specs: &[RunSpec]) -> Result<usize, String> {
+    let mine: Vec<&RunSpec> = specs
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| cfg.shard.is_none_or(|(k, n)| i % n == k))
+        .map(|(_, s)| s)
+        .filter(|s| read_result(&run_dir(&cfg.out, &s.key), &s.scene).is_none())
+        .collect();
+    let total = mine.len();
+    println!(
+        "sweep: {} runs in the matrix, {} in this slice still to run",
+        specs.len(),
+        total
+    );
+    let jobs = cfg.jobs.max(1).min(total.max(1));
+    let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let threads = (cores / jobs).max(1);
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let t0 = Instant::now();
+    let errors = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .expect("thread pool");
+                loop {
+                    let k = next.fetch_add(1, Ordering::SeqCst);
+                    let Some(spec) = mine.get(k) else { break };
+                    let out = run_dir(&cfg.out, &spec.key);
+                    let r = pool.install(|| {
+                        sph_run::run(
+                            &spec.scene,
+                            &RunOptions {
+                                out: out.clone(),
+                                progress: false,
+                            },
+                        )
+                    });
+                    let d = done.fetch_add(1, Ordering::SeqCst) + 1;
+                    match r {
+                        Ok(s) => println!(
+                            "[{d}/{total}] {:>5} particles {:<11} {:<5} {:<7}: {:.1} s wall, {} steps ({:.0} s elapsed)",
+                            s.derived.particles,
+                            spec.viscosity.name(),
+                            spec.neighbors.name(),
+                            spec.walls.name(),
+                            s.wall_time,
+                            s.steps,
+                            t0.elapsed().as_secs_f64()
+                        ),
+                        Err(e) => {
+                            println!("[{d}/{total}] {} failed: {e}", spec.scene.name);
+                            errors.lock().expect("lock").push(format!("{}: {e}", spec.scene.name));
+                        }
+                    }
+                }
+            });
+        }
+    });
+    let errors = errors.into_inner().expect("lock");
+    if errors.is_empty() {
+        Ok(total)
+    } else {
+        Err(format!(
+            "{} runs failed:\n{}",
+            errors.len(),
+            errors.join("\n")
+        ))
+    }
+}
+
+/// Columns of `runs.csv` that are measurements of the machine (they differ
+/// between two executions of the same run); they come last.
+pub const TIMING_COLUMNS: usize = 4;
+
+/// Reads every run of the matrix from the first of `from` that holds it and
+/// writes `runs.csv`, the plots and `report.md` into `out`. Returns how many
+/// runs were missing.
+pub fn collect(specs: &[RunSpec], from: &[PathBuf], out: &Path) -> Result<usize, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut rows: Vec<(&RunSpec, RunResult)> = Vec::new();
+    let mut missing = 0;
+    for spec in specs {
+        let r = from
+            .iter()
+            .find_map(|root| read_result(&run_dir(root, &spec.key), &spec.scene));
+        match r {
+            Some(r) => rows.push((spec, r)),
+            None => missing += 1,
+        }
+    }
+    let mut csv = String::from(
+        "particles_requested,particles,neighbors,walls,viscosity,alpha,nu,steps,end_time,stopped_settled,settling_time,peak_velocity,centre_velocity,implied_nu,wall_slip_velocity,l2_error,max_error,max_density_deviation,particles_outside,key,wall_time,settling_wall_time,neighbor_time_per_step,particle_steps_per_second\n",
+    );
+    for (s, r) in &rows {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{:e},{:e},{},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{:e},{:e},{:e}",
+            s.particles,
+            r.particles,
+            s.neighbors.name(),
+            s.walls.name(),
+            s.viscosity.name(),
+            r.alpha,
+            r.nu,
+            r.steps,
+            r.end_time,
+            r.stopped_settled,
+            r.settling_time,
+            r.peak_velocity,
+            r.centre_velocity,
+            r.implied_nu,
+            r.wall_slip,
+            r.l2_error,
+            r.max_error,
+            r.max_density_deviation,
+            r.particles_outside,
+            s.key,
+            r.wall_time,
+            r.settling_wall_time,
+            r.neighbor_time_per_step,
+            r.particle_steps_per_second
+        );
+    }
+    write(out, "runs.csv", &csv)?;
+    report(&rows, out, missing)?;
+    Ok(missing)
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<(), String> {
+    sph_run::output::write_atomic(&dir.join(name), text.as_bytes())
+        .map_err(|e| format!("{}: {e}", dir.join(name).display()))
+}
+
+fn svg(dir: &Path, name: &str, r: Result<String, String>) -> Result<(), String> {
+    write(dir, name, &r?)
+}
+
+/// Plots and `report.md`.
+fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(), String> {
+    let first_strategy = rows.first().map(|r| r.0.neighbors);
+    let first_walls = rows.first().map(|r| r.0.walls);
+    let pick = |v: ViscModel| -> Vec<&(&RunSpec, RunResult)> {
+        rows.iter()
+            .filter(|(s, _)| {
+                s.viscosity == v
+                    && Some(s.neighbors) == first_strategy
+                    && Some(s.walls) == first_walls
+            })
+            .collect()
+    };
+    let profiles = |v: ViscModel, pressure: bool| -> Vec<Series> {
+        pick(v)
+            .iter()
+            .map(|(_, r)| {
+                (
+                    format!("N = {}", r.particles),
+                    if pressure {
+                        r.pressure.clone()
+                    } else {
+                        r.profile.clone()
+                    },
+                )
+            })
+            .collect()
+    };
+    let mut md = String::new();
+    let _ = writeln!(md, "# Sweep report\n");
+    let _ = writeln!(
+        md,
+        "{} runs{}. Every run's outputs are under `runs/<key>/`; `runs.csv` has one row per run.\n",
+        rows.len(),
+        if missing > 0 {
+            format!(" ({missing} of the matrix missing)")
+        } else {
+            String::new()
+        }
+    );
+    // Figure 6: profiles with the paper's fixed alpha.
+    let fixed = pick(ViscModel::Fixed);
+    if !fixed.is_empty() {
+        svg(
+            out,
+            "fig6_profiles.svg",
+            chart(
+                "Velocity profiles, fixed artificial viscosity (paper fig. 6)",
+                "y across the channel (m)",
+                "mean axial velocity (m/s)",
+                &profiles(ViscModel::Fixed, false),
+                false,
+                false,
+            ),
+        )?;
+        svg(
+            out,
+            "fig6_pressure.svg",
+            chart(
+                "Pressure profiles, fixed artificial viscosity (paper fig. 6)",
+                "y across the channel (m)",
+                "mean pressure (Pa)",
+                &profiles(ViscModel::Fixed, true),
+                false,
+                false,
+            ),
+        )?;
+        let lo = fixed.first().map(|r| (r.1.particles, r.1.peak_velocity));
+        let hi = fixed.last().map(|r| (r.1.particles, r.1.peak_velocity));
+        let _ = writeln!(
+            md,
+            "## Profiles with the paper's fixed α (figure 6)\n\n![](fig6_profiles.svg)\n\n![](fig6_pressure.svg)\n"
+        );
+        if let (Some(lo), Some(hi)) = (lo, hi) {
+            let _ = writeln!(
+                md,
+                "The profile is a parabola at every count, and its peak grows with the particle count, from {:.4e} m/s at {} particles to {:.4e} m/s at {} ({:+.1}%): the paper's observation. With a fixed α the artificial viscosity acts like `ν ≈ α h c / 8`, which falls with `h` as the count grows, and the Poiseuille peak `F L²/(8ν)` rises accordingly (the `implied_nu` column gives the viscosity each peak implies).\n",
+                lo.1,
+                lo.0,
+                hi.1,
+                hi.0,
+                100.0 * (hi.1 / lo.1 - 1.0)
+            );
+        }
+        let _ = writeln!(
+            md,
+            "| particles | α | ν = αhc/8 (m²/s) | peak (m/s) | implied ν (m²/s) | wall slip (m/s) | settling (s) | wall time (s) |\n|---|---|---|---|---|---|---|---|"
+        );
+        for (_, r) in &fixed {
+            let _ = writeln!(
+                md,
+                "| {} | {:.4} | {:.3e} | {:.4e} | {:.3e} | {:.2e} | {:.4} | {:.2} |",
+                r.particles,
+                r.alpha,
+                r.nu,
+                r.peak_velocity,
+                r.implied_nu,
+                r.wall_slip,
+                r.settling_time,
+                r.wall_time
+            );
+        }
+        md.push('\n');
+        // Figure 4: settling and compute time.
+        let series_of = |f: &dyn Fn(&RunResult) -> f64| -> Vec<(f64, f64)> {
+            fixed
+                .iter()
+                .map(|(_, r)| (r.particles as f64, f(r)))
+                .collect()
+        };
+        svg(
+            out,
+            "fig4_settling.svg",
+            chart(
+                "Settling time of the centre velocity (paper fig. 4)",
+                "particles",
+                "settling time (simulated s)",
+                &[("fixed α".into(), series_of(&|r| r.settling_time))],
+                false,
+                false,
+            ),
+        )?;
+        svg(
+            out,
+            "fig4_compute.svg",
+            chart(
+                "Compute time against particle count",
+                "particles",
+                "wall-clock time (s)",
+                &[
+                    ("whole run".into(), series_of(&|r| r.wall_time)),
+                    ("until settled".into(), series_of(&|r| r.settling_wall_time)),
+                ],
+                true,
+                true,
+            ),
+        )?;
+        let _ = writeln!(
+            md,
+            "## Settling and compute time (figure 4)\n\n![](fig4_settling.svg)\n\n![](fig4_compute.svg)\n\nThe simulated settling time follows the viscous time `L²/ν`; with a fixed α, `ν` falls as `h`, so settling takes longer at higher counts, as in the paper. The compute time grows faster still, since the step also shrinks with `h` and each step costs in proportion to the count (log-log axes).\n"
+        );
+    }
+    // Figure 5: compensated by rule.
+    let comp = pick(ViscModel::Compensated);
+    let lam = pick(ViscModel::Laminar);
+    if !comp.is_empty() || !lam.is_empty() {
+        let _ = writeln!(md, "## Compensated by rule (figure 5)\n");
+        for (v, runs) in [(ViscModel::Compensated, &comp), (ViscModel::Laminar, &lam)] {
+            if runs.is_empty() {
+                continue;
+            }
+            let name = format!("fig5_{}.svg", v.name());
+            svg(
+                out,
+                &name,
+                chart(
+                    &format!(
+                        "Velocity profiles, {} viscosity (paper fig. 5, by rule)",
+                        v.name()
+                    ),
+                    "y across the channel (m)",
+                    "mean axial velocity (m/s)",
+                    &profiles(v, false),
+                    false,
+                    false,
+                ),
+            )?;
+            let peaks: Vec<f64> = runs.iter().map(|r| r.1.peak_velocity).collect();
+            let (pmin, pmax) = peaks
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
+                    (a.0.min(*p), a.1.max(*p))
+                });
+            let _ = writeln!(
+                md,
+                "![]({name})\n\n{}: every run has `ν = {:.3e} m²/s`; the peaks span {:.4e} to {:.4e} m/s, a spread of {:.1}% of the largest (the fixed-α runs spread by the amount above).\n",
+                if v == ViscModel::Compensated {
+                    "Artificial viscosity with `α = 8ν/(h c)` chosen per resolution"
+                } else {
+                    "Laminar (Morris) viscosity"
+                },
+                runs[0].1.nu,
+                pmin,
+                pmax,
+                100.0 * (pmax - pmin) / pmax
+            );
+        }
+    }
+    // Run time against error.
+    let mut front: Vec<Series> = Vec::new();
+    for v in [ViscModel::Fixed, ViscModel::Compensated, ViscModel::Laminar] {
+        let pts: Vec<(f64, f64)> = pick(v)
+            .iter()
+            .map(|(_, r)| (r.wall_time, r.l2_error))
+            .collect();
+        if !pts.is_empty() {
+            front.push((v.name().into(), pts));
+        }
+    }
+    if front.iter().any(|s| s.1.iter().any(|p| p.1.is_finite())) {
+        svg(
+            out,
+            "front.svg",
+            chart(
+                "Run time against error",
+                "wall-clock time (s)",
+                "relative L2 error of the profile",
+                &front,
+                true,
+                true,
+            ),
+        )?;
+        let _ = writeln!(
+            md,
+            "## Run time against error\n\n![](front.svg)\n\nEach point is one run; the error is the relative L2 distance of the binned profile from the analytic plane Poiseuille profile for the run's own viscosity, normalised by the analytic peak. A method is better where it reaches lower error for less wall time.\n"
+        );
+        let _ = writeln!(
+            md,
+            "| viscosity | particles | L2 error | max error | wall time (s) |\n|---|---|---|---|---|"
+        );
+        for v in [ViscModel::Fixed, ViscModel::Compensated, ViscModel::Laminar] {
+            for (_, r) in pick(v) {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {:.3e} | {:.3e} | {:.2} |",
+                    v.name(),
+                    r.particles,
+                    r.l2_error,
+                    r.max_error,
+                    r.wall_time
+                );
+            }
+        }
+        md.push('\n');
+    }
+    // Neighbour search cost.
+    let mut strategies: Vec<Strategy> = rows.iter().map(|r| r.0.neighbors).collect();
+    strategies.sort_by_key(|s| s.name());
+    strategies.dedup();
+    let nb: Vec<Series> = strategies
+        .iter()
+        .map(|st| {
+            let mut pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.0.neighbors == *st && Some(r.0.walls) == first_walls)
+                .filter(|r| r.0.viscosity == rows[0].0.viscosity)
+                .map(|r| (r.1.particles as f64, r.1.neighbor_time_per_step))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (st.name().to_string(), pts)
+        })
+        .collect();
+    svg(
+        out,
+        "neighbors.svg",
+        chart(
+            "Neighbour-search cost per step",
+            "particles",
+            "neighbour time per step (s)",
+            &nb,
+            true,
+            true,
+        ),
+    )?;
+    let _ = writeln!(
+        md,
+        "## Neighbour search\n\n![](neighbors.svg)\n\nTime spent building neighbour lists, per step (lists are rebuilt only when a particle has moved half the Verlet skin), for each strategy.\n"
+    );
+    // Identity across strategies.
+    let mut checked = 0;
+    let mut differ = Vec::new();
+    for (s, r) in rows {
+        for (t, q) in rows {
+            if s.particles == t.particles
+                && s.walls == t.walls
+                && s.viscosity == t.viscosity
+                && s.neighbors.name() < t.neighbors.name()
+            {
+                checked += 1;
+                let same = r.profile_bytes == q.profile_bytes
+                    && r.steps == q.steps
+                    && r.peak_velocity.to_bits() == q.peak_velocity.to_bits()
+                    && r.settling_time.to_bits() == q.settling_time.to_bits();
+                if !same {
+                    differ.push(format!(
+                        "{} particles, {}: {} vs {}",
+                        s.particles,
+                        s.viscosity.name(),
+                        s.neighbors.name(),
+                        t.neighbors.name()
+                    ));
+                }
+            }
+        }
+    }
+    let _ = writeln!(
+        md,
+        "## The neighbour strategy does not change the physics\n"
+    );
+    if checked == 0 {
+        let _ = writeln!(
+            md,
+            "Only one strategy was run, so there was nothing to compare.\n"
+        );
+    } else if differ.is_empty() {
+        let _ = writeln!(
+            md,
+            "{checked} pairs of runs differing only in the neighbour strategy were compared: every one has a bit-identical final profile, step count, peak velocity and settling time.\n"
+        );
+    } else {
+        let _ = writeln!(
+            md,
+            "{checked} pairs compared; **{} differ**:\n\n{}\n",
+            differ.len(),
+            differ
+                .iter()
+                .map(|d| format!("- {d}"))
+                .collect::<Vec<_>>()
+                .join("\n")
+        );
+    }
+    write(out, "report.md", &md)
+}
