@@ -599,9 +599,32 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
                 true,
             ),
         )?;
+        let settle: Vec<f64> = fixed.iter().map(|r| r.1.settling_time).collect();
+        let walls: Vec<f64> = fixed.iter().map(|r| r.1.wall_time).collect();
+        let rising = |v: &[f64]| v.windows(2).all(|w| w[1] > w[0]);
         let _ = writeln!(
             md,
-            "## Settling and compute time (figure 4)\n\n![](fig4_settling.svg)\n\n![](fig4_compute.svg)\n\nThe simulated settling time follows the viscous time `L²/ν`; with a fixed α, `ν` falls as `h`, so settling takes longer at higher counts, as in the paper. The compute time grows faster still, since the step also shrinks with `h` and each step costs in proportion to the count (log-log axes).\n"
+            "## Settling and compute time (figure 4)\n\n![](fig4_settling.svg)\n\n![](fig4_compute.svg)\n\nWith a fixed α the viscous time `L²/ν` grows with the count (`ν ∝ h`), so the paper expects settling to take longer at higher counts. Measured settling times (simulated s, by count): {}; they {} with the count. Settling is judged on the noisy centre velocity (a few percent of particle noise at these counts), so single runs scatter. Wall times (s): {}; they {} with the count (the step shrinks with `h` and each step costs in proportion to the count; log-log axes).\n",
+            settle
+                .iter()
+                .map(|t| format!("{t:.3}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            if rising(&settle) {
+                "rise monotonically"
+            } else {
+                "do not rise monotonically"
+            },
+            walls
+                .iter()
+                .map(|t| format!("{t:.1}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            if rising(&walls) {
+                "rise monotonically"
+            } else {
+                "do not rise monotonically"
+            },
         );
     }
     // Figure 5: compensated by rule.
