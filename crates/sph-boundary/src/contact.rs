@@ -103,23 +103,8 @@ impl Contact {
     /// the surface is `v_rel`. Zero out of contact.
     #[inline(always)]
     pub fn force(&self, proj: &Projection, v_rel: DVec2) -> DVec2 {
-        let delta = self.radius - proj.distance;
-        if delta <= 0.0 {
-            return DVec2::ZERO;
-        }
-        let n = proj.normal;
-        let vn = n.dot(v_rel);
-        let fd = self.k_s * delta - self.b_s * vn;
-        let mut f = fd * n;
-        if self.mu_k > 0.0 {
-            let vt = v_rel - vn * n;
-            let speed = vt.length();
-            let scale = speed.max(self.slip_eps);
-            if scale > 0.0 {
-                f -= (self.mu_k * fd.abs() / scale) * vt;
-            }
-        }
-        f
+        // With no step there is no stick cap: the law itself.
+        self.force_stepped(proj, v_rel, 0.0, 0.0)
     }
 
     /// The contact force as an explicit time step of size `dt` applies it to
@@ -128,7 +113,8 @@ impl Contact {
     /// sliding within the step (the discrete stick condition). Without the
     /// cap, Coulomb friction whose impulse `μ_k |f_d| dt` exceeds the
     /// particle's tangential momentum overshoots and chatters around zero
-    /// slip, and on average holds far less than `μ_k |f_d|`.
+    /// slip, and on average holds far less than `μ_k |f_d|`. `dt = 0`
+    /// gives the uncapped law.
     #[inline(always)]
     pub fn force_stepped(&self, proj: &Projection, v_rel: DVec2, mass: f64, dt: f64) -> DVec2 {
         let delta = self.radius - proj.distance;

@@ -14,20 +14,51 @@ pub fn summation<K: Kernel>(
     m: &[f64],
     rho: &mut [f64],
 ) {
-    let w0 = kernel.w0();
-    let s2 = kernel.support() * kernel.support();
     par::for_each_mut(rho, |i, out| {
-        let xi = x[i];
-        let mut s = m[i] * w0;
-        for &j in list.neighbors(i) {
-            let j = j as usize;
-            let r2 = domain.min_image(xi - x[j]).length_squared();
-            if r2 < s2 {
-                s += m[j] * kernel.w(r2.sqrt());
-            }
-        }
-        *out = s;
+        *out = summation_at(kernel, list, domain, x, m, i);
     });
+}
+
+/// The summation (8) for one particle: `m_i W(0) + Σ_j m_j W_ij`.
+#[inline(always)]
+pub fn summation_at<K: Kernel>(
+    kernel: &K,
+    list: &NeighborList,
+    domain: &Domain,
+    x: &[DVec2],
+    m: &[f64],
+    i: usize,
+) -> f64 {
+    let xi = x[i];
+    let mut s = m[i] * kernel.w0();
+    for &j in list.neighbors(i) {
+        let j = j as usize;
+        // Pairs beyond the support (a Verlet skin) add exactly zero.
+        s += m[j] * kernel.w(domain.min_image(xi - x[j]).length());
+    }
+    s
+}
+
+/// The continuity sum (10) for one particle: `Σ_j m_j (v_i − v_j)·∇_i W_ij`.
+#[inline(always)]
+pub fn continuity_at<K: Kernel>(
+    kernel: &K,
+    list: &NeighborList,
+    domain: &Domain,
+    x: &[DVec2],
+    v: &[DVec2],
+    m: &[f64],
+    i: usize,
+) -> f64 {
+    let xi = x[i];
+    let vi = v[i];
+    let mut s = 0.0;
+    for &j in list.neighbors(i) {
+        let j = j as usize;
+        let rij = domain.min_image(xi - x[j]);
+        s += m[j] * (vi - v[j]).dot(kernel.grad(rij, rij.length()));
+    }
+    s
 }
 
 /// Continuity equation (10): `dρ_i/dt = Σ_j m_j (v_i − v_j) · ∇_i W_ij`.
@@ -40,20 +71,8 @@ pub fn continuity_rate<K: Kernel>(
     m: &[f64],
     drho: &mut [f64],
 ) {
-    let s2 = kernel.support() * kernel.support();
     par::for_each_mut(drho, |i, out| {
-        let xi = x[i];
-        let vi = v[i];
-        let mut s = 0.0;
-        for &j in list.neighbors(i) {
-            let j = j as usize;
-            let rij = domain.min_image(xi - x[j]);
-            let r2 = rij.length_squared();
-            if r2 < s2 {
-                s += m[j] * (vi - v[j]).dot(kernel.grad(rij, r2.sqrt()));
-            }
-        }
-        *out = s;
+        *out = continuity_at(kernel, list, domain, x, v, m, i);
     });
 }
 

@@ -15,6 +15,7 @@
 //! logical ands, so results are bit-identical on any thread count. Every
 //! pass also reports whether what it wrote is finite.
 
+use crate::density::{continuity_at, summation_at};
 use crate::forces::{Fields, particle_accel};
 use crate::viscosity::PairViscosity;
 use crate::{Kernel, Tait, par};
@@ -149,15 +150,7 @@ pub fn continuity_and_pressure<K: Kernel>(
         DensityMaxima::START,
         DensityMaxima::merge,
         |i, dr, r, pi, ci, ir, pri| {
-            let xi = x[i];
-            let vi = v_eval[i];
-            let mut s = 0.0;
-            for &j in list.neighbors(i) {
-                let j = j as usize;
-                let rij = domain.min_image(xi - x[j]);
-                let r2 = rij.length_squared();
-                s += m[j] * (vi - v_eval[j]).dot(kernel.grad(rij, r2.sqrt()));
-            }
+            let s = continuity_at(kernel, list, domain, x, v_eval, m, i);
             *dr = s;
             *r += half * s;
             let (pp, cc) = eos.state(*r);
@@ -190,7 +183,6 @@ pub fn summation_and_pressure<K: Kernel>(
     inv_rho: &mut [f64],
     pr2: &mut [f64],
 ) -> DensityMaxima {
-    let w0 = kernel.w0();
     let inv_rho0 = 1.0 / eos.rho0;
     par::zip5_reduce(
         rho,
@@ -201,13 +193,7 @@ pub fn summation_and_pressure<K: Kernel>(
         DensityMaxima::START,
         DensityMaxima::merge,
         |i, r, pi, ci, ir, pri| {
-            let xi = x[i];
-            let mut s = m[i] * w0;
-            for &j in list.neighbors(i) {
-                let j = j as usize;
-                let r2 = domain.min_image(xi - x[j]).length_squared();
-                s += m[j] * kernel.w(r2.sqrt());
-            }
+            let s = summation_at(kernel, list, domain, x, m, i);
             *r = s;
             let (pp, cc) = eos.state(s);
             *pi = pp;
