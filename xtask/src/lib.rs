@@ -3,7 +3,9 @@
 //! - [`sweep`]: the paper's study over particle counts, crossed with
 //!   neighbour strategies, wall models and viscosity models; resumable,
 //!   shardable, with a report.
+//! - [`bench`]: throughput, phase times and memory of the step loop.
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod plot;
 pub mod sweep;

@@ -28,6 +28,35 @@ enum Command {
         #[command(subcommand)]
         action: Option<SweepAction>,
     },
+    /// Throughput, time per phase and peak memory across particle counts,
+    /// strategies and thread counts.
+    Bench {
+        /// Scenes (built-in names or files).
+        #[arg(long, value_delimiter = ',', default_value = "poiseuille,box")]
+        scenes: Vec<String>,
+        /// Particle counts.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "300,1000,3000,10000,100000,1000000"
+        )]
+        particles: Vec<usize>,
+        /// Neighbour strategies (brute only up to 10,000 particles).
+        #[arg(long, value_delimiter = ',', default_value = "grid,bvh")]
+        neighbors: Vec<String>,
+        /// Thread counts.
+        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        threads: Vec<usize>,
+        /// Repetitions.
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        /// Particle-steps per run (steps = work / N, within 10..2000).
+        #[arg(long, default_value_t = 2e7)]
+        work: f64,
+        /// Output folder.
+        #[arg(long, default_value = "out/bench")]
+        out: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -84,7 +113,20 @@ struct SweepArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let Command::Sweep { args, action } = cli.command;
+    let (args, action) = match cli.command {
+        Command::Sweep { args, action } => (args, action),
+        Command::Bench {
+            scenes,
+            particles,
+            neighbors,
+            threads,
+            repeats,
+            work,
+            out,
+        } => {
+            return bench(scenes, particles, neighbors, threads, repeats, work, out);
+        }
+    };
     let scene = match sph_run::read_scene_source(args.scene.as_deref()) {
         Ok(s) => s,
         Err(e) => {
@@ -161,4 +203,47 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
         return Err(format!("need 0 <= i < n, got {i}/{n}"));
     }
     Ok((i, n))
+}
+
+/// Builds the `sph` binary (release) and runs the bench with it.
+fn bench(
+    scenes: Vec<String>,
+    particles: Vec<usize>,
+    neighbors: Vec<String>,
+    threads: Vec<usize>,
+    repeats: usize,
+    work: f64,
+    out: PathBuf,
+) -> ExitCode {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = std::process::Command::new(cargo)
+        .args(["build", "--release", "-p", "sph-run", "--bin", "sph"])
+        .status();
+    if !status.is_ok_and(|s| s.success()) {
+        eprintln!("error: could not build the sph binary");
+        return ExitCode::from(1);
+    }
+    let exe = std::env::current_exe().ok();
+    let sph = exe
+        .as_ref()
+        .and_then(|e| e.parent())
+        .map(|d| d.join("sph"))
+        .unwrap_or_else(|| PathBuf::from("target/release/sph"));
+    let cfg = xtask::bench::BenchConfig {
+        scenes,
+        particles,
+        neighbors,
+        threads,
+        repeats,
+        work,
+        out,
+        sph,
+    };
+    match xtask::bench::run(&cfg) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
 }

@@ -4,6 +4,7 @@
 pub const CASES: &[(&str, &str)] = &[
     ("tube", include_str!("../../../cases/tube.ron")),
     ("poiseuille", include_str!("../../../cases/poiseuille.ron")),
+    ("box", include_str!("../../../cases/box.ron")),
 ];
 
 /// The default scene: the paper's tube.

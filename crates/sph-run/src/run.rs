@@ -136,6 +136,11 @@ pub struct Summary {
     /// Each wall's total contact force on the fluid at the end, `[normal,
     /// tangential x]` (N per metre of depth).
     pub final_wall_forces: Vec<[f64; 2]>,
+    /// Peak resident memory of the process (bytes; Linux), the high-water
+    /// mark up to the end of the run.
+    pub peak_memory_bytes: Option<u64>,
+    /// Bytes per particle of the particle arrays and the neighbour list.
+    pub state_bytes_per_particle: f64,
     /// Mean neighbours per particle at the end.
     pub mean_neighbors: f64,
     /// The time-step limits of the last step.
@@ -243,7 +248,8 @@ fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
     let mut stopped_settled = false;
     let mut failure: Option<StepError> = None;
     let eps = 1e-12 * end;
-    while sim.time < end - eps {
+    let max_steps = scene.time.max_steps.unwrap_or(u64::MAX);
+    while sim.time < end - eps && sim.steps < max_steps {
         if let Err(e) = sim.step(end) {
             failure = Some(e);
             break;
@@ -375,6 +381,8 @@ fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
         final_density_deviation: sim.extremes.density_dev,
         particles_outside: sim.particles_outside(),
         final_wall_forces: sim.wall_forces(),
+        peak_memory_bytes: peak_memory(),
+        state_bytes_per_particle: sim.state_bytes() as f64 / sim.derived.particles.max(1) as f64,
         max_penetration_dx: sim.max_penetration,
         mean_neighbors: sim.neighbor_list().mean_neighbors(),
         final_limits: sim.limits,
@@ -386,6 +394,14 @@ fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
         Some(e) => Err(RunError::Simulation(e)),
         None => Ok(summary),
     }
+}
+
+/// `VmHWM` of this process from `/proc/self/status`.
+fn peak_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
 }
 
 fn secs(t0: Instant) -> f64 {

@@ -256,6 +256,8 @@ pub struct TimeSpec {
     pub until_settled: bool,
     /// Settling band, a fraction of the final value (0.02: 2%).
     pub settle_band: f64,
+    /// Stop after this many steps whatever the time (benchmarks).
+    pub max_steps: Option<u64>,
 }
 
 /// What is measured during and after the run.
@@ -358,6 +360,7 @@ impl Default for TimeSpec {
             end: 1.0,
             until_settled: false,
             settle_band: 0.02,
+            max_steps: None,
         }
     }
 }

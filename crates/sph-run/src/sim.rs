@@ -671,6 +671,15 @@ impl Simulation {
         }
     }
 
+    /// Bytes held by the particle arrays, the neighbour list and the step's
+    /// scratch arrays.
+    pub fn state_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.particles.memory_bytes()
+            + self.list.memory_bytes()
+            + (self.x_ref.capacity() + self.contact_acc.capacity()) * size_of::<DVec2>()
+    }
+
     /// Total contact force of each wall on the fluid, split into the part
     /// along the wall's normal and the tangential (friction) part, summed
     /// in particle order (N per metre of depth).

@@ -1,0 +1,255 @@
+//! `cargo xtask bench`: throughput, time per phase and peak memory of the
+//! step loop, across particle counts, neighbour strategies and thread
+//! counts, each configuration in its own `sph` process (so its peak memory
+//! is its own), repeated, reported as medians with their spread.
+
+use crate::plot::{Series, chart};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// What a bench runs.
+#[derive(Debug, Clone)]
+pub struct BenchConfig {
+    /// Built-in scenes or scene files.
+    pub scenes: Vec<String>,
+    /// Particle counts.
+    pub particles: Vec<usize>,
+    /// Strategies (`grid`, `bvh`, `brute`; brute only up to 10,000 particles).
+    pub neighbors: Vec<String>,
+    /// Thread counts.
+    pub threads: Vec<usize>,
+    /// Repetitions of each configuration.
+    pub repeats: usize,
+    /// Particle-steps each run aims for (its step count is this over N,
+    /// between 10 and 2000).
+    pub work: f64,
+    /// Output folder.
+    pub out: PathBuf,
+    /// The `sph` binary.
+    pub sph: PathBuf,
+}
+
+/// One measured run.
+#[derive(Debug, Clone)]
+pub struct Sample {
+    scene: String,
+    particles: u64,
+    strategy: String,
+    threads: usize,
+    repeat: usize,
+    steps: u64,
+    wall: f64,
+    rate: f64,
+    /// Seconds per step of: neighbours, density, forces, contact,
+    /// integration, probes.
+    phases: [f64; 6],
+    peak_memory: f64,
+    state_bytes: f64,
+    neighbors_mean: f64,
+}
+
+const PHASES: [&str; 6] = [
+    "neighbors",
+    "density",
+    "forces",
+    "contact",
+    "integration",
+    "probes",
+];
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn run_one(
+    cfg: &BenchConfig,
+    scene: &str,
+    n: usize,
+    strategy: &str,
+    threads: usize,
+    rep: usize,
+) -> Result<Sample, String> {
+    let steps = ((cfg.work / n as f64).round() as u64).clamp(10, 2000);
+    let dir = cfg.out.join("runs").join(format!(
+        "{}-{n}-{strategy}-{threads}-{rep}",
+        Path::new(scene)
+            .file_stem()
+            .map_or(scene.into(), |s| s.to_string_lossy().into_owned())
+    ));
+    let out = Command::new(&cfg.sph)
+        .args(["run", scene, "--quiet", "--particles", &n.to_string()])
+        .args(["--neighbors", strategy, "--threads", &threads.to_string()])
+        .args(["--set", &format!("time.max_steps={steps}")])
+        .args(["--set", "time.end=1e9", "--set", "time.until_settled=false"])
+        .args([
+            "--set",
+            "output.particles=false",
+            "--set",
+            "output.plots=false",
+        ])
+        .args(["--set", "probes.sample_interval=1e9"])
+        .arg("--out")
+        .arg(&dir)
+        .env("RUST_LOG", "warn")
+        .output()
+        .map_err(|e| format!("{}: {e}", cfg.sph.display()))?;
+    if !out.status.success() {
+        return Err(format!(
+            "{scene} N={n} {strategy} {threads} threads: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let text = std::fs::read_to_string(dir.join("summary.json")).map_err(|e| e.to_string())?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+    let steps = v["steps"].as_u64().unwrap_or(0).max(1);
+    let mut phases = [0.0; 6];
+    for (k, p) in PHASES.iter().enumerate() {
+        phases[k] = v["phases"][p].as_f64().unwrap_or(f64::NAN) / steps as f64;
+    }
+    // Throughput of the step loop itself (the phases), not of the set-up.
+    let loop_time: f64 = phases.iter().sum::<f64>() * steps as f64;
+    let particles = v["derived"]["particles"].as_u64().unwrap_or(0);
+    Ok(Sample {
+        scene: v["scene"]["name"].as_str().unwrap_or("?").to_string(),
+        particles,
+        strategy: strategy.to_string(),
+        threads,
+        repeat: rep,
+        steps,
+        wall: v["wall_time"].as_f64().unwrap_or(f64::NAN),
+        rate: particles as f64 * steps as f64 / loop_time,
+        phases,
+        peak_memory: v["peak_memory_bytes"].as_f64().unwrap_or(f64::NAN),
+        state_bytes: v["state_bytes_per_particle"].as_f64().unwrap_or(f64::NAN),
+        neighbors_mean: v["mean_neighbors"].as_f64().unwrap_or(f64::NAN),
+    })
+}
+
+/// Runs the bench and writes `bench.csv`, `bench.md` and `bench.svg`.
+pub fn run(cfg: &BenchConfig) -> Result<(), String> {
+    std::fs::create_dir_all(&cfg.out).map_err(|e| format!("{}: {e}", cfg.out.display()))?;
+    let mut samples = Vec::new();
+    for scene in &cfg.scenes {
+        for &n in &cfg.particles {
+            for strategy in &cfg.neighbors {
+                if strategy == "brute" && n > 10_000 {
+                    continue;
+                }
+                for &t in &cfg.threads {
+                    for rep in 0..cfg.repeats {
+                        let s = run_one(cfg, scene, n, strategy, t, rep)?;
+                        println!(
+                            "{:<10} {:>8} {:<5} {} thr #{}: {:.3e} particle-steps/s, {:.0} B/particle peak",
+                            s.scene,
+                            s.particles,
+                            s.strategy,
+                            s.threads,
+                            rep,
+                            s.rate,
+                            s.peak_memory / s.particles as f64
+                        );
+                        samples.push(s);
+                    }
+                }
+            }
+        }
+    }
+    let mut csv = String::from(
+        "scene,particles,strategy,threads,repeat,steps,wall_time,particle_steps_per_second,neighbors_s_per_step,density_s_per_step,forces_s_per_step,contact_s_per_step,integration_s_per_step,probes_s_per_step,peak_memory_bytes,state_bytes_per_particle,mean_neighbors\n",
+    );
+    for s in &samples {
+        let _ = write!(
+            csv,
+            "{},{},{},{},{},{},{:e},{:e}",
+            s.scene, s.particles, s.strategy, s.threads, s.repeat, s.steps, s.wall, s.rate
+        );
+        for p in s.phases {
+            let _ = write!(csv, ",{p:e}");
+        }
+        let _ = writeln!(
+            csv,
+            ",{:e},{:e},{:e}",
+            s.peak_memory, s.state_bytes, s.neighbors_mean
+        );
+    }
+    sph_run::output::write_atomic(&cfg.out.join("bench.csv"), csv.as_bytes())
+        .map_err(|e| e.to_string())?;
+
+    // Medians and spreads per configuration.
+    let mut keys: Vec<(String, u64, String, usize)> = samples
+        .iter()
+        .map(|s| (s.scene.clone(), s.particles, s.strategy.clone(), s.threads))
+        .collect();
+    keys.dedup();
+    let mut md = String::from(
+        "# Benchmark\n\nEach configuration ran in its own `sph` process, repeated; figures are medians with the min–max spread in brackets. Throughput counts the step loop only (set-up excluded). The machine is shared and noisy: compare ratios measured in one run.\n\n| scene | particles | strategy | threads | particle-steps/s | ns per particle-step | neighbours | density | forces | contact | integration | peak B/particle | state B/particle | neighbours/particle |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut series: std::collections::BTreeMap<String, Vec<(f64, f64)>> = Default::default();
+    for (scene, n, st, t) in &keys {
+        let group: Vec<&Sample> = samples
+            .iter()
+            .filter(|s| {
+                &s.scene == scene && s.particles == *n && &s.strategy == st && s.threads == *t
+            })
+            .collect();
+        let rates: Vec<f64> = group.iter().map(|s| s.rate).collect();
+        let med = median(rates.clone());
+        let lo = rates.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = rates.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let ph = |k: usize| {
+            median(
+                group
+                    .iter()
+                    .map(|s| s.phases[k] / s.particles as f64 * 1e9)
+                    .collect(),
+            )
+        };
+        let _ = writeln!(
+            md,
+            "| {scene} | {n} | {st} | {t} | {med:.3e} [{lo:.2e}–{hi:.2e}] | {:.0} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.0} | {:.0} | {:.1} |",
+            1e9 / med,
+            ph(0),
+            ph(1),
+            ph(2),
+            ph(3),
+            ph(4),
+            median(
+                group
+                    .iter()
+                    .map(|s| s.peak_memory / s.particles as f64)
+                    .collect()
+            ),
+            median(group.iter().map(|s| s.state_bytes).collect()),
+            median(group.iter().map(|s| s.neighbors_mean).collect()),
+        );
+        series
+            .entry(format!("{scene} {st} {t} thr"))
+            .or_default()
+            .push((*n as f64, 1e9 / med));
+    }
+    md.push_str("\nPhase columns are nanoseconds per particle-step.\n\n![](bench.svg)\n");
+    let series: Vec<Series> = series.into_iter().collect();
+    let svg = chart(
+        "Cost per particle-step",
+        "particles",
+        "ns per particle-step",
+        &series,
+        true,
+        true,
+    )?;
+    sph_run::output::write_atomic(&cfg.out.join("bench.svg"), svg.as_bytes())
+        .map_err(|e| e.to_string())?;
+    sph_run::output::write_atomic(&cfg.out.join("bench.md"), md.as_bytes())
+        .map_err(|e| e.to_string())?;
+    println!("wrote {}", cfg.out.join("bench.md").display());
+    Ok(())
+}
