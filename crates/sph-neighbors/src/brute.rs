@@ -5,8 +5,10 @@ use glam::DVec2;
 
 /// Tests every pair, O(N²). The reference the faster strategies must match
 /// exactly; usable for scenes of a few thousand particles.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct BruteForce;
+#[derive(Debug, Clone, Default)]
+pub struct BruteForce {
+    scratch: par::RowScratch,
+}
 
 impl NeighborSearch for BruteForce {
     fn name(&self) -> &'static str {
@@ -22,7 +24,7 @@ impl NeighborSearch for BruteForce {
     ) -> Result<(), NeighborError> {
         validate(positions, radius, domain)?;
         let n = positions.len() as u32;
-        par::build_rows(positions, radius, domain, out, |_, buf| buf.extend(0..n));
+        par::build_rows(positions, radius, domain, out, &mut self.scratch, |_, buf| buf.extend(0..n));
         Ok(())
     }
 }

@@ -14,6 +14,7 @@ use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
 #[derive(Default)]
 pub struct BvhSearch {
     leaves: Vec<Aabb>,
+    scratch: par::RowScratch,
 }
 
 impl std::fmt::Debug for BvhSearch {
@@ -47,7 +48,7 @@ impl NeighborSearch for BvhSearch {
         // shifted coordinates (a pair at min-image distance just under R
         // must never be missed at the seam).
         let reach = radius * (1.0 + 1e-9);
-        par::build_rows(positions, radius, domain, out, |i, buf| {
+        par::build_rows(positions, radius, domain, out, &mut self.scratch, |i, buf| {
             let p = positions[i];
             // Shifts to query along each axis: the box itself, plus one
             // periodic image when the box crosses the seam.

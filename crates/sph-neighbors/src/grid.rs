@@ -16,6 +16,7 @@ pub struct UniformGrid {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
+    scratch: par::RowScratch,
 }
 
 /// Geometry of one build's grid.
@@ -155,7 +156,7 @@ impl NeighborSearch for UniformGrid {
 
         let cell_start = &self.cell_start;
         let sorted = &self.sorted;
-        par::build_rows(positions, radius, domain, out, |i, buf| {
+        par::build_rows(positions, radius, domain, out, &mut self.scratch, |i, buf| {
             let c = layout.coords(positions[i]);
             let (sx, nx) = layout.stencil(0, c[0]);
             let (sy, ny) = layout.stencil(1, c[1]);

@@ -127,7 +127,7 @@ impl Strategy {
         match self {
             Strategy::Grid => Box::new(UniformGrid::default()),
             Strategy::Bvh => Box::new(BvhSearch::default()),
-            Strategy::Brute => Box::new(BruteForce),
+            Strategy::Brute => Box::new(BruteForce::default()),
         }
     }
 

@@ -79,26 +79,4 @@ impl NeighborList {
     pub fn memory_bytes(&self) -> usize {
         (self.offsets.capacity() + self.indices.capacity()) * std::mem::size_of::<u32>()
     }
-
-    /// Replaces the list by per-particle rows produced in chunks: `rows[c]`
-    /// holds the concatenated rows of chunk `c` and `counts[c]` their lengths.
-    pub(crate) fn assemble(&mut self, chunks: &[(Vec<u32>, Vec<u32>)]) {
-        self.offsets.clear();
-        self.indices.clear();
-        self.offsets.push(0);
-        let total: usize = chunks.iter().map(|(rows, _)| rows.len()).sum();
-        assert!(
-            total <= u32::MAX as usize,
-            "neighbour list exceeds 2^32 pairs"
-        );
-        self.indices.reserve(total);
-        let mut off = 0u32;
-        for (rows, counts) in chunks {
-            self.indices.extend_from_slice(rows);
-            for &c in counts {
-                off += c;
-                self.offsets.push(off);
-            }
-        }
-    }
 }

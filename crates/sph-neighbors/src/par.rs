@@ -6,6 +6,18 @@ use glam::DVec2;
 /// Particles per work unit when rows are built in parallel.
 const CHUNK: usize = 512;
 
+/// Chunks built at once before they are appended to the list: bounds the
+/// extra memory of a build to `GROUP · CHUNK` rows whatever the particle
+/// count (rather than a second copy of the whole list).
+const GROUP: usize = 16;
+
+/// Per-chunk row buffers kept between builds, so a warmed-up step loop
+/// allocates nothing to rebuild its neighbour list.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct RowScratch {
+    bufs: Vec<(Vec<u32>, Vec<u32>, Vec<u32>)>,
+}
+
 /// Builds `out` from a candidate generator shared by every strategy.
 ///
 /// `candidates(i, buf)` pushes indices that *may* be neighbours of `i`
@@ -17,6 +29,7 @@ pub(crate) fn build_rows<F>(
     radius: f64,
     domain: &Domain,
     out: &mut NeighborList,
+    scratch: &mut RowScratch,
     candidates: F,
 ) where
     F: Fn(usize, &mut Vec<u32>) + Sync + Send,
@@ -24,23 +37,19 @@ pub(crate) fn build_rows<F>(
     let n = positions.len();
     let r2 = radius * radius;
     let n_chunks = n.div_ceil(CHUNK);
-    let chunk = |c: usize| {
+    let fill = |c: usize, (rows, counts, buf): &mut (Vec<u32>, Vec<u32>, Vec<u32>)| {
+        rows.clear();
+        counts.clear();
         let lo = c * CHUNK;
         let hi = (lo + CHUNK).min(n);
-        let mut rows = Vec::with_capacity((hi - lo) * 24);
-        let mut counts = Vec::with_capacity(hi - lo);
-        let mut buf = Vec::with_capacity(64);
         for i in lo..hi {
             buf.clear();
-            candidates(i, &mut buf);
+            candidates(i, buf);
             let start = rows.len();
             let xi = positions[i];
-            for &j in &buf {
+            for &j in buf.iter() {
                 if j as usize != i
-                    && domain
-                        .min_image(xi - positions[j as usize])
-                        .length_squared()
-                        < r2
+                    && domain.min_image(xi - positions[j as usize]).length_squared() < r2
                 {
                     rows.push(j);
                 }
@@ -57,14 +66,44 @@ pub(crate) fn build_rows<F>(
             rows.truncate(start + w);
             counts.push(w as u32);
         }
-        (rows, counts)
     };
-    #[cfg(feature = "parallel")]
-    let chunks: Vec<(Vec<u32>, Vec<u32>)> = {
-        use rayon::prelude::*;
-        (0..n_chunks).into_par_iter().map(chunk).collect()
-    };
-    #[cfg(not(feature = "parallel"))]
-    let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..n_chunks).map(chunk).collect();
-    out.assemble(&chunks);
+    out.offsets.clear();
+    out.indices.clear();
+    out.offsets.reserve(n + 1);
+    out.offsets.push(0);
+    let mut off = 0u64;
+    let mut g = 0;
+    while g < n_chunks {
+        let hi = (g + GROUP).min(n_chunks);
+        if scratch.bufs.len() < hi - g {
+            scratch.bufs.resize_with(hi - g, Default::default);
+        }
+        let bufs = &mut scratch.bufs[..hi - g];
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            bufs.par_iter_mut()
+                .enumerate()
+                .for_each(|(k, b)| fill(g + k, b));
+        }
+        #[cfg(not(feature = "parallel"))]
+        bufs.iter_mut().enumerate().for_each(|(k, b)| fill(g + k, b));
+        if g == 0 {
+            // Reserve the whole list once, from the first group's density of
+            // pairs (plus 10%), so it is not regrown by doubling.
+            let pairs: usize = bufs.iter().map(|b| b.0.len()).sum();
+            let done: usize = bufs.iter().map(|b| b.1.len()).sum();
+            let estimate = (pairs as f64 / done.max(1) as f64 * n as f64 * 1.1) as usize;
+            out.indices.reserve(estimate.saturating_sub(out.indices.capacity()));
+        }
+        for (rows, counts, _) in bufs.iter() {
+            out.indices.extend_from_slice(rows);
+            for &c in counts {
+                off += c as u64;
+                assert!(off <= u32::MAX as u64, "neighbour list exceeds 2^32 pairs");
+                out.offsets.push(off as u32);
+            }
+        }
+        g = hi;
+    }
 }

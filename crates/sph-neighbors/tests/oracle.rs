@@ -8,7 +8,7 @@ use sph_neighbors::{
 
 fn lists(positions: &[DVec2], radius: f64, domain: &Domain) -> [NeighborList; 3] {
     let mut out: [NeighborList; 3] = Default::default();
-    BruteForce
+    BruteForce::default()
         .build(positions, radius, domain, &mut out[0])
         .unwrap();
     UniformGrid::default()
@@ -31,7 +31,7 @@ fn assert_agree(positions: &[DVec2], radius: f64, domain: &Domain) {
 /// sorted, and exactly the pairs closer than the radius by minimum image.
 fn assert_oracle_definition(positions: &[DVec2], radius: f64, domain: &Domain) {
     let mut brute = NeighborList::default();
-    BruteForce
+    BruteForce::default()
         .build(positions, radius, domain, &mut brute)
         .unwrap();
     let l = domain.lengths();
