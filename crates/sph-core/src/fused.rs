@@ -81,8 +81,10 @@ impl ForceMaxima {
 
 /// Pass 1 of a step of size `dt`: `v += dt/2 a`, (`ρ += dt/2 dρ/dt` when
 /// `continuity`), `x = wrap(x + dt v)`, `v_eval = v + dt/2 a`. Returns the
-/// largest squared minimum-image displacement from `x_ref` (the positions
-/// at the last neighbour-list build) and whether every position is finite.
+/// the largest squared minimum-image displacement from `x_ref` (the
+/// positions at the last neighbour-list build), the farthest any particle
+/// lies outside the domain along an open axis (0 when none does), and
+/// whether every position is finite.
 #[allow(clippy::too_many_arguments)]
 pub fn begin_step(
     x: &mut [DVec2],
@@ -95,15 +97,15 @@ pub fn begin_step(
     continuity: bool,
     dt: f64,
     domain: &Domain,
-) -> (f64, bool) {
+) -> (f64, f64, bool) {
     let half = 0.5 * dt;
     par::zip4_reduce(
         x,
         v,
         v_eval,
         rho,
-        (0.0f64, true),
-        |p, q| (p.0.max(q.0), p.1 && q.1),
+        (0.0f64, 0.0f64, true),
+        |p, q| (p.0.max(q.0), p.1.max(q.1), p.2 && q.2),
         |i, x, v, ve, r| {
             let ai = a[i];
             *v += half * ai;
@@ -113,7 +115,15 @@ pub fn begin_step(
             *x = domain.wrap(*x + dt * *v);
             *ve = *v + half * ai;
             let d2 = domain.min_image(*x - x_ref[i]).length_squared();
-            (d2, x.is_finite())
+            let mut out: f64 = 0.0;
+            for axis in 0..2 {
+                if !domain.periodic[axis] {
+                    out = out
+                        .max(domain.min[axis] - x[axis])
+                        .max(x[axis] - domain.max[axis]);
+                }
+            }
+            (d2, out, x.is_finite())
         },
     )
 }

@@ -92,6 +92,8 @@ pub struct Summary {
     pub status: String,
     /// What went wrong, for a failed run.
     pub error: Option<String>,
+    /// The watchdog's diagnosis, when it stopped the run.
+    pub diagnosis: Option<crate::sim::Diagnosis>,
     /// The scene with every default filled in.
     pub scene: Scene,
     /// Derived quantities.
@@ -359,6 +361,10 @@ fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
         }
         .into(),
         error: failure.as_ref().map(|e| e.to_string()),
+        diagnosis: match &failure {
+            Some(StepError::Watchdog(d)) => Some((**d).clone()),
+            _ => None,
+        },
         scene: sim.scene.clone(),
         derived: sim.derived.clone(),
         threads: rayon::current_num_threads(),
@@ -426,6 +432,10 @@ fn write_outputs(
         write_atomic(&path, bytes).map_err(|source| RunError::Io { path, source })
     };
     put("timeseries.csv", output::timeseries_csv(samples).as_bytes())?;
+    if summary.status != "completed" {
+        // The state the watchdog stopped at, for diagnosis (not a result).
+        put("particles_at_failure.csv", output::particles_csv(sim).as_bytes())?;
+    }
     let y0 = scene.domain.min[1];
     let t_end = sim.time;
     let steady = reference.map(|r| move |y: f64| r.transient(y - y0, t_end));

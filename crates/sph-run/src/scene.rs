@@ -55,6 +55,8 @@ pub struct Scene {
     pub probes: ProbeSpec,
     /// What is written.
     pub output: OutputSpec,
+    /// Bounds the run is stopped at, with a diagnosis.
+    pub watchdog: WatchdogSpec,
     /// The analytic solution the scene is compared with, if any.
     pub reference: Reference,
 }
@@ -275,6 +277,32 @@ pub struct ProbeSpec {
     pub sample_interval: Option<f64>,
 }
 
+/// The run watchdog: after every step, the run stops with a diagnosis at
+/// the first of these bounds broken (and at any non-finite value).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WatchdogSpec {
+    /// Largest `|ρ/ρ0 − 1|` allowed (a weakly compressible model has broken
+    /// down well before 10%).
+    pub max_density_deviation: f64,
+    /// Deepest penetration past a wall's contact surface, in lattice
+    /// spacings (beyond half a spacing the particle is leaking).
+    pub max_penetration: f64,
+    /// Largest `|v| / c_s` (runaway kinetic energy: at Mach 1 the weakly
+    /// compressible model no longer holds).
+    pub max_mach: f64,
+}
+
+impl Default for WatchdogSpec {
+    fn default() -> Self {
+        Self {
+            max_density_deviation: 0.1,
+            max_penetration: 0.5,
+            max_mach: 1.0,
+        }
+    }
+}
+
 /// What a run writes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -328,6 +356,7 @@ impl Default for Scene {
             timestep: TimeStepRule::default(),
             probes: ProbeSpec::default(),
             output: OutputSpec::default(),
+            watchdog: WatchdogSpec::default(),
             reference: Reference::None,
         }
     }

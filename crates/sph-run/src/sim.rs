@@ -120,6 +120,58 @@ pub enum StepError {
     /// The step went to zero or below.
     #[error("time step collapsed to {0:e} s")]
     TimeStep(f64),
+    /// A watchdog bound was broken.
+    #[error("{0}")]
+    Watchdog(Box<Diagnosis>),
+}
+
+/// What the watchdog saw when it stopped a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Diagnosis {
+    /// Step at which the bound broke.
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// The particle's stable id.
+    pub particle: u32,
+    /// Its position (m).
+    pub position: [f64; 2],
+    /// Which quantity.
+    pub quantity: String,
+    /// Its value.
+    pub value: f64,
+    /// The bound.
+    pub limit: f64,
+    /// The time-step limits of that step.
+    pub limits: TimeStepLimits,
+    /// The binding limit.
+    pub binding: sph_core::Limit,
+    /// What to try.
+    pub advice: String,
+}
+
+impl std::fmt::Display for Diagnosis {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let l = &self.limits;
+        write!(
+            f,
+            "watchdog: {} = {:.4e} broke the bound {:.4e} at particle {} ({:.6e}, {:.6e}), step {}, t = {:.6e} s\n  time-step limits then: acoustic {:.3e} s, viscous {:.3e} s, force {:.3e} s, contact {:.3e} s ({:?} binds)\n  {}",
+            self.quantity,
+            self.value,
+            self.limit,
+            self.particle,
+            self.position[0],
+            self.position[1],
+            self.step,
+            self.time,
+            l.acoustic,
+            l.viscous,
+            l.force,
+            l.contact,
+            self.binding,
+            self.advice
+        )
+    }
 }
 
 /// Wall-clock time spent in each phase of the step.
@@ -191,6 +243,8 @@ pub struct Simulation {
     pub max_density_deviation: f64,
     /// Deepest wall penetration seen, in units of `dx`.
     pub max_penetration: f64,
+    /// Deepest wall penetration of the last step, in units of `dx`.
+    step_penetration: f64,
     /// Neighbour-list builds so far.
     pub rebuilds: u64,
     /// Wall contact accelerations of the current evaluation.
@@ -417,6 +471,7 @@ impl Simulation {
             extremes: Extremes::default(),
             max_density_deviation: 0.0,
             max_penetration: 0.0,
+            step_penetration: 0.0,
             rebuilds: 0,
             contact_acc: Vec::new(),
             list: NeighborList::default(),
@@ -458,7 +513,7 @@ impl Simulation {
         let half = 0.5 * dt;
         let t0 = Instant::now();
         let p = &mut self.particles;
-        let (moved2, finite) = fused::begin_step(
+        let (moved2, outside, finite) = fused::begin_step(
             &mut p.x,
             &mut p.v,
             &mut p.v_eval,
@@ -482,7 +537,88 @@ impl Simulation {
         self.evaluate(half)?;
         self.time += dt;
         self.steps += 1;
+        self.watch(outside)?;
         Ok(dt)
+    }
+
+    /// The watchdog: the bounds of `scene.watchdog`, checked from the
+    /// maxima the passes already reduced; only a trip scans for the culprit.
+    fn watch(&self, outside: f64) -> Result<(), StepError> {
+        let w = self.scene.watchdog;
+        let p = &self.particles;
+        let dx = self.derived.dx;
+        let argmax = |f: &dyn Fn(usize) -> f64| -> usize {
+            (0..p.len())
+                .max_by(|&a, &b| f(a).total_cmp(&f(b)))
+                .unwrap_or(0)
+        };
+        let trip = |i: usize, quantity: &str, value: f64, limit: f64, advice: &str| {
+            Err(StepError::Watchdog(Box::new(Diagnosis {
+                step: self.steps,
+                time: self.time,
+                particle: p.id[i],
+                position: [p.x[i].x, p.x[i].y],
+                quantity: quantity.into(),
+                value,
+                limit,
+                limits: self.limits,
+                binding: self.limits.binding(),
+                advice: advice.into(),
+            })))
+        };
+        let rho0 = self.eos.rho0;
+        if self.extremes.density_dev > w.max_density_deviation {
+            let i = argmax(&|i| (p.rho[i] / rho0 - 1.0).abs());
+            return trip(
+                i,
+                "|rho/rho0 - 1|",
+                self.extremes.density_dev,
+                w.max_density_deviation,
+                "the liquid compresses more than a weakly compressible model allows: raise the sound speed, or shorten the step (timestep.cfl)",
+            );
+        }
+        if self.step_penetration > w.max_penetration {
+            let i = argmax(&|i| {
+                self.walls
+                    .iter()
+                    .map(|wall| -wall.signed_distance(p.x[i]))
+                    .fold(f64::NEG_INFINITY, f64::max)
+            });
+            return trip(
+                i,
+                "wall penetration / dx",
+                self.step_penetration,
+                w.max_penetration,
+                "the particle is leaking through the wall: the contact is too soft for this impact (raise the contact frequency or stiffness, keeping the contact time-step limit in mind)",
+            );
+        }
+        if outside > 0.5 * dx {
+            let i = argmax(&|i| {
+                (0..2)
+                    .filter(|&a| !self.domain.periodic[a])
+                    .map(|a| (self.domain.min[a] - p.x[i][a]).max(p.x[i][a] - self.domain.max[a]))
+                    .fold(f64::NEG_INFINITY, f64::max)
+            });
+            return trip(
+                i,
+                "distance outside the domain / dx",
+                outside / dx,
+                0.5,
+                "a particle has left the domain along an axis that is not periodic: a wall is missing or too soft",
+            );
+        }
+        let mach = self.extremes.v_max / self.scene.material.sound_speed;
+        if mach > w.max_mach {
+            let i = argmax(&|i| p.v[i].length());
+            return trip(
+                i,
+                "|v| / c_s (runaway kinetic energy)",
+                mach,
+                w.max_mach,
+                "the flow outruns the sound speed: the step is unstable or the forcing too strong for this sound speed",
+            );
+        }
+        Ok(())
     }
 
     /// Neighbours, density, pressure and accelerations at the current
@@ -557,6 +693,7 @@ impl Simulation {
         let mut t3 = t2;
         if !self.walls.is_empty() {
             let deepest = self.contact(2.0 * half);
+            self.step_penetration = deepest;
             self.max_penetration = self.max_penetration.max(deepest);
             t3 = Instant::now();
             self.phases.contact += secs(t3 - t2);
