@@ -29,6 +29,7 @@ pub fn run(scene: &Scene, tag: &str) -> (Summary, PathBuf) {
         &RunOptions {
             out: out.clone(),
             progress: false,
+            ..Default::default()
         },
     )
     .expect("run completes");

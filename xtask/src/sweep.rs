@@ -359,6 +359,7 @@ pub fn run(cfg: &SweepConfig, specs: &[RunSpec]) -> Result<usize, String> {
                             &RunOptions {
                                 out: out.clone(),
                                 progress: false,
+..Default::default()
                             },
                         )
                     });

@@ -24,7 +24,14 @@ impl NeighborSearch for BruteForce {
     ) -> Result<(), NeighborError> {
         validate(positions, radius, domain)?;
         let n = positions.len() as u32;
-        par::build_rows(positions, radius, domain, out, &mut self.scratch, |_, buf| buf.extend(0..n));
+        par::build_rows(
+            positions,
+            radius,
+            domain,
+            out,
+            &mut self.scratch,
+            |_, buf| buf.extend(0..n),
+        );
         Ok(())
     }
 }

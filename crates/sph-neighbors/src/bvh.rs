@@ -48,34 +48,41 @@ impl NeighborSearch for BvhSearch {
         // shifted coordinates (a pair at min-image distance just under R
         // must never be missed at the seam).
         let reach = radius * (1.0 + 1e-9);
-        par::build_rows(positions, radius, domain, out, &mut self.scratch, |i, buf| {
-            let p = positions[i];
-            // Shifts to query along each axis: the box itself, plus one
-            // periodic image when the box crosses the seam.
-            let shifts = |axis: usize| -> ([f64; 2], usize) {
-                let mut s = [0.0, 0.0];
-                let mut k = 1;
-                if domain.periodic[axis] {
-                    if p[axis] - reach <= domain.min[axis] {
-                        s[k] = len[axis];
-                        k += 1;
-                    } else if p[axis] + reach >= domain.max[axis] {
-                        s[k] = -len[axis];
-                        k += 1;
+        par::build_rows(
+            positions,
+            radius,
+            domain,
+            out,
+            &mut self.scratch,
+            |i, buf| {
+                let p = positions[i];
+                // Shifts to query along each axis: the box itself, plus one
+                // periodic image when the box crosses the seam.
+                let shifts = |axis: usize| -> ([f64; 2], usize) {
+                    let mut s = [0.0, 0.0];
+                    let mut k = 1;
+                    if domain.periodic[axis] {
+                        if p[axis] - reach <= domain.min[axis] {
+                            s[k] = len[axis];
+                            k += 1;
+                        } else if p[axis] + reach >= domain.max[axis] {
+                            s[k] = -len[axis];
+                            k += 1;
+                        }
+                    }
+                    (s, k)
+                };
+                let (sx, kx) = shifts(0);
+                let (sy, ky) = shifts(1);
+                for &dy in &sy[..ky] {
+                    for &dx in &sx[..kx] {
+                        let c = p + DVec2::new(dx, dy);
+                        let query = Aabb::new(c - DVec2::splat(reach), c + DVec2::splat(reach));
+                        buf.extend(bvh.intersect_aabb(&query));
                     }
                 }
-                (s, k)
-            };
-            let (sx, kx) = shifts(0);
-            let (sy, ky) = shifts(1);
-            for &dy in &sy[..ky] {
-                for &dx in &sx[..kx] {
-                    let c = p + DVec2::new(dx, dy);
-                    let query = Aabb::new(c - DVec2::splat(reach), c + DVec2::splat(reach));
-                    buf.extend(bvh.intersect_aabb(&query));
-                }
-            }
-        });
+            },
+        );
         Ok(())
     }
 }

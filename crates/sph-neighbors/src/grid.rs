@@ -156,19 +156,26 @@ impl NeighborSearch for UniformGrid {
 
         let cell_start = &self.cell_start;
         let sorted = &self.sorted;
-        par::build_rows(positions, radius, domain, out, &mut self.scratch, |i, buf| {
-            let c = layout.coords(positions[i]);
-            let (sx, nx) = layout.stencil(0, c[0]);
-            let (sy, ny) = layout.stencil(1, c[1]);
-            for &cy in &sy[..ny] {
-                for &cx in &sx[..nx] {
-                    let cell = layout.index([cx, cy]);
-                    let a = cell_start[cell] as usize;
-                    let b = cell_start[cell + 1] as usize;
-                    buf.extend_from_slice(&sorted[a..b]);
+        par::build_rows(
+            positions,
+            radius,
+            domain,
+            out,
+            &mut self.scratch,
+            |i, buf| {
+                let c = layout.coords(positions[i]);
+                let (sx, nx) = layout.stencil(0, c[0]);
+                let (sy, ny) = layout.stencil(1, c[1]);
+                for &cy in &sy[..ny] {
+                    for &cx in &sx[..nx] {
+                        let cell = layout.index([cx, cy]);
+                        let a = cell_start[cell] as usize;
+                        let b = cell_start[cell + 1] as usize;
+                        buf.extend_from_slice(&sorted[a..b]);
+                    }
                 }
-            }
-        });
+            },
+        );
         Ok(())
     }
 }

@@ -49,7 +49,10 @@ pub(crate) fn build_rows<F>(
             let xi = positions[i];
             for &j in buf.iter() {
                 if j as usize != i
-                    && domain.min_image(xi - positions[j as usize]).length_squared() < r2
+                    && domain
+                        .min_image(xi - positions[j as usize])
+                        .length_squared()
+                        < r2
                 {
                     rows.push(j);
                 }
@@ -87,14 +90,17 @@ pub(crate) fn build_rows<F>(
                 .for_each(|(k, b)| fill(g + k, b));
         }
         #[cfg(not(feature = "parallel"))]
-        bufs.iter_mut().enumerate().for_each(|(k, b)| fill(g + k, b));
+        bufs.iter_mut()
+            .enumerate()
+            .for_each(|(k, b)| fill(g + k, b));
         if g == 0 {
             // Reserve the whole list once, from the first group's density of
             // pairs (plus 10%), so it is not regrown by doubling.
             let pairs: usize = bufs.iter().map(|b| b.0.len()).sum();
             let done: usize = bufs.iter().map(|b| b.1.len()).sum();
             let estimate = (pairs as f64 / done.max(1) as f64 * n as f64 * 1.1) as usize;
-            out.indices.reserve(estimate.saturating_sub(out.indices.capacity()));
+            out.indices
+                .reserve(estimate.saturating_sub(out.indices.capacity()));
         }
         for (rows, counts, _) in bufs.iter() {
             out.indices.extend_from_slice(rows);

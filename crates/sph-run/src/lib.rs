@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod cases;
+pub mod checkpoint;
 pub mod output;
 pub mod overrides;
 pub mod probes;
@@ -15,7 +16,7 @@ pub mod scene;
 pub mod sim;
 pub mod validate;
 
-pub use run::{RunError, RunOptions, Summary, run};
+pub use run::{RunError, RunOptions, Summary, resume, run};
 pub use scene::{Scene, SceneError};
 pub use sim::Simulation;
 

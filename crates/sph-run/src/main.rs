@@ -49,6 +49,16 @@ enum Command {
         /// No progress output.
         #[arg(long)]
         quiet: bool,
+        /// Write a restartable checkpoint.bin every this many simulated seconds.
+        #[arg(long, value_name = "SECONDS")]
+        checkpoint_every: Option<f64>,
+        /// Stop at the first step reaching this simulated time, with a
+        /// checkpoint (continue later with --resume).
+        #[arg(long, value_name = "SECONDS")]
+        stop_at: Option<f64>,
+        /// Continue the run whose checkpoint.bin is in DIR (outputs go there).
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "particles", "neighbors", "set", "out"])]
+        resume: Option<PathBuf>,
     },
     /// Validate a scene and print what the run will be.
     Check {
@@ -118,12 +128,30 @@ fn main() -> ExitCode {
             out,
             threads,
             quiet,
+            checkpoint_every,
+            stop_at,
+            resume,
         } => {
-            let s = match load(&scene) {
-                Ok(s) => s,
-                Err(e) => {
-                    eprintln!("error: {e}");
+            for (flag, v) in [
+                ("--checkpoint-every", checkpoint_every),
+                ("--stop-at", stop_at),
+            ] {
+                if let Some(v) = v
+                    && !(v.is_finite() && v > 0.0)
+                {
+                    eprintln!("error: {flag} must be a positive number of seconds, got {v}");
                     return ExitCode::from(EXIT_BAD_INPUT as u8);
+                }
+            }
+            let s = if resume.is_some() {
+                None
+            } else {
+                match load(&scene) {
+                    Ok(s) => Some(s),
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return ExitCode::from(EXIT_BAD_INPUT as u8);
+                    }
                 }
             };
             if let Some(t) = threads
@@ -134,15 +162,29 @@ fn main() -> ExitCode {
                 eprintln!("error: --threads {t}: {e}");
                 return ExitCode::from(EXIT_BAD_INPUT as u8);
             }
-            let out = out.unwrap_or_else(|| PathBuf::from("out").join(&s.name));
+            let out = match (&resume, &s) {
+                (Some(dir), _) => dir.clone(),
+                (None, Some(s)) => out.unwrap_or_else(|| PathBuf::from("out").join(&s.name)),
+                (None, None) => unreachable!("a scene is loaded unless resuming"),
+            };
             let opts = RunOptions {
                 out: out.clone(),
                 progress: !quiet,
+                checkpoint_every,
+                stop_at,
             };
-            match sph_run::run(&s, &opts) {
+            let result = match &s {
+                Some(s) => sph_run::run(s, &opts),
+                None => sph_run::resume(&opts),
+            };
+            match result {
                 Ok(summary) => {
                     println!("{}", report(&summary, &out));
                     ExitCode::SUCCESS
+                }
+                Err(e @ RunError::Resume { .. }) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(EXIT_BAD_INPUT as u8)
                 }
                 Err(e @ RunError::Io { .. }) => {
                     eprintln!("error: {e}");
@@ -293,6 +335,13 @@ fn report(s: &sph_run::Summary, out: &std::path::Path) -> String {
             o,
             "against the analytic profile: L2 {:.3e}, max {:.3e} (of the peak {:.4e} m/s)",
             r.l2, r.max, r.peak
+        );
+    }
+    if let Some(t) = s.stopped_at {
+        let _ = writeln!(
+            o,
+            "stopped at t = {t:.4e} s with a checkpoint: continue with `sph run --resume {}`",
+            out.display()
         );
     }
     let _ = write!(o, "outputs in {}", out.display());

@@ -294,14 +294,17 @@ pub struct VtkSeries {
 }
 
 impl VtkSeries {
-    /// A series written into `out/vtk/`.
-    pub fn new(out: &Path) -> std::io::Result<Self> {
+    /// A series written into `out/vtk/`, continuing `frames` (empty for a
+    /// new run).
+    pub fn new(out: &Path, frames: Vec<(f64, String)>) -> std::io::Result<Self> {
         let dir = out.join("vtk");
         std::fs::create_dir_all(&dir)?;
-        Ok(Self {
-            dir,
-            frames: Vec::new(),
-        })
+        Ok(Self { dir, frames })
+    }
+
+    /// The frames written so far: (time, file relative to the output folder).
+    pub fn frames(&self) -> &[(f64, String)] {
+        &self.frames
     }
 
     /// Writes the current state as the next frame and rewrites the `.pvd`.

@@ -18,7 +18,7 @@ pub struct Bin {
 }
 
 /// One sample of the time series.
-#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq)]
 pub struct Sample {
     /// Simulated time (s).
     pub t: f64,

@@ -1,5 +1,6 @@
 //! One run from a scene to its output folder.
 
+use crate::checkpoint::LoopState;
 use crate::output::{self, VtkSeries, write_atomic};
 use crate::probes::{self, Bin, Probes, Sample};
 use crate::scene::{Reference, Scene};
@@ -22,6 +23,14 @@ pub enum RunError {
         /// Cause.
         source: std::io::Error,
     },
+    /// A checkpoint could not be resumed.
+    #[error("{path}: {message}")]
+    Resume {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// The simulation failed; the summary and time series up to the last
     /// good step were written.
     #[error("simulation failed: {0}")]
@@ -42,6 +51,10 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// Show a progress bar (on a terminal) or periodic log lines.
     pub progress: bool,
+    /// Write `checkpoint.bin` every this many simulated seconds.
+    pub checkpoint_every: Option<f64>,
+    /// Stop (with a checkpoint) at the first step that reaches this time.
+    pub stop_at: Option<f64>,
 }
 
 /// Settling of the centre velocity.
@@ -106,6 +119,8 @@ pub struct Summary {
     pub end_time: f64,
     /// Whether the run stopped because the centre velocity had settled.
     pub stopped_settled: bool,
+    /// Where an interrupted run (`--stop-at`) stopped; `--resume` goes on.
+    pub stopped_at: Option<f64>,
     /// Wall-clock time of the run (s).
     pub wall_time: f64,
     /// Particle-steps per wall-clock second.
@@ -206,10 +221,40 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
 }
 
 fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
+    output::prepare_dir(&opts.out).map_err(io(&opts.out))?;
+    let sim = Simulation::new(scene)?;
+    run_loop(sim, None, opts)
+}
+
+/// Continues the run whose `checkpoint.bin` is in `opts.out`, writing its
+/// outputs there; the result is bit-identical to an uninterrupted run.
+pub fn resume(opts: &RunOptions) -> Result<Summary, RunError> {
+    let go = || {
+        output::prepare_dir(&opts.out).map_err(io(&opts.out))?;
+        let (sim, state) = crate::checkpoint::load(&opts.out).map_err(|e| RunError::Resume {
+            path: opts.out.join("checkpoint.bin"),
+            message: e.to_string(),
+        })?;
+        run_loop(sim, Some(state), opts)
+    };
+    if rayon::current_thread_index().is_some() {
+        go()
+    } else {
+        let mut result = None;
+        rayon::scope(|_| result = Some(go()));
+        result.expect("the scope ran the closure")
+    }
+}
+
+fn run_loop(
+    mut sim: Simulation,
+    resumed: Option<LoopState>,
+    opts: &RunOptions,
+) -> Result<Summary, RunError> {
     let out = &opts.out;
-    output::prepare_dir(out).map_err(io(out))?;
+    let scene = sim.scene.clone();
+    let scene = &scene;
     let wall0 = Instant::now();
-    let mut sim = Simulation::new(scene)?;
     let probes = Probes::new(&sim);
     let end = scene.time.end;
     let interval = scene.probes.sample_interval.unwrap_or(end / 400.0);
@@ -222,20 +267,37 @@ fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
         h = sim.derived.h,
         predicted_steps = sim.derived.predicted_steps.round(),
         binding = ?sim.derived.binding,
+        resumed_at = resumed.as_ref().map(|_| sim.time),
         "starting"
     );
-
-    let mut samples: Vec<Sample> = vec![probes.sample(&sim, 0.0)];
-    let mut next_sample = interval;
+    let fresh = resumed.is_none();
+    let mut st = resumed.unwrap_or_else(|| LoopState {
+        samples: vec![probes.sample(&sim, 0.0)],
+        next_sample: interval,
+        next_vtk: scene.output.vtk_interval.unwrap_or(f64::INFINITY),
+        vtk_frames: Vec::new(),
+        next_log: 0.1 * end,
+        next_checkpoint: opts.checkpoint_every.unwrap_or(f64::INFINITY),
+        wall_before: 0.0,
+    });
+    if !fresh
+        && let Some(every) = opts.checkpoint_every
+        && !st.next_checkpoint.is_finite()
+    {
+        st.next_checkpoint = sim.time + every;
+    }
+    let wall_before = st.wall_before;
+    let wall = |t0: Instant| wall_before + secs(t0);
     let mut vtk = match scene.output.vtk_interval {
         Some(_) => {
-            let mut v = VtkSeries::new(out).map_err(io(out))?;
-            v.write_frame(&sim).map_err(io(out))?;
+            let mut v = VtkSeries::new(out, std::mem::take(&mut st.vtk_frames)).map_err(io(out))?;
+            if fresh {
+                v.write_frame(&sim).map_err(io(out))?;
+            }
             Some(v)
         }
         None => None,
     };
-    let mut next_vtk = scene.output.vtk_interval.unwrap_or(f64::INFINITY);
     let bar = (opts.progress && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
@@ -246,42 +308,58 @@ fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
         );
         b
     });
-    let mut next_log = 0.1 * end;
     let mut stopped_settled = false;
+    let mut interrupted = false;
     let mut failure: Option<StepError> = None;
     let eps = 1e-12 * end;
     let max_steps = scene.time.max_steps.unwrap_or(u64::MAX);
+    let steps0 = sim.steps;
     while sim.time < end - eps && sim.steps < max_steps {
         if let Err(e) = sim.step(end) {
             failure = Some(e);
             break;
         }
-        if sim.time >= next_sample - eps {
+        if sim.time >= st.next_sample - eps {
             let t = Instant::now();
-            samples.push(probes.sample(&sim, secs(wall0)));
-            next_sample += interval;
-            if scene.time.until_settled && probes::settled_now(&samples, band) {
+            st.samples.push(probes.sample(&sim, wall(wall0)));
+            st.next_sample += interval;
+            if scene.time.until_settled && probes::settled_now(&st.samples, band) {
                 stopped_settled = true;
             }
             sim.phases.probes += t.elapsed().as_secs_f64();
         }
-        if sim.time >= next_vtk - eps {
+        if sim.time >= st.next_vtk - eps {
             let t = Instant::now();
             if let Some(v) = vtk.as_mut() {
                 v.write_frame(&sim).map_err(io(out))?;
             }
-            next_vtk += scene.output.vtk_interval.unwrap_or(f64::INFINITY);
+            st.next_vtk += scene.output.vtk_interval.unwrap_or(f64::INFINITY);
             sim.phases.probes += t.elapsed().as_secs_f64();
         }
-        if sim.steps % 64 == 0 || stopped_settled {
-            let rate = sim.steps as f64 / secs(wall0).max(1e-9);
+        let stop_here = opts.stop_at.is_some_and(|ts| sim.time >= ts - eps);
+        if sim.time >= st.next_checkpoint - eps || (stop_here && !stopped_settled) {
+            let t = Instant::now();
+            st.next_checkpoint += opts.checkpoint_every.unwrap_or(f64::INFINITY);
+            st.wall_before = wall(wall0);
+            st.vtk_frames = vtk
+                .as_ref()
+                .map(|v| v.frames().to_vec())
+                .unwrap_or_default();
+            crate::checkpoint::save(&sim, &st, out).map_err(io(out))?;
+            sim.phases.probes += t.elapsed().as_secs_f64();
+        }
+        if stop_here && !stopped_settled {
+            interrupted = true;
+        }
+        if sim.steps.is_multiple_of(64) || stopped_settled || interrupted {
+            let rate = (sim.steps - steps0) as f64 / secs(wall0).max(1e-9);
             if let Some(b) = &bar {
                 b.set_position((1000.0 * sim.time / end) as u64);
                 b.set_message(format!(
                     "t={:.3e}s step {} ({:.0} steps/s)",
                     sim.time, sim.steps, rate
                 ));
-            } else if opts.progress && sim.time >= next_log {
+            } else if opts.progress && sim.time >= st.next_log {
                 tracing::info!(
                     "t = {:.4e} s of {:.4e} ({:.0}%), step {}, {:.0} steps/s",
                     sim.time,
@@ -290,21 +368,22 @@ fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
                     sim.steps,
                     rate
                 );
-                next_log += 0.1 * end;
+                st.next_log += 0.1 * end;
             }
         }
-        if stopped_settled {
+        if stopped_settled || interrupted {
             break;
         }
     }
+    let mut samples = std::mem::take(&mut st.samples);
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     // Always end the series with the final state.
     if failure.is_none() && samples.last().is_none_or(|s| s.t < sim.time) {
-        samples.push(probes.sample(&sim, secs(wall0)));
+        samples.push(probes.sample(&sim, wall(wall0)));
     }
-    let wall = secs(wall0);
+    let wall = wall(wall0);
     let t_out = Instant::now();
     let reference = reference_of(&sim);
     let settle = probes::settling(&samples, band).map(|(time, wall_time)| {
@@ -354,10 +433,12 @@ fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
         .filter(|u| u.is_finite())
         .collect();
     let summary = Summary {
-        status: if failure.is_none() {
-            "completed"
-        } else {
+        status: if failure.is_some() {
             "failed"
+        } else if interrupted {
+            "interrupted"
+        } else {
+            "completed"
         }
         .into(),
         error: failure.as_ref().map(|e| e.to_string()),
@@ -374,6 +455,7 @@ fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
         wall_time: wall,
         particle_steps_per_second: sim.derived.particles as f64 * sim.steps as f64
             / wall.max(1e-12),
+        stopped_at: interrupted.then_some(sim.time),
         phases: sim.phases,
         settling: settle,
         final_centre_velocity: samples.last().map_or(f64::NAN, |s| s.u_centre),
@@ -432,9 +514,12 @@ fn write_outputs(
         write_atomic(&path, bytes).map_err(|source| RunError::Io { path, source })
     };
     put("timeseries.csv", output::timeseries_csv(samples).as_bytes())?;
-    if summary.status != "completed" {
+    if summary.status == "failed" {
         // The state the watchdog stopped at, for diagnosis (not a result).
-        put("particles_at_failure.csv", output::particles_csv(sim).as_bytes())?;
+        put(
+            "particles_at_failure.csv",
+            output::particles_csv(sim).as_bytes(),
+        )?;
     }
     let y0 = scene.domain.min[1];
     let t_end = sim.time;

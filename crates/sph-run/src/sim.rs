@@ -175,7 +175,7 @@ impl std::fmt::Display for Diagnosis {
 }
 
 /// Wall-clock time spent in each phase of the step.
-#[derive(Debug, Clone, Copy, Default, Serialize)]
+#[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize)]
 pub struct PhaseTimes {
     /// Neighbour list builds.
     pub neighbors: f64,
@@ -203,7 +203,7 @@ fn secs(d: Duration) -> f64 {
 }
 
 /// Running maxima that set the next step and feed the watchdog.
-#[derive(Debug, Clone, Copy, Default, Serialize)]
+#[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize)]
 pub struct Extremes {
     /// `max |v|`.
     pub v_max: f64,
@@ -244,19 +244,19 @@ pub struct Simulation {
     /// Deepest wall penetration seen, in units of `dx`.
     pub max_penetration: f64,
     /// Deepest wall penetration of the last step, in units of `dx`.
-    step_penetration: f64,
+    pub(crate) step_penetration: f64,
     /// Neighbour-list builds so far.
     pub rebuilds: u64,
     /// Wall contact accelerations of the current evaluation.
     contact_acc: Vec<DVec2>,
-    search: Box<dyn NeighborSearch>,
-    list: NeighborList,
+    pub(crate) search: Box<dyn NeighborSearch>,
+    pub(crate) list: NeighborList,
     /// Positions at the last list build (for the Verlet skin).
-    x_ref: Vec<DVec2>,
+    pub(crate) x_ref: Vec<DVec2>,
     /// Radius the list is built with: support plus skin.
-    list_radius: f64,
+    pub(crate) list_radius: f64,
     /// Whether some particle has moved half the skin since the last build.
-    stale: bool,
+    pub(crate) stale: bool,
     body: DVec2,
     contact_period: Option<f64>,
 }

@@ -218,7 +218,10 @@ pub fn validate(s: &Scene) -> Check {
     if let Some(dt) = p.sample_interval {
         positive("probes.sample_interval", dt)?;
     }
-    positive("watchdog.max_density_deviation", s.watchdog.max_density_deviation)?;
+    positive(
+        "watchdog.max_density_deviation",
+        s.watchdog.max_density_deviation,
+    )?;
     positive("watchdog.max_penetration", s.watchdog.max_penetration)?;
     positive("watchdog.max_mach", s.watchdog.max_mach)?;
     if let Some(dt) = s.output.vtk_interval {

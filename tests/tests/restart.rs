@@ -1,0 +1,62 @@
+//! A run stopped with a checkpoint and resumed ends bit-identical to an
+//! uninterrupted one; a damaged checkpoint is refused.
+
+use sph_run::RunOptions;
+use sph_tests::{case, temp_dir};
+
+fn opts(out: &std::path::Path) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        progress: false,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn resumed_run_is_bit_identical() {
+    // The tube (walls, friction, continuity density) with VTK frames, so
+    // every piece of state a run carries is exercised.
+    let scene = case(
+        "tube",
+        &[
+            "resolution.particles=300",
+            "time.end=0.03",
+            "time.until_settled=false",
+            "output.vtk_interval=0.01",
+        ],
+    );
+    let whole = temp_dir("whole");
+    let a = sph_run::run(&scene, &opts(&whole)).unwrap();
+    let piece = temp_dir("piece");
+    let mut o = opts(&piece);
+    o.stop_at = Some(0.0123);
+    o.checkpoint_every = Some(0.005);
+    let first = sph_run::run(&scene, &o).unwrap();
+    assert_eq!(first.status, "interrupted");
+    assert!(first.stopped_at.unwrap() >= 0.0123 && first.steps < a.steps);
+    let b = sph_run::resume(&opts(&piece)).unwrap();
+    assert_eq!(b.status, "completed");
+    assert_eq!(a.steps, b.steps);
+    assert_eq!(a.end_time.to_bits(), b.end_time.to_bits());
+    for f in [
+        "particles.csv",
+        "profile.csv",
+        "pressure.csv",
+        "timeseries.csv",
+        "particles.pvd",
+        "vtk/frame_00003.vtu",
+    ] {
+        let x = std::fs::read(whole.join(f)).unwrap();
+        let y = std::fs::read(piece.join(f)).unwrap();
+        assert!(x == y, "{f} differs after resuming");
+    }
+    // A damaged checkpoint is refused, not half-used.
+    let path = piece.join("checkpoint.bin");
+    let mut bytes = std::fs::read(&path).unwrap();
+    bytes.truncate(bytes.len() - 5);
+    std::fs::write(&path, bytes).unwrap();
+    let e = sph_run::resume(&opts(&piece)).unwrap_err();
+    assert!(e.to_string().contains("truncated"), "{e}");
+    let _ = std::fs::remove_dir_all(whole);
+    let _ = std::fs::remove_dir_all(piece);
+}
