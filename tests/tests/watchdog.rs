@@ -60,7 +60,7 @@ fn runaway_speed_and_density_are_caught() {
     assert!(d.value > 1.0);
     let _ = std::fs::remove_dir_all(out);
     let (d, out) = trip(&["watchdog.max_density_deviation=1e-4"], "density");
-    assert_eq!(d.quantity, "|rho/rho0 - 1|");
+    assert_eq!(d.quantity, "density deviation");
     assert!(d.value > 1e-4);
     // The diagnosis carries the step's limits and which one bound it.
     assert_eq!(d.binding, d.limits.binding());

@@ -4,8 +4,10 @@
 //!   neighbour strategies, wall models and viscosity models; resumable,
 //!   shardable, with a report.
 //! - [`bench`]: throughput, phase times and memory of the step loop.
+//! - [`stress`]: deliberately hard runs and the stable region.
 #![warn(missing_docs)]
 
 pub mod bench;
 pub mod plot;
+pub mod stress;
 pub mod sweep;

@@ -28,6 +28,16 @@ enum Command {
         #[command(subcommand)]
         action: Option<SweepAction>,
     },
+    /// Deliberately hard runs, classified stable or unstable, and the stable
+    /// region against the time-step rule.
+    Stress {
+        /// A smaller matrix (for a quick look).
+        #[arg(long)]
+        quick: bool,
+        /// Output folder.
+        #[arg(long, default_value = "out/stress")]
+        out: PathBuf,
+    },
     /// Throughput, time per phase and peak memory across particle counts,
     /// strategies and thread counts.
     Bench {
@@ -115,6 +125,15 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let (args, action) = match cli.command {
         Command::Sweep { args, action } => (args, action),
+        Command::Stress { quick, out } => {
+            return match xtask::stress::run(&out, quick) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(1)
+                }
+            };
+        }
         Command::Bench {
             scenes,
             particles,

@@ -5,6 +5,7 @@ pub const CASES: &[(&str, &str)] = &[
     ("tube", include_str!("../../../cases/tube.ron")),
     ("poiseuille", include_str!("../../../cases/poiseuille.ron")),
     ("box", include_str!("../../../cases/box.ron")),
+    ("dam_break", include_str!("../../../cases/dam_break.ron")),
 ];
 
 /// The default scene: the paper's tube.

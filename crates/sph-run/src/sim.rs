@@ -571,7 +571,7 @@ impl Simulation {
             let i = argmax(&|i| (p.rho[i] / rho0 - 1.0).abs());
             return trip(
                 i,
-                "|rho/rho0 - 1|",
+                "density deviation",
                 self.extremes.density_dev,
                 w.max_density_deviation,
                 "the liquid compresses more than a weakly compressible model allows: raise the sound speed, or shorten the step (timestep.cfl)",
@@ -612,7 +612,7 @@ impl Simulation {
             let i = argmax(&|i| p.v[i].length());
             return trip(
                 i,
-                "|v| / c_s (runaway kinetic energy)",
+                "speed over sound speed (runaway kinetic energy)",
                 mach,
                 w.max_mach,
                 "the flow outruns the sound speed: the step is unstable or the forcing too strong for this sound speed",
