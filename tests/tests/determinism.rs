@@ -50,3 +50,58 @@ fn strategies_and_threads_agree_bit_for_bit() {
         assert!(got == reference, "{threads} threads differ");
     }
 }
+
+#[test]
+fn outputs_do_not_depend_on_threads_or_strategy() {
+    // Whole runs through the driver: every output file but the summary
+    // (which records wall times) is byte-identical.
+    let scene = case(
+        "tube",
+        &[
+            "resolution.particles=300",
+            "time.end=0.01",
+            "time.until_settled=false",
+        ],
+    );
+    let run_in = |threads: usize, strategy: &str, tag: &str| {
+        let mut s = scene.clone();
+        s.neighbors = strategy.parse().unwrap();
+        let out = sph_tests::temp_dir(tag);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            sph_run::run(
+                &s,
+                &sph_run::RunOptions {
+                    out: out.clone(),
+                    progress: false,
+                    ..Default::default()
+                },
+            )
+        })
+        .unwrap();
+        out
+    };
+    let a = run_in(1, "grid", "det-a");
+    for (threads, strategy, tag) in [
+        (2, "grid", "det-b"),
+        (2, "bvh", "det-c"),
+        (1, "brute", "det-d"),
+    ] {
+        let b = run_in(threads, strategy, tag);
+        for f in [
+            "particles.csv",
+            "profile.csv",
+            "pressure.csv",
+            "timeseries.csv",
+        ] {
+            let x = std::fs::read(a.join(f)).unwrap();
+            let y = std::fs::read(b.join(f)).unwrap();
+            assert!(x == y, "{f} differs with {threads} threads and {strategy}");
+        }
+        let _ = std::fs::remove_dir_all(b);
+    }
+    let _ = std::fs::remove_dir_all(a);
+}
