@@ -242,6 +242,8 @@ pub struct RunResult {
     pub neighbor_time_per_step: f64,
     /// Particle-steps per second.
     pub particle_steps_per_second: f64,
+    /// Worker threads the run had.
+    pub threads: u64,
     /// `(y, u_mean)` of the final profile.
     pub profile: Vec<(f64, f64)>,
     /// `(y, p_mean)` of the final pressure profile.
@@ -313,6 +315,7 @@ pub fn read_result(dir: &Path, scene: &Scene) -> Option<RunResult> {
         wall_time: f(&v, &["wall_time"]),
         neighbor_time_per_step: f(&v, &["phases", "neighbors"]) / steps.max(1) as f64,
         particle_steps_per_second: f(&v, &["particle_steps_per_second"]),
+        threads: v["threads"].as_u64().unwrap_or(0),
         profile,
         pressure,
         profile_bytes,
@@ -495,13 +498,14 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
     let _ = writeln!(md, "# Sweep report\n");
     let _ = writeln!(
         md,
-        "{} runs{}. Every run's outputs are under `runs/<key>/`; `runs.csv` has one row per run.\n",
+        "{} runs{}, each on {} thread(s) (wall times below are per run). Every run's outputs are under `runs/<key>/`; `runs.csv` has one row per run.\n",
         rows.len(),
         if missing > 0 {
             format!(" ({missing} of the matrix missing)")
         } else {
             String::new()
-        }
+        },
+        rows.first().map_or(0, |r| r.1.threads)
     );
     // Figure 6: profiles with the paper's fixed alpha.
     let fixed = pick(ViscModel::Fixed);
