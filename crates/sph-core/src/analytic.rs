@@ -120,6 +120,48 @@ impl Couette {
     }
 }
 
+impl Couette {
+    /// Settling time of the centre velocity into `±band` of `U/2` (the
+    /// approach is from below and monotone once the first mode dominates;
+    /// found by bisection on the last exit from the band).
+    pub fn settling_time(&self, band: f64) -> f64 {
+        let target = 0.5 * self.lid_speed;
+        let tol = band * target.abs();
+        let scale = self.width * self.width / self.nu;
+        let (mut lo, mut hi) = (0.0, 10.0 * scale);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if (self.transient(0.5 * self.width, mid) - target).abs() > tol {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
+/// Hydrostatic pressure in a liquid at rest under gravity `g` (downwards,
+/// along −y) with its free surface at `y = top`: `p(y) = ρ0 g (top − y) + p_b`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hydrostatic {
+    /// Density `ρ0`.
+    pub rho0: f64,
+    /// Gravity magnitude `g` (m/s²).
+    pub g: f64,
+    /// Height of the free surface (m).
+    pub top: f64,
+    /// Pressure at the free surface (the background pressure), Pa.
+    pub background: f64,
+}
+
+impl Hydrostatic {
+    /// `p(y)`, clamped to the surface pressure above the surface.
+    pub fn pressure(&self, y: f64) -> f64 {
+        self.rho0 * self.g * (self.top - y).max(0.0) + self.background
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -141,6 +183,27 @@ mod tests {
         // Slowest mode: centre within 2% after about 0.4 L²/ν (MODEL.md §5).
         let ts = p.settling_time(0.02) / p.time_scale();
         assert!((0.35..0.45).contains(&ts), "{ts}");
+    }
+
+    #[test]
+    fn hydrostatic_and_couette_settling() {
+        let h = Hydrostatic {
+            rho0: 1000.0,
+            g: 9.81,
+            top: 0.5,
+            background: 7.0,
+        };
+        assert!((h.pressure(0.0) - (4905.0 + 7.0)).abs() < 1e-9);
+        assert_eq!(h.pressure(0.6), 7.0);
+        let c = Couette {
+            width: 1e-3,
+            lid_speed: 2e-5,
+            nu: 1e-6,
+        };
+        let t = c.settling_time(0.02);
+        // Past it the centre stays within 2% of U/2; just before, it is not.
+        assert!((c.transient(0.5e-3, 1.01 * t) / 1e-5 - 1.0).abs() < 0.02);
+        assert!((c.transient(0.5e-3, 0.99 * t) / 1e-5 - 1.0).abs() > 0.02);
     }
 
     #[test]

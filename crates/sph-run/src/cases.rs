@@ -6,6 +6,11 @@ pub const CASES: &[(&str, &str)] = &[
     ("poiseuille", include_str!("../../../cases/poiseuille.ron")),
     ("box", include_str!("../../../cases/box.ron")),
     ("dam_break", include_str!("../../../cases/dam_break.ron")),
+    ("couette", include_str!("../../../cases/couette.ron")),
+    (
+        "hydrostatic",
+        include_str!("../../../cases/hydrostatic.ron"),
+    ),
 ];
 
 /// The default scene: the paper's tube.

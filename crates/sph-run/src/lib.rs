@@ -11,6 +11,7 @@ pub mod checkpoint;
 pub mod output;
 pub mod overrides;
 pub mod probes;
+pub mod reference;
 pub mod run;
 pub mod scene;
 pub mod sim;

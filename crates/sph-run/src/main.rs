@@ -261,7 +261,8 @@ fn describe(sim: &Simulation) -> String {
     if let Some(peak) = d.expected_peak {
         let _ = writeln!(
             o,
-            "reference    Poiseuille: peak {:.4e} m/s, Re = {:.4e}, settling ({:.0}% band) at {:.4e} s",
+            "reference    {:?}: peak {:.4e} m/s, Re = {:.4e}, settling ({:.0}% band) at {:.4e} s",
+            s.reference,
             peak,
             d.reynolds.unwrap_or(f64::NAN),
             100.0 * s.time.settle_band,
@@ -333,8 +334,8 @@ fn report(s: &sph_run::Summary, out: &std::path::Path) -> String {
     if let Some(r) = s.reference_errors {
         let _ = writeln!(
             o,
-            "against the analytic profile: L2 {:.3e}, max {:.3e} (of the peak {:.4e} m/s)",
-            r.l2, r.max, r.peak
+            "against the analytic {} profile: L2 {:.3e}, max {:.3e} (relative to {:.4e})",
+            r.quantity, r.l2, r.max, r.scale
         );
     }
     if let Some(t) = s.stopped_at {

@@ -59,11 +59,20 @@ pub fn profile_csv(bins: &[Bin], analytic: Option<&dyn Fn(f64) -> f64>) -> Strin
     s
 }
 
-/// `pressure.csv`: `y,p_mean,count`.
-pub fn pressure_csv(bins: &[Bin]) -> String {
-    let mut s = String::from("y,p_mean,count\n");
+/// `pressure.csv`: `y,p_mean,count`, plus `p_analytic` with a hydrostatic
+/// reference.
+pub fn pressure_csv(bins: &[Bin], analytic: Option<&dyn Fn(f64) -> f64>) -> String {
+    let mut s = String::from("y,p_mean,count");
+    if analytic.is_some() {
+        s.push_str(",p_analytic");
+    }
+    s.push('\n');
     for b in bins {
-        let _ = writeln!(s, "{},{},{}", num(b.y), num(b.p_mean), b.count);
+        let _ = write!(s, "{},{},{}", num(b.y), num(b.p_mean), b.count);
+        if let Some(f) = analytic {
+            let _ = write!(s, ",{}", num(f(b.y)));
+        }
+        s.push('\n');
     }
     s
 }

@@ -3,10 +3,10 @@
 use crate::checkpoint::LoopState;
 use crate::output::{self, VtkSeries, write_atomic};
 use crate::probes::{self, Bin, Probes, Sample};
-use crate::scene::{Reference, Scene};
+use crate::reference::Analytic;
+use crate::scene::Scene;
 use crate::sim::{Derived, PhaseTimes, Simulation, StepError};
 use serde::Serialize;
-use sph_core::analytic::Poiseuille;
 use sph_core::{Limit, TimeStepLimits};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -88,8 +88,11 @@ pub struct ProfileFit {
 /// Errors against the analytic profile, normalised by the analytic peak.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct ReferenceErrors {
-    /// Analytic peak velocity (m/s).
-    pub peak: f64,
+    /// `velocity` (Poiseuille, Couette) or `pressure` (hydrostatic).
+    pub quantity: &'static str,
+    /// What the errors are normalised by: the analytic peak velocity or lid
+    /// speed (m/s), or the hydrostatic pressure at the bottom (Pa).
+    pub scale: f64,
     /// Relative L2 error of the binned profile.
     pub l2: f64,
     /// Relative max error.
@@ -166,15 +169,8 @@ pub struct Summary {
     pub final_binding: Limit,
 }
 
-fn reference_of(sim: &Simulation) -> Option<Poiseuille> {
-    match sim.scene.reference {
-        Reference::Poiseuille => Some(Poiseuille {
-            width: sim.derived.channel_width,
-            force: sim.scene.body_force[0],
-            nu: sim.derived.nu,
-        }),
-        Reference::None => None,
-    }
+fn reference_of(sim: &Simulation) -> Option<Analytic> {
+    Analytic::of(&sim.scene, sim.derived.nu)
 }
 
 fn fit(bins: &[Bin]) -> Option<ProfileFit> {
@@ -387,7 +383,7 @@ fn run_loop(
     let t_out = Instant::now();
     let reference = reference_of(&sim);
     let settle = probes::settling(&samples, band).map(|(time, wall_time)| {
-        let analytic_time = reference.map(|r| r.settling_time(band));
+        let analytic_time = reference.and_then(|r| r.settling_time(band));
         Settling {
             band,
             time,
@@ -411,17 +407,32 @@ fn run_loop(
     let force = scene.body_force[0];
     let driven = !scene.domain.periodic[1] && scene.domain.periodic[0] && force != 0.0;
     let reference_errors = reference.filter(|_| !bins.is_empty()).map(|r| {
-        let (mut se, mut sr, mut mx) = (0.0, 0.0, 0.0f64);
-        let peak = r.peak();
-        for b in bins.iter().filter(|b| b.u_mean.is_finite()) {
-            let ua = r.transient(b.y - scene.domain.min[1], sim.time);
-            se += (b.u_mean - ua).powi(2);
-            sr += peak * peak;
-            mx = mx.max((b.u_mean - ua).abs() / peak);
+        let (mut se, mut n, mut mx) = (0.0, 0usize, 0.0f64);
+        let scale = r.scale();
+        // Pressure is compared below the free surface only (two smoothing
+        // lengths down: the kernel is truncated at the surface).
+        let top = match r {
+            Analytic::Hydrostatic(h) => h.top - 2.0 * sim.derived.h,
+            _ => f64::INFINITY,
+        };
+        for b in bins.iter().filter(|b| b.count > 0 && b.y < top) {
+            let (got, want) = match (r.velocity(b.y, sim.time), r.pressure(b.y)) {
+                (Some(u), _) => (b.u_mean, u),
+                (None, Some(p)) => (b.p_mean, p),
+                (None, None) => continue,
+            };
+            se += ((got - want) / scale).powi(2);
+            n += 1;
+            mx = mx.max((got - want).abs() / scale);
         }
         ReferenceErrors {
-            peak,
-            l2: (se / sr).sqrt(),
+            quantity: if r.velocity(0.0, 0.0).is_some() {
+                "velocity"
+            } else {
+                "pressure"
+            },
+            scale,
+            l2: (se / n.max(1) as f64).sqrt(),
             max: mx,
             time: sim.time,
         }
@@ -505,7 +516,7 @@ fn write_outputs(
     summary: &Summary,
     samples: &[Sample],
     bins: &[Bin],
-    reference: Option<Poiseuille>,
+    reference: Option<Analytic>,
     out: &Path,
 ) -> Result<(), RunError> {
     let scene = &sim.scene;
@@ -521,17 +532,24 @@ fn write_outputs(
             output::particles_csv(sim).as_bytes(),
         )?;
     }
-    let y0 = scene.domain.min[1];
     let t_end = sim.time;
-    let steady = reference.map(|r| move |y: f64| r.transient(y - y0, t_end));
-    let centre = reference.map(|r| move |t: f64| r.transient(0.5 * r.width, t));
+    let flow = reference.filter(|r| r.velocity(0.0, 0.0).is_some());
+    let steady = flow.map(|r| move |y: f64| r.velocity(y, t_end).unwrap_or(f64::NAN));
+    let centre = flow.map(|r| move |t: f64| r.centre_velocity(t).unwrap_or(f64::NAN));
     let analytic = steady.as_ref().map(|f| f as &dyn Fn(f64) -> f64);
+    let hydro = reference
+        .filter(|r| r.pressure(0.0).is_some())
+        .map(|r| move |y: f64| r.pressure(y).unwrap_or(f64::NAN));
+    let analytic_p = hydro.as_ref().map(|f| f as &dyn Fn(f64) -> f64);
     if !bins.is_empty() {
         put(
             "profile.csv",
             output::profile_csv(bins, analytic).as_bytes(),
         )?;
-        put("pressure.csv", output::pressure_csv(bins).as_bytes())?;
+        put(
+            "pressure.csv",
+            output::pressure_csv(bins, analytic_p).as_bytes(),
+        )?;
         if scene.output.particles {
             put("particles.csv", output::particles_csv(sim).as_bytes())?;
         }

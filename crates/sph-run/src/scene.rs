@@ -326,6 +326,13 @@ pub enum Reference {
     /// Plane Poiseuille flow between the domain's y walls, driven by the
     /// body force's x component, with the scene's (effective) viscosity.
     Poiseuille,
+    /// Plane Couette flow between the domain's y walls, the upper one moving
+    /// at the fastest wall velocity of the scene.
+    Couette,
+    /// Hydrostatic pressure `ρ0 g (H − y) + p_b` below the free surface at
+    /// the top of the fluid regions, with `g = −body_force.y`. The liquid
+    /// starts at the hydrostatic density.
+    Hydrostatic,
 }
 
 impl Default for Scene {

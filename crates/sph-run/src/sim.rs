@@ -21,7 +21,7 @@ use sph_core::fused;
 use sph_core::viscosity::{alpha_for_nu, artificial_effective_nu};
 use sph_core::{
     Artificial, Domain, Kernel, Laminar, NeighborList, PairViscosity, Particles, Tait,
-    TimeStepLimits, analytic::Poiseuille, with_kernel,
+    TimeStepLimits, with_kernel,
 };
 use sph_neighbors::{NeighborError, NeighborSearch};
 use std::time::{Duration, Instant};
@@ -415,15 +415,10 @@ impl Simulation {
             scene.domain.periodic,
         );
         let channel_width = scene.domain.max[1] - scene.domain.min[1];
-        let reference = match scene.reference {
-            Reference::Poiseuille => Some(Poiseuille {
-                width: channel_width,
-                force: scene.body_force[0],
-                nu,
-            }),
-            Reference::None => None,
-        };
-        let expected_peak = reference.map(|r| r.peak());
+        let reference = crate::reference::Analytic::of(&scene, nu);
+        let expected_peak = reference
+            .filter(|r| r.velocity(0.0, 0.0).is_some())
+            .map(|r| r.scale());
         let body = dvec(scene.body_force);
         let limits = scene.timestep.limits(
             h,
@@ -446,8 +441,8 @@ impl Simulation {
             nu,
             channel_width,
             expected_peak,
-            reynolds: reference.map(|r| r.reynolds()),
-            expected_settling_time: reference.map(|r| r.settling_time(scene.time.settle_band)),
+            reynolds: reference.and_then(|r| r.reynolds()),
+            expected_settling_time: reference.and_then(|r| r.settling_time(scene.time.settle_band)),
             limits,
             binding: limits.binding(),
             predicted_steps,
@@ -455,6 +450,15 @@ impl Simulation {
         };
         let mut particles = Particles::at_rest(x, mass, rho0);
         particles.m = masses;
+        if let Some(r) = reference
+            && r.pressure(0.0).is_some()
+        {
+            // A liquid at rest starts at its hydrostatic density.
+            for i in 0..n {
+                let p = r.pressure(particles.x[i].y).expect("pressure reference");
+                particles.rho[i] = eos.density(p);
+            }
+        }
         let list_radius = support * (1.0 + scene.neighbor_skin);
         let mut sim = Simulation {
             search: scene.neighbors.make(),
