@@ -69,23 +69,6 @@ impl Tait {
 
     /// Fills pressures and sound speeds from densities.
     pub fn apply(&self, rho: &[f64], p: &mut [f64], c: &mut [f64]) {
-        let k = self.k();
-        let inv_rho0 = 1.0 / self.rho0;
-        let half = 0.5 * (self.gamma - 1.0);
-        // γ = 7 (water) is by far the common case: integer powers are exact
-        // and several times cheaper than powf.
-        let seven = self.gamma == 7.0;
-        let pb = self.background;
-        par::for_each_mut2(p, c, |i, pi, ci| {
-            let s = rho[i] * inv_rho0;
-            if seven {
-                let s3 = s * s * s;
-                *pi = k * (s3 * s3 * s - 1.0) + pb;
-                *ci = self.c0 * s3;
-            } else {
-                *pi = k * (s.powf(self.gamma) - 1.0) + pb;
-                *ci = self.c0 * s.powf(half);
-            }
-        });
+        par::for_each_mut2(p, c, |i, pi, ci| (*pi, *ci) = self.state(rho[i]));
     }
 }

@@ -128,6 +128,30 @@ pub fn begin_step(
     )
 }
 
+/// The equation of state for one particle of density `rho`: its pressure,
+/// sound speed, `1/ρ` and `p/ρ²`, and its contribution to the maxima.
+#[inline(always)]
+fn pressure_state(
+    eos: &Tait,
+    inv_rho0: f64,
+    rho: f64,
+    p: &mut f64,
+    c: &mut f64,
+    inv_rho: &mut f64,
+    pr2: &mut f64,
+) -> DensityMaxima {
+    let (pp, cc) = eos.state(rho);
+    *p = pp;
+    *c = cc;
+    *inv_rho = 1.0 / rho;
+    *pr2 = pp * *inv_rho * *inv_rho;
+    DensityMaxima {
+        c_max: cc,
+        density_dev: (rho * inv_rho0 - 1.0).abs(),
+        finite: pp.is_finite() && cc.is_finite(),
+    }
+}
+
 /// Pass 2, continuity mode: `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) at
 /// the predicted velocities, the second density half-kick
 /// `ρ_i += half · dρ_i/dt`, then Tait (15)–(16): `p_i`, `c_i` and
@@ -163,16 +187,7 @@ pub fn continuity_and_pressure<K: Kernel>(
             let s = continuity_at(kernel, list, domain, x, v_eval, m, i);
             *dr = s;
             *r += half * s;
-            let (pp, cc) = eos.state(*r);
-            *pi = pp;
-            *ci = cc;
-            *ir = 1.0 / *r;
-            *pri = pp * *ir * *ir;
-            DensityMaxima {
-                c_max: cc,
-                density_dev: (*r * inv_rho0 - 1.0).abs(),
-                finite: pp.is_finite() && cc.is_finite(),
-            }
+            pressure_state(eos, inv_rho0, *r, pi, ci, ir, pri)
         },
     )
 }
@@ -205,16 +220,7 @@ pub fn summation_and_pressure<K: Kernel>(
         |i, r, pi, ci, ir, pri| {
             let s = summation_at(kernel, list, domain, x, m, i);
             *r = s;
-            let (pp, cc) = eos.state(s);
-            *pi = pp;
-            *ci = cc;
-            *ir = 1.0 / s;
-            *pri = pp * *ir * *ir;
-            DensityMaxima {
-                c_max: cc,
-                density_dev: (s * inv_rho0 - 1.0).abs(),
-                finite: pp.is_finite() && cc.is_finite(),
-            }
+            pressure_state(eos, inv_rho0, s, pi, ci, ir, pri)
         },
     )
 }
