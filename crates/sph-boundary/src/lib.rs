@@ -27,7 +27,9 @@ pub mod contact;
 pub mod operators;
 mod shapes;
 mod surface;
+mod wall_lattice;
 
 pub use contact::{Contact, ContactSpec};
 pub use shapes::{BoxInterior, Circle, HalfPlane, Polygon, Polyline, Shape, ShapeError};
 pub use surface::{BoundarySurface, Projection, Surface};
+pub use wall_lattice::wall_lattice;

@@ -18,6 +18,7 @@
 use crate::density::{continuity_at, summation_at};
 use crate::forces::{Fields, particle_accel};
 use crate::viscosity::PairViscosity;
+use crate::walls::WallTerm;
 use crate::{Kernel, Tait, par};
 use glam::DVec2;
 use sph_neighbors::{Domain, NeighborList};
@@ -153,12 +154,14 @@ fn pressure_state(
 }
 
 /// Pass 2, continuity mode: `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) at
-/// the predicted velocities, the second density half-kick
+/// the predicted velocities, plus the wall model's share `wall`, the second
+/// density half-kick
 /// `ρ_i += half · dρ_i/dt`, then Tait (15)–(16): `p_i`, `c_i` and
 /// `1/ρ_i` and `P_i = p_i/ρ_i²` for the force pass.
 #[allow(clippy::too_many_arguments)]
-pub fn continuity_and_pressure<K: Kernel>(
+pub fn continuity_and_pressure<K: Kernel, W: WallTerm>(
     kernel: &K,
+    wall: &W,
     list: &NeighborList,
     domain: &Domain,
     x: &[DVec2],
@@ -184,7 +187,7 @@ pub fn continuity_and_pressure<K: Kernel>(
         DensityMaxima::START,
         DensityMaxima::merge,
         |i, dr, r, pi, ci, ir, pri| {
-            let s = continuity_at(kernel, list, domain, x, v_eval, m, i);
+            let s = continuity_at(kernel, list, domain, x, v_eval, m, i) + wall.continuity(i, v_eval);
             *dr = s;
             *r += half * s;
             pressure_state(eos, inv_rho0, *r, pi, ci, ir, pri)
@@ -192,11 +195,13 @@ pub fn continuity_and_pressure<K: Kernel>(
     )
 }
 
-/// Pass 2, summation mode: `ρ_i = Σ_j m_j W_ij` (8), then Tait as in
+/// Pass 2, summation mode: `ρ_i = Σ_j m_j W_ij` (8) plus the wall model's
+/// share `wall`, then Tait as in
 /// [`continuity_and_pressure`].
 #[allow(clippy::too_many_arguments)]
-pub fn summation_and_pressure<K: Kernel>(
+pub fn summation_and_pressure<K: Kernel, W: WallTerm>(
     kernel: &K,
+    wall: &W,
     list: &NeighborList,
     domain: &Domain,
     x: &[DVec2],
@@ -218,7 +223,7 @@ pub fn summation_and_pressure<K: Kernel>(
         DensityMaxima::START,
         DensityMaxima::merge,
         |i, r, pi, ci, ir, pri| {
-            let s = summation_at(kernel, list, domain, x, m, i);
+            let s = summation_at(kernel, list, domain, x, m, i) + wall.density(i);
             *r = s;
             pressure_state(eos, inv_rho0, s, pi, ci, ir, pri)
         },

@@ -14,6 +14,9 @@
 //! - [`integrate`]: kick-drift-kick leapfrog.
 //! - [`fused`]: the same step as three fused passes, for the step loop.
 //! - [`timestep`]: the time-step rule and which of its limits binds.
+//! - [`walls`]: wall models that give particles beside a wall the part of
+//!   their support the wall hides: mirror ghosts on analytic surfaces and
+//!   Adami's dummy particles.
 //! - [`analytic`]: plane Poiseuille and Couette flows, the references runs
 //!   are checked against.
 //!
@@ -33,6 +36,7 @@ mod par;
 pub mod particles;
 pub mod timestep;
 pub mod viscosity;
+pub mod walls;
 
 pub use eos::Tait;
 pub use kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2};

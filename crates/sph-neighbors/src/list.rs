@@ -75,6 +75,43 @@ impl NeighborList {
         })
     }
 
+    /// Splits a list built over two point sets laid end to end (the first
+    /// `n_first` points, then the rest) into three lists, reusing their
+    /// buffers: `aa`, the first set's rows restricted to the first set;
+    /// `ab`, the first set's rows restricted to the second set (indices
+    /// counted from `n_first`); `ba`, the second set's rows restricted to the
+    /// first set. Rows stay sorted, so sums over the parts are identical
+    /// whichever strategy built the whole. Pairs within the second set are
+    /// dropped.
+    pub fn split_into(
+        &self,
+        n_first: usize,
+        aa: &mut NeighborList,
+        ab: &mut NeighborList,
+        ba: &mut NeighborList,
+    ) {
+        let nf = n_first as u32;
+        for l in [&mut *aa, &mut *ab, &mut *ba] {
+            l.offsets.clear();
+            l.indices.clear();
+            l.offsets.push(0);
+        }
+        for i in 0..self.len() {
+            let row = self.neighbors(i);
+            // Rows are sorted: the first set's indices come first.
+            let k = row.partition_point(|&j| j < nf);
+            if i < n_first {
+                aa.indices.extend_from_slice(&row[..k]);
+                aa.offsets.push(aa.indices.len() as u32);
+                ab.indices.extend(row[k..].iter().map(|&j| j - nf));
+                ab.offsets.push(ab.indices.len() as u32);
+            } else {
+                ba.indices.extend_from_slice(&row[..k]);
+                ba.offsets.push(ba.indices.len() as u32);
+            }
+        }
+    }
+
     /// Bytes held by the list's buffers (capacity, not length).
     pub fn memory_bytes(&self) -> usize {
         (self.offsets.capacity() + self.indices.capacity()) * std::mem::size_of::<u32>()

@@ -188,3 +188,37 @@ fn far_outliers_on_open_axes() {
     positions.push(DVec2::new(1.0e6, -3.0e5));
     assert_agree(&positions, 0.015, &domain);
 }
+
+proptest! {
+    /// Splitting a list built over two sets laid end to end gives exactly
+    /// the within-first-set pairs, the first→second pairs and the
+    /// second→first pairs, each found here by direct distance tests.
+    #[test]
+    fn split_lists_are_the_cross_pairs(
+        pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0), 2..60),
+        cut in 0usize..60,
+        radius in 0.05f64..0.4,
+    ) {
+        let x: Vec<DVec2> = pts.iter().map(|&(a, b)| DVec2::new(a, b)).collect();
+        let nf = cut.min(x.len());
+        let domain = Domain::new(DVec2::ZERO, DVec2::ONE, [true, false]);
+        let mut all = NeighborList::default();
+        UniformGrid::default().build(&x, radius, &domain, &mut all).unwrap();
+        let (mut aa, mut ab, mut ba) = Default::default();
+        all.split_into(nf, &mut aa, &mut ab, &mut ba);
+        prop_assert_eq!(aa.len(), nf);
+        prop_assert_eq!(ab.len(), nf);
+        prop_assert_eq!(ba.len(), x.len() - nf);
+        let near = |i: usize, j: usize| i != j && domain.min_image(x[i] - x[j]).length() < radius;
+        for i in 0..nf {
+            let want: Vec<u32> = (0..nf).filter(|&j| near(i, j)).map(|j| j as u32).collect();
+            prop_assert_eq!(aa.neighbors(i), &want[..]);
+            let want: Vec<u32> = (nf..x.len()).filter(|&j| near(i, j)).map(|j| (j - nf) as u32).collect();
+            prop_assert_eq!(ab.neighbors(i), &want[..]);
+        }
+        for w in 0..x.len() - nf {
+            let want: Vec<u32> = (0..nf).filter(|&j| near(w + nf, j)).map(|j| j as u32).collect();
+            prop_assert_eq!(ba.neighbors(w), &want[..]);
+        }
+    }
+}

@@ -54,6 +54,9 @@ struct Header {
     max_penetration: f64,
     step_penetration: f64,
     wall_offsets: Vec<[f64; 2]>,
+    /// Wall displacements at the last list build.
+    #[serde(default)]
+    wall_ref_offsets: Vec<[f64; 2]>,
     phases: PhaseTimes,
     run: LoopState,
 }
@@ -72,6 +75,7 @@ pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()
         max_penetration: sim.max_penetration,
         step_penetration: sim.step_penetration,
         wall_offsets: sim.walls.iter().map(|w| [w.offset.x, w.offset.y]).collect(),
+        wall_ref_offsets: sim.wall_ref_offsets.iter().map(|o| [o.x, o.y]).collect(),
         phases: sim.phases,
         run: run.clone(),
     };
@@ -211,10 +215,15 @@ pub fn load(dir: &Path) -> Result<(Simulation, LoopState), ResumeError> {
     for (w, o) in sim.walls.iter_mut().zip(&h.wall_offsets) {
         w.offset = DVec2::new(o[0], o[1]);
     }
-    // The list as it was: built from the positions of its last build.
-    sim.search
-        .build(&sim.x_ref, sim.list_radius, &sim.domain, &mut sim.list)
-        .map_err(StepError::from)?;
+    for (r, o) in sim.wall_ref_offsets.iter_mut().zip(&h.wall_ref_offsets) {
+        *r = DVec2::new(o[0], o[1]);
+    }
+    if let Some(d) = &mut sim.dummies {
+        let offsets: Vec<DVec2> = sim.walls.iter().map(|w| w.offset).collect();
+        d.place(&offsets, &sim.domain);
+    }
     sim.stale = h.stale;
+    // The list as it was: built from the positions of its last build.
+    sim.rebuild_as_before()?;
     Ok((sim, h.run))
 }

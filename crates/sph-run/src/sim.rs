@@ -13,12 +13,15 @@ use crate::scene::*;
 use glam::DVec2;
 use serde::Serialize;
 use sph_boundary::{
-    BoundarySurface, BoxInterior, Circle, Contact, ContactSpec, HalfPlane, Polygon, Polyline,
+    wall_lattice, BoundarySurface, BoxInterior, Circle, Contact, ContactSpec, HalfPlane, Polygon, Polyline,
     Shape, Surface,
 };
 use sph_core::forces::Fields;
 use sph_core::fused;
 use sph_core::viscosity::{alpha_for_nu, artificial_effective_nu};
+use sph_core::walls::{
+    AdamiDummies, DummyParticles, Frame, MirrorGhosts, NoWall, WallTerm, extrapolate_dummies,
+};
 use sph_core::{
     Artificial, Domain, Kernel, Laminar, NeighborList, PairViscosity, Particles, Tait,
     TimeStepLimits, with_kernel,
@@ -249,6 +252,20 @@ pub struct Simulation {
     pub rebuilds: u64,
     /// Wall contact accelerations of the current evaluation.
     contact_acc: Vec<DVec2>,
+    /// Mirror-ghost frames of every particle to every wall (model 2 only),
+    /// `frames[i · walls + w]`.
+    frames: Vec<Frame>,
+    /// The wall particles (model 3 only).
+    pub dummies: Option<DummyParticles>,
+    /// Fluid then wall positions, for the combined neighbour build (model 3).
+    x_all: Vec<DVec2>,
+    /// The combined list before it is split (model 3).
+    list_all: NeighborList,
+    /// Wall displacements at the last list build (model 3: its particles
+    /// move with their walls).
+    pub(crate) wall_ref_offsets: Vec<DVec2>,
+    /// Each wall's rigid velocity.
+    wall_velocity: Vec<DVec2>,
     pub(crate) search: Box<dyn NeighborSearch>,
     pub(crate) list: NeighborList,
     /// Positions at the last list build (for the Verlet skin).
@@ -337,6 +354,70 @@ fn shape(spec: &ShapeSpec) -> Shape {
     }
 }
 
+/// Runs `$e` with `$t` bound to the wall model's term (see
+/// `sph_core::walls`), each model its own monomorphised code.
+macro_rules! with_wall_term {
+    ($sim:ident, $model:expr, $kernel:expr, $visc:expr, $x:expr, $m:expr, |$t:ident| $e:expr) => {
+        match $model {
+            WallModel::Penalty => {
+                let $t = &NoWall;
+                $e
+            }
+            WallModel::Mirror => {
+                let $t = &MirrorGhosts {
+                    kernel: $kernel,
+                    viscosity: $visc,
+                    list: &$sim.list,
+                    domain: &$sim.domain,
+                    x: $x,
+                    m: $m,
+                    frames: &$sim.frames,
+                    wall_velocity: &$sim.wall_velocity,
+                    body_force: $sim.body,
+                    eos: &$sim.eos,
+                };
+                $e
+            }
+            WallModel::Dummy => {
+                let $t = &AdamiDummies {
+                    kernel: $kernel,
+                    viscosity: $visc,
+                    domain: &$sim.domain,
+                    x: $x,
+                    dummies: $sim.dummies.as_ref().expect("model 3 has wall particles"),
+                    wall_velocity: &$sim.wall_velocity,
+                };
+                $e
+            }
+        }
+    };
+}
+
+/// Model 3's wall particles: the first fluid region's lattice continued a
+/// kernel support deep behind every wall, within the domain along periodic
+/// axes and up to a support beyond it along open ones.
+fn dummy_particles(
+    scene: &Scene,
+    walls: &[BoundarySurface],
+    domain: &Domain,
+    support: f64,
+    eos: &Tait,
+) -> DummyParticles {
+    let (_, _, spacing, _) = lattice(scene);
+    let sp = DVec2::new(spacing[0][0], spacing[0][1]);
+    let origin = dvec(scene.fluid[0].min) + 0.5 * sp;
+    let mut lo = domain.min;
+    let mut hi = domain.max;
+    for axis in 0..2 {
+        if !domain.periodic[axis] {
+            lo[axis] -= support;
+            hi[axis] += support;
+        }
+    }
+    let points = wall_lattice(walls, origin, sp, lo, hi, support);
+    DummyParticles::new(&points, sp.x * sp.y, eos)
+}
+
 impl Simulation {
     /// Builds the run of a validated scene.
     pub fn new(scene: &Scene) -> Result<Self, StepError> {
@@ -388,8 +469,15 @@ impl Simulation {
             };
             let slip_eps = w.slip_eps.unwrap_or(1e-3 * c0);
             let radius = w.contact_radius.unwrap_or(0.5 * dx);
+            // Model 2's ghosts give the no-slip condition; friction would
+            // add a second, unphysical wall drag on the first row.
+            let friction = if scene.wall_model == WallModel::Penalty {
+                w.friction
+            } else {
+                0.0
+            };
             let contact = Contact::new(spec, mass)
-                .with_friction(w.friction, slip_eps)
+                .with_friction(friction, slip_eps)
                 .with_radius(radius);
             let mut surface = BoundarySurface::fixed(shape(&w.shape), contact);
             surface.velocity = dvec(w.velocity);
@@ -398,15 +486,17 @@ impl Simulation {
                 b_s: contact.b_s,
                 omega: contact.natural_frequency(mass),
                 zeta: contact.damping_ratio(mass),
-                friction: w.friction,
+                friction,
                 slip_eps,
                 contact_radius: radius,
                 dt_limit: contact.max_time_step(mass, scene.timestep.contact),
             });
             walls.push(surface);
         }
+        // Model 3 has no penalty contact, so no contact time-step limit.
         let contact_period = walls
             .iter()
+            .filter(|_| scene.wall_model != WallModel::Dummy)
             .map(|w| w.contact.max_time_step(mass, 1.0))
             .reduce(f64::min);
         let domain = Domain::new(
@@ -459,6 +549,10 @@ impl Simulation {
                 particles.rho[i] = eos.density(p);
             }
         }
+        let dummies = (scene.wall_model == WallModel::Dummy && !walls.is_empty()).then(|| {
+            dummy_particles(&scene, &walls, &domain, support, &eos)
+        });
+        let wall_velocity: Vec<DVec2> = walls.iter().map(|w| w.velocity).collect();
         let list_radius = support * (1.0 + scene.neighbor_skin);
         let mut sim = Simulation {
             search: scene.neighbors.make(),
@@ -478,6 +572,12 @@ impl Simulation {
             step_penetration: 0.0,
             rebuilds: 0,
             contact_acc: Vec::new(),
+            frames: Vec::new(),
+            dummies,
+            x_all: Vec::new(),
+            list_all: NeighborList::default(),
+            wall_ref_offsets: vec![DVec2::ZERO; wall_velocity.len()],
+            wall_velocity,
             list: NeighborList::default(),
             x_ref: Vec::new(),
             list_radius,
@@ -533,10 +633,20 @@ impl Simulation {
             return Err(self.first_non_finite());
         }
         let skin = self.list_radius - self.derived.support;
-        self.stale = moved2 >= 0.25 * skin * skin;
         for w in &mut self.walls {
             w.advance(dt);
         }
+        let mut moved2 = moved2;
+        if let Some(d) = &mut self.dummies
+            && self.wall_velocity.iter().any(|v| *v != DVec2::ZERO)
+        {
+            let offsets: Vec<DVec2> = self.walls.iter().map(|w| w.offset).collect();
+            d.place(&offsets, &self.domain);
+            for (o, r) in offsets.iter().zip(&self.wall_ref_offsets) {
+                moved2 = moved2.max((*o - *r).length_squared());
+            }
+        }
+        self.stale = moved2 >= 0.25 * skin * skin;
         self.phases.integration += secs(t0.elapsed());
         self.evaluate(half)?;
         self.time += dt;
@@ -645,101 +755,148 @@ impl Simulation {
     ) -> Result<(), StepError> {
         let t0 = Instant::now();
         if self.stale {
-            self.search.build(
-                &self.particles.x,
-                self.list_radius,
-                &self.domain,
-                &mut self.list,
-            )?;
-            self.x_ref.clone_from(&self.particles.x);
+            self.rebuild()?;
             self.rebuilds += 1;
-            self.stale = false;
         }
         let t1 = Instant::now();
         self.phases.neighbors += secs(t1 - t0);
-        let p = &mut self.particles;
-        let dm = match self.scene.density {
-            DensityMode::Summation => fused::summation_and_pressure(
-                kernel,
-                &self.list,
-                &self.domain,
-                &p.x,
-                &p.m,
-                &self.eos,
-                &mut p.rho,
-                &mut p.p,
-                &mut p.c,
-                &mut p.inv_rho,
-                &mut p.pr2,
-            ),
-            DensityMode::Continuity => fused::continuity_and_pressure(
-                kernel,
-                &self.list,
-                &self.domain,
-                &p.x,
-                &p.v_eval,
-                &p.m,
-                &self.eos,
-                half,
-                &mut p.drho,
-                &mut p.rho,
-                &mut p.p,
-                &mut p.c,
-                &mut p.inv_rho,
-                &mut p.pr2,
-            ),
-        };
-        let t2 = Instant::now();
-        self.phases.density += secs(t2 - t1);
-        if !dm.finite {
-            return Err(self.first_non_finite());
-        }
-        let mut t3 = t2;
+        // Contact (and model 2's frames) first: they need only positions
+        // and predicted velocities, and model 2's density needs the frames.
+        let mut t2 = t1;
         if !self.walls.is_empty() {
             let deepest = self.contact(2.0 * half);
             self.step_penetration = deepest;
             self.max_penetration = self.max_penetration.max(deepest);
-            t3 = Instant::now();
-            self.phases.contact += secs(t3 - t2);
+            t2 = Instant::now();
+            self.phases.contact += secs(t2 - t1);
         }
+        let model = self.active_model();
+        let dm = {
+            let Particles {
+                x,
+                v_eval,
+                m,
+                rho,
+                drho,
+                p,
+                c,
+                inv_rho,
+                pr2,
+                ..
+            } = &mut self.particles;
+            let (x, v_eval, m) = (&*x, &*v_eval, &*m);
+            with_wall_term!(self, model, kernel, visc, x, m, |term| {
+                match self.scene.density {
+                    DensityMode::Summation => fused::summation_and_pressure(
+                        kernel,
+                        term,
+                        &self.list,
+                        &self.domain,
+                        x,
+                        m,
+                        &self.eos,
+                        rho,
+                        p,
+                        c,
+                        inv_rho,
+                        pr2,
+                    ),
+                    DensityMode::Continuity => fused::continuity_and_pressure(
+                        kernel,
+                        term,
+                        &self.list,
+                        &self.domain,
+                        x,
+                        v_eval,
+                        m,
+                        &self.eos,
+                        half,
+                        drho,
+                        rho,
+                        p,
+                        c,
+                        inv_rho,
+                        pr2,
+                    ),
+                }
+            })
+        };
+        let mut t3 = Instant::now();
+        self.phases.density += secs(t3 - t2);
+        if !dm.finite {
+            return Err(self.first_non_finite());
+        }
+        if let Some(d) = &mut self.dummies {
+            let p = &self.particles;
+            extrapolate_dummies(
+                kernel,
+                d,
+                &self.domain,
+                &p.x,
+                &p.v_eval,
+                &p.p,
+                &p.rho,
+                &self.wall_velocity,
+                self.body,
+                &self.eos,
+            );
+            let t = Instant::now();
+            self.phases.contact += secs(t - t3);
+            t3 = t;
+        }
+        let has_contact = !self.walls.is_empty() && model != WallModel::Dummy;
         let contact = &self.contact_acc;
-        let p = &mut self.particles;
+        let Particles {
+            x,
+            v,
+            v_eval,
+            a,
+            rho,
+            inv_rho,
+            pr2,
+            c,
+            m,
+            ..
+        } = &mut self.particles;
+        let (x, m) = (&*x, &*m);
         let f = Fields {
-            x: &p.x,
-            v: &p.v_eval,
-            rho: &p.rho,
-            inv_rho: &p.inv_rho,
-            pr2: &p.pr2,
-            c: &p.c,
-            m: &p.m,
+            x,
+            v: v_eval,
+            rho,
+            inv_rho,
+            pr2,
+            c,
+            m,
         };
-        let fm = if self.walls.is_empty() {
-            fused::forces_and_kick(
-                kernel,
-                visc,
-                &self.list,
-                &self.domain,
-                f,
-                self.body,
-                |_| (DVec2::ZERO, 0.0),
-                half,
-                &mut p.a,
-                &mut p.v,
-            )
-        } else {
-            fused::forces_and_kick(
-                kernel,
-                visc,
-                &self.list,
-                &self.domain,
-                f,
-                self.body,
-                |i| (contact[i], 0.0),
-                half,
-                &mut p.a,
-                &mut p.v,
-            )
-        };
+        let fm = with_wall_term!(self, model, kernel, visc, x, m, |term| {
+            if has_contact {
+                fused::forces_and_kick(
+                    kernel,
+                    visc,
+                    &self.list,
+                    &self.domain,
+                    f,
+                    self.body,
+                    |i| (contact[i] + term.accel(i, &f, None), 0.0),
+                    half,
+                    a,
+                    v,
+                )
+            } else {
+                fused::forces_and_kick(
+                    kernel,
+                    visc,
+                    &self.list,
+                    &self.domain,
+                    f,
+                    self.body,
+                    |i| (term.accel(i, &f, None), 0.0),
+                    half,
+                    a,
+                    v,
+                )
+            }
+        });
         self.phases.forces += secs(t3.elapsed());
         if !fm.finite {
             return Err(self.first_non_finite());
@@ -754,35 +911,142 @@ impl Simulation {
         Ok(())
     }
 
+    /// The wall model in force: model 1's term (none) when there are no
+    /// walls.
+    fn active_model(&self) -> WallModel {
+        if self.walls.is_empty() {
+            WallModel::Penalty
+        } else {
+            self.scene.wall_model
+        }
+    }
+
+    /// Builds the neighbour list of the current positions (model 3: over
+    /// the fluid and the wall particles together, then split).
+    fn rebuild(&mut self) -> Result<(), StepError> {
+        match &mut self.dummies {
+            None => self.search.build(
+                &self.particles.x,
+                self.list_radius,
+                &self.domain,
+                &mut self.list,
+            )?,
+            Some(d) => {
+                self.x_all.clear();
+                self.x_all.extend_from_slice(&self.particles.x);
+                self.x_all.extend_from_slice(&d.x);
+                self.search.build(
+                    &self.x_all,
+                    self.list_radius,
+                    &self.domain,
+                    &mut self.list_all,
+                )?;
+                self.list_all.split_into(
+                    self.particles.len(),
+                    &mut self.list,
+                    &mut d.fluid_to_wall,
+                    &mut d.wall_to_fluid,
+                );
+            }
+        }
+        self.x_ref.clone_from(&self.particles.x);
+        for (r, w) in self.wall_ref_offsets.iter_mut().zip(&self.walls) {
+            *r = w.offset;
+        }
+        self.stale = false;
+        Ok(())
+    }
+
+    /// Rebuilds the list as it was at its last build (positions `x_ref`,
+    /// walls at `wall_ref_offsets`), for a resumed run; the current state
+    /// is left as it is.
+    pub(crate) fn rebuild_as_before(&mut self) -> Result<(), StepError> {
+        let stale = self.stale;
+        let x_now = std::mem::replace(&mut self.particles.x, self.x_ref.clone());
+        let ref_offsets = self.wall_ref_offsets.clone();
+        if let Some(d) = &mut self.dummies {
+            d.place(&ref_offsets, &self.domain);
+        }
+        let r = self.rebuild();
+        self.particles.x = x_now;
+        let offsets: Vec<DVec2> = self.walls.iter().map(|w| w.offset).collect();
+        if let Some(d) = &mut self.dummies {
+            d.place(&offsets, &self.domain);
+        }
+        self.wall_ref_offsets = ref_offsets;
+        self.stale = stale;
+        r
+    }
+
     /// Wall contact accelerations `f_c / m` (25)–(28) for a step `dt` into
     /// `contact_acc` (friction capped at the stick limit, see
-    /// `Contact::force_stepped`); returns the deepest penetration in `dx`.
+    /// `Contact::force_stepped`), model 2's frames into `frames`; returns the
+    /// deepest penetration in `dx`. Model 3 has no contact: only the
+    /// penetration is measured, for the watchdog.
     fn contact(&mut self, dt: f64) -> f64 {
         use rayon::prelude::*;
         let walls = &self.walls;
         let p = &self.particles;
+        let n = p.len();
         let (x, v, m) = (&p.x, &p.v_eval, &p.m);
         let inv_dx = 1.0 / self.derived.dx;
-        self.contact_acc.resize(p.len(), DVec2::ZERO);
-        self.contact_acc
-            .par_iter_mut()
-            .with_min_len(512)
-            .enumerate()
-            .map(|(i, a)| {
-                let mut f = DVec2::ZERO;
-                let mut pen: f64 = 0.0;
-                for w in walls {
-                    let proj = w.project(x[i]);
-                    let delta = w.contact.radius - proj.distance;
-                    if delta > 0.0 {
-                        f += w.contact.force_stepped(&proj, v[i] - w.velocity, m[i], dt);
-                        pen = pen.max(-proj.distance);
-                    }
+        let support = self.derived.support;
+        match self.scene.wall_model {
+            WallModel::Dummy => x
+                .par_iter()
+                .with_min_len(512)
+                .map(|&xi| {
+                    walls
+                        .iter()
+                        .map(|w| -w.signed_distance(xi))
+                        .fold(0.0, f64::max)
+                        * inv_dx
+                })
+                .reduce(|| 0.0, f64::max),
+            model => {
+                let nw = walls.len();
+                let mirror = model == WallModel::Mirror;
+                self.contact_acc.resize(n, DVec2::ZERO);
+                if mirror {
+                    self.frames.resize(n * nw, Frame::new(0.0, DVec2::ZERO, 0.0));
+                } else {
+                    self.frames.clear();
                 }
-                *a = f / m[i];
-                pen * inv_dx
-            })
-            .reduce(|| 0.0, f64::max)
+                let per = |i: usize, a: &mut DVec2, frames: &mut [Frame]| {
+                    let mut f = DVec2::ZERO;
+                    let mut pen: f64 = 0.0;
+                    for (k, w) in walls.iter().enumerate() {
+                        let proj = w.project(x[i]);
+                        if mirror {
+                            frames[k] = Frame::new(proj.distance, proj.normal, support);
+                        }
+                        let delta = w.contact.radius - proj.distance;
+                        if delta > 0.0 {
+                            f += w.contact.force_stepped(&proj, v[i] - w.velocity, m[i], dt);
+                            pen = pen.max(-proj.distance);
+                        }
+                    }
+                    *a = f / m[i];
+                    pen * inv_dx
+                };
+                if mirror {
+                    self.contact_acc
+                        .par_iter_mut()
+                        .zip(self.frames.par_chunks_mut(nw))
+                        .with_min_len(512)
+                        .enumerate()
+                        .map(|(i, (a, fr))| per(i, a, fr))
+                        .reduce(|| 0.0, f64::max)
+                } else {
+                    self.contact_acc
+                        .par_iter_mut()
+                        .with_min_len(512)
+                        .enumerate()
+                        .map(|(i, a)| per(i, a, &mut []))
+                        .reduce(|| 0.0, f64::max)
+                }
+            }
+        }
     }
 
     fn first_non_finite(&self) -> StepError {
@@ -818,26 +1082,72 @@ impl Simulation {
         use std::mem::size_of;
         self.particles.memory_bytes()
             + self.list.memory_bytes()
+            + self.frames.capacity() * size_of::<Frame>()
+            + self.dummies.as_ref().map_or(0, |d| d.memory_bytes())
+            + self.x_all.capacity() * size_of::<DVec2>()
+            + self.list_all.memory_bytes()
             + (self.x_ref.capacity() + self.contact_acc.capacity()) * size_of::<DVec2>()
     }
 
-    /// Total contact force of each wall on the fluid, split into the part
-    /// along the wall's normal and the tangential (friction) part, summed
-    /// in particle order (N per metre of depth).
+    /// Total force of each wall on the fluid (its contact force, and under
+    /// models 2 and 3 the pressure and viscous forces of its ghosts or wall
+    /// particles), split into the part along the wall's normal and the
+    /// tangential part along x, summed in particle order (N per metre of
+    /// depth).
     pub fn wall_forces(&self) -> Vec<[f64; 2]> {
         let p = &self.particles;
+        let model = self.active_model();
+        let kind = self.scene.kernel;
+        let h = self.derived.h;
+        let field: Vec<Vec<DVec2>> = match self.derived.viscous {
+            Viscous::Artificial(v) => with_kernel!(kind, h, |k| self.model_wall_accels(&k, &v)),
+            Viscous::Laminar(v) => with_kernel!(kind, h, |k| self.model_wall_accels(&k, &v)),
+        };
         self.walls
             .iter()
-            .map(|w| {
+            .enumerate()
+            .map(|(k, w)| {
                 let (mut fn_sum, mut ft_sum) = (0.0, 0.0);
                 for i in 0..p.len() {
                     let proj = w.project(p.x[i]);
-                    let f = w.contact.force(&proj, p.v_eval[i] - w.velocity);
+                    let mut f = p.m[i] * field[k][i];
+                    if model != WallModel::Dummy {
+                        f += w.contact.force(&proj, p.v_eval[i] - w.velocity);
+                    }
                     let fnormal = f.dot(proj.normal);
                     fn_sum += fnormal;
                     ft_sum += (f - fnormal * proj.normal).x;
                 }
                 [fn_sum, ft_sum]
+            })
+            .collect()
+    }
+
+    /// Per wall, the acceleration its ghosts or wall particles give each
+    /// fluid particle at the last evaluation (zeros under model 1).
+    fn model_wall_accels<K: Kernel, V: PairViscosity>(
+        &self,
+        kernel: &K,
+        visc: &V,
+    ) -> Vec<Vec<DVec2>> {
+        let p = &self.particles;
+        let model = self.active_model();
+        let f = Fields {
+            x: &p.x,
+            v: &p.v_eval,
+            rho: &p.rho,
+            inv_rho: &p.inv_rho,
+            pr2: &p.pr2,
+            c: &p.c,
+            m: &p.m,
+        };
+        (0..self.walls.len())
+            .map(|w| {
+                with_wall_term!(self, model, kernel, visc, &p.x, &p.m, |term| {
+                    (0..p.len())
+                        .map(|i| term.accel(i, &f, Some(w)))
+                        .collect()
+                })
             })
             .collect()
     }

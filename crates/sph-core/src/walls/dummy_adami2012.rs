@@ -1,0 +1,259 @@
+//! Model 3: fixed wall (dummy) particles with extrapolated pressure and
+//! no-slip velocity, after Adami, Hu & Adams (2012), "A generalized wall
+//! boundary condition for smoothed particle hydrodynamics", J. Comput.
+//! Phys. 231:7057–7075.
+//!
+//! A few layers of particles fill the solid behind each wall at the fluid's
+//! spacing (see `sph_boundary::wall_lattice`). Each step, before the
+//! momentum equation, every wall particle `b` takes from the fluid
+//! particles `f` around it
+//!
+//! - the pressure `p_b = (Σ_f p_f W_bf + (g − a_b)·Σ_f ρ_f r_bf W_bf) / Σ_f W_bf`
+//!   (Adami et al. eq. 27, with `r_bf = x_b − x_f` and the wall's
+//!   acceleration `a_b = 0` for walls in uniform motion), and from it the
+//!   density `ρ_b` by the inverse of the equation of state;
+//! - the velocity `ṽ_b = Σ_f v_f W_bf / Σ_f W_bf` and the no-slip ghost
+//!   velocity `v_b = 2 v_w − ṽ_b` used in the viscous term (eq. 22–23).
+//!
+//! The fluid then sums the wall particles like its own neighbours: with the
+//! mass `m_b = ρ0 V_b` of the lattice cell in the summation density, with the
+//! wall's own velocity in the continuity equation, and with `p_b/ρ_b²` and the
+//! ghost velocity in the momentum equation.
+
+use super::WallTerm;
+use crate::forces::Fields;
+use crate::viscosity::{Pair, PairViscosity};
+use crate::{Kernel, Tait, par};
+use glam::DVec2;
+use sph_neighbors::{Domain, NeighborList};
+
+/// The state of one wall particle that the fluid reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DummyState {
+    /// Density from the extrapolated pressure.
+    pub rho: f64,
+    /// `1/ρ_b`.
+    pub inv_rho: f64,
+    /// `p_b/ρ_b²`.
+    pub pr2: f64,
+    /// Sound speed at `ρ_b`.
+    pub c: f64,
+    /// No-slip ghost velocity `2 v_w − ṽ_b`.
+    pub v_ghost: DVec2,
+}
+
+/// The wall particles of a scene and their lists to and from the fluid.
+#[derive(Debug, Clone, Default)]
+pub struct DummyParticles {
+    /// Positions when every wall is at its starting place.
+    pub x0: Vec<DVec2>,
+    /// Current positions (moved with their walls).
+    pub x: Vec<DVec2>,
+    /// The wall each particle belongs to.
+    pub wall: Vec<u32>,
+    /// Mass `ρ0 V_b`.
+    pub m: Vec<f64>,
+    /// Extrapolated state.
+    pub state: Vec<DummyState>,
+    /// For each fluid particle, its wall-particle neighbours.
+    pub fluid_to_wall: NeighborList,
+    /// For each wall particle, its fluid neighbours.
+    pub wall_to_fluid: NeighborList,
+}
+
+impl DummyParticles {
+    /// Wall particles at `points` (each with its wall index), of lattice
+    /// cell volume `volume`, at rest at the reference density.
+    pub fn new(points: &[(DVec2, usize)], volume: f64, eos: &Tait) -> Self {
+        let n = points.len();
+        let rho0 = eos.rho0;
+        let p0 = eos.pressure(rho0);
+        Self {
+            x0: points.iter().map(|p| p.0).collect(),
+            x: points.iter().map(|p| p.0).collect(),
+            wall: points.iter().map(|p| p.1 as u32).collect(),
+            m: vec![rho0 * volume; n],
+            state: vec![
+                DummyState {
+                    rho: rho0,
+                    inv_rho: 1.0 / rho0,
+                    pr2: p0 / (rho0 * rho0),
+                    c: eos.c0,
+                    v_ghost: DVec2::ZERO,
+                };
+                n
+            ],
+            fluid_to_wall: NeighborList::default(),
+            wall_to_fluid: NeighborList::default(),
+        }
+    }
+
+    /// Number of wall particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Places every particle at `x0` plus its wall's displacement.
+    pub fn place(&mut self, offsets: &[DVec2], domain: &Domain) {
+        for ((x, x0), w) in self.x.iter_mut().zip(&self.x0).zip(&self.wall) {
+            *x = domain.wrap(*x0 + offsets[*w as usize]);
+        }
+    }
+
+    /// Bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        (self.x0.capacity() + self.x.capacity()) * size_of::<DVec2>()
+            + self.wall.capacity() * 4
+            + self.m.capacity() * 8
+            + self.state.capacity() * size_of::<DummyState>()
+            + self.fluid_to_wall.memory_bytes()
+            + self.wall_to_fluid.memory_bytes()
+    }
+}
+
+/// The extrapolation of Adami et al. (2012, eqs. 22–23, 27): each wall
+/// particle's pressure, density and ghost velocity from the fluid around
+/// it. A wall particle with no fluid in reach keeps the rest state and the
+/// wall's velocity. `wall_velocity[w]` is wall `w`'s velocity; `v` the
+/// fluid's predicted velocities.
+#[allow(clippy::too_many_arguments)]
+pub fn extrapolate_dummies<K: Kernel>(
+    kernel: &K,
+    dummies: &mut DummyParticles,
+    domain: &Domain,
+    x: &[DVec2],
+    v: &[DVec2],
+    p: &[f64],
+    rho: &[f64],
+    wall_velocity: &[DVec2],
+    body_force: DVec2,
+    eos: &Tait,
+) {
+    let DummyParticles {
+        x: xb,
+        wall,
+        state,
+        wall_to_fluid,
+        ..
+    } = dummies;
+    let p_rest = eos.pressure(eos.rho0);
+    par::for_each_mut(state, |b, s| {
+        let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, DVec2::ZERO, DVec2::ZERO);
+        for &f in wall_to_fluid.neighbors(b) {
+            let f = f as usize;
+            let r = domain.min_image(xb[b] - x[f]);
+            let w = kernel.w(r.length());
+            sw += w;
+            sp += p[f] * w;
+            sr += (rho[f] * w) * r;
+            sv += w * v[f];
+        }
+        let vw = wall_velocity[wall[b] as usize];
+        let (pb, v_tilde) = if sw > 0.0 {
+            ((sp + body_force.dot(sr)) / sw, sv / sw)
+        } else {
+            (p_rest, vw)
+        };
+        let rho_b = eos.density(pb);
+        let inv = 1.0 / rho_b;
+        *s = DummyState {
+            rho: rho_b,
+            inv_rho: inv,
+            pr2: pb * inv * inv,
+            c: eos.sound_speed(rho_b),
+            v_ghost: 2.0 * vw - v_tilde,
+        };
+    });
+}
+
+/// The dummy-particle wall term.
+pub struct AdamiDummies<'a, K, V> {
+    /// Smoothing kernel.
+    pub kernel: &'a K,
+    /// The viscous pair term the fluid uses.
+    pub viscosity: &'a V,
+    /// Domain (for minimum images).
+    pub domain: &'a Domain,
+    /// Fluid positions.
+    pub x: &'a [DVec2],
+    /// The wall particles.
+    pub dummies: &'a DummyParticles,
+    /// Each wall's rigid velocity.
+    pub wall_velocity: &'a [DVec2],
+}
+
+impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
+    #[inline]
+    fn density(&self, i: usize) -> f64 {
+        let d = self.dummies;
+        let xi = self.x[i];
+        let mut s = 0.0;
+        for &b in d.fluid_to_wall.neighbors(i) {
+            let b = b as usize;
+            s += d.m[b] * self.kernel.w(self.domain.min_image(xi - d.x[b]).length());
+        }
+        s
+    }
+
+    #[inline]
+    fn continuity(&self, i: usize, v: &[DVec2]) -> f64 {
+        let d = self.dummies;
+        let xi = self.x[i];
+        let vi = v[i];
+        let mut s = 0.0;
+        for &b in d.fluid_to_wall.neighbors(i) {
+            let b = b as usize;
+            let r = self.domain.min_image(xi - d.x[b]);
+            let vb = self.wall_velocity[d.wall[b] as usize];
+            s += d.m[b] * (vi - vb).dot(self.kernel.grad(r, r.length()));
+        }
+        s
+    }
+
+    #[inline]
+    fn accel(&self, i: usize, f: &Fields<'_>, only: Option<usize>) -> DVec2 {
+        let d = self.dummies;
+        let h = self.kernel.h();
+        let eps = 0.01 * h * h;
+        let xi = f.x[i];
+        let vi = f.v[i];
+        let pri = f.pr2[i];
+        let mut acc = DVec2::ZERO;
+        for &b in d.fluid_to_wall.neighbors(i) {
+            let b = b as usize;
+            if only.is_some_and(|o| o != d.wall[b] as usize) {
+                continue;
+            }
+            let s = d.state[b];
+            let rij = self.domain.min_image(xi - d.x[b]);
+            let r2 = rij.length_squared();
+            let r = r2.sqrt();
+            let dd = 1.0 / (r * (r2 + eps)).max(f64::MIN_POSITIVE);
+            let fij = self.kernel.dw_dr(r) * (r2 + eps) * dd;
+            let m_b = d.m[b];
+            acc -= (m_b * (pri + s.pr2) * fij) * rij;
+            acc += self.viscosity.accel(&Pair {
+                rij,
+                r2,
+                vij: vi - s.v_ghost,
+                f: fij,
+                inv_r2e: r * dd,
+                rho_i: f.rho[i],
+                rho_j: s.rho,
+                inv_rho_i: f.inv_rho[i],
+                inv_rho_j: s.inv_rho,
+                c_i: f.c[i],
+                c_j: s.c,
+                m_j: m_b,
+                h,
+            });
+        }
+        acc
+    }
+}

@@ -1,0 +1,63 @@
+//! Wall models: what a wall adds to the density and momentum sums of the
+//! fluid particles beside it.
+//!
+//! The paper's walls (model 1, `sph_boundary::contact`) act only through a
+//! per-particle penalty force; a particle near them is missing the part of
+//! its kernel support that lies inside the wall, so its summation density is
+//! low and its viscous stencil one-sided. The models here fill that part:
+//!
+//! - [`MirrorGhosts`] (model 2): each neighbour reflected across the analytic
+//!   surface, computed on the fly from the surface projections, with the
+//!   no-slip velocity `2 v_w − v_j` and a hydrostatic pressure correction; no
+//!   stored wall particles.
+//! - [`AdamiDummies`] (model 3): a few layers of fixed wall particles whose
+//!   pressure and velocity are extrapolated from the fluid (Adami, Hu &
+//!   Adams 2012), the conventional baseline.
+//!
+//! A model is a [`WallTerm`]: three per-particle sums that the fused passes
+//! ([`crate::fused`]) add to the fluid's own, so a scene without such walls
+//! runs the [`NoWall`] term, which is compiled away.
+
+mod dummy_adami2012;
+mod mirror_ghosts;
+
+pub use dummy_adami2012::{AdamiDummies, DummyParticles, extrapolate_dummies};
+pub use mirror_ghosts::{Frame, MirrorGhosts};
+
+use crate::forces::Fields;
+use glam::DVec2;
+
+/// The contribution of the walls to fluid particle `i`'s sums.
+pub trait WallTerm: Sync {
+    /// Added to the summation density (8): `Σ_b m_b W_ib` over the wall's
+    /// stand-ins `b`.
+    fn density(&self, i: usize) -> f64;
+
+    /// Added to the continuity rate (10): `Σ_b m_b (v_i − v_b)·∇_i W_ib`,
+    /// with `v` the fluid's predicted velocities.
+    fn continuity(&self, i: usize, v: &[DVec2]) -> f64;
+
+    /// Added to the momentum equation (13): the pressure and viscous terms
+    /// of the wall's stand-ins on particle `i`; with `only = Some(w)`, those
+    /// of wall `w` alone (for the force each wall exerts).
+    fn accel(&self, i: usize, f: &Fields<'_>, only: Option<usize>) -> DVec2;
+}
+
+/// No wall contribution (model 1, or no walls).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoWall;
+
+impl WallTerm for NoWall {
+    #[inline(always)]
+    fn density(&self, _: usize) -> f64 {
+        0.0
+    }
+    #[inline(always)]
+    fn continuity(&self, _: usize, _: &[DVec2]) -> f64 {
+        0.0
+    }
+    #[inline(always)]
+    fn accel(&self, _: usize, _: &Fields<'_>, _: Option<usize>) -> DVec2 {
+        DVec2::ZERO
+    }
+}
