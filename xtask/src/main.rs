@@ -1,7 +1,7 @@
 //! `cargo xtask`: studies made of many runs.
 //!
 //!     cargo xtask sweep [--scene FILE] [--particles 300,600,1000,2000,3000]
-//!                       [--neighbors grid,bvh] [--walls penalty]
+//!                       [--neighbors grid,bvh] [--walls penalty,mirror,dummy]
 //!                       [--viscosity fixed,compensated,laminar] [--set key=value]...
 //!                       [--out DIR] [--shard i/n] [--jobs J]
 //!     cargo xtask sweep collect --from DIR [--from DIR]... [same matrix flags] [--out DIR]

@@ -59,29 +59,7 @@ impl std::str::FromStr for ViscModel {
 
 /// Wall models a sweep can cross. Only the paper's penalty surfaces exist
 /// so far; the axis is here so studies keep their shape as models land.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum WallModel {
-    /// The paper's penalty-and-friction boundary surfaces.
-    Penalty,
-}
-
-impl WallModel {
-    /// Name in flags and tables.
-    pub fn name(self) -> &'static str {
-        "penalty"
-    }
-}
-
-impl std::str::FromStr for WallModel {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "penalty" => Ok(WallModel::Penalty),
-            o => Err(format!("unknown wall model `{o}` (available: penalty)")),
-        }
-    }
-}
+pub use sph_run::scene::WallModel;
 
 /// What a sweep runs.
 #[derive(Debug, Clone)]
@@ -162,6 +140,13 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                     let mut s = base.clone();
                     s.resolution = sph_run::scene::Resolution::Particles(n);
                     s.neighbors = strategy;
+                    s.wall_model = walls;
+                    // Models 2 and 3 need no background pressure, and a
+                    // background pressure stiffens the lattice against
+                    // shear (README, "Validation"): they run without.
+                    if walls != WallModel::Penalty {
+                        s.material.background_pressure = 0.0;
+                    }
                     s.viscosity = match (visc, base.viscosity) {
                         (ViscModel::Fixed, v @ ViscositySpec::Artificial { .. }) => v,
                         (ViscModel::Fixed, _) | (ViscModel::Compensated, _) => {

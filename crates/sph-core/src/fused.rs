@@ -187,7 +187,8 @@ pub fn continuity_and_pressure<K: Kernel, W: WallTerm>(
         DensityMaxima::START,
         DensityMaxima::merge,
         |i, dr, r, pi, ci, ir, pri| {
-            let s = continuity_at(kernel, list, domain, x, v_eval, m, i) + wall.continuity(i, v_eval);
+            let s =
+                continuity_at(kernel, list, domain, x, v_eval, m, i) + wall.continuity(i, v_eval);
             *dr = s;
             *r += half * s;
             pressure_state(eos, inv_rho0, *r, pi, ci, ir, pri)

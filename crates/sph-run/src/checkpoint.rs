@@ -39,6 +39,9 @@ pub struct LoopState {
     pub next_checkpoint: f64,
     /// Wall-clock seconds spent before this piece of the run.
     pub wall_before: f64,
+    /// Errors against the reference at the `probes.error_times` passed.
+    #[serde(default)]
+    pub errors_at: Vec<crate::run::ReferenceErrors>,
 }
 
 #[derive(Debug, Serialize, Deserialize)]

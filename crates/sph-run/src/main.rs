@@ -331,11 +331,18 @@ fn report(s: &sph_run::Summary, out: &std::path::Path) -> String {
             f.asymmetry
         );
     }
-    if let Some(r) = s.reference_errors {
+    if let Some(r) = &s.reference_errors {
         let _ = writeln!(
             o,
             "against the analytic {} profile: L2 {:.3e}, max {:.3e} (relative to {:.4e})",
             r.quantity, r.l2, r.max, r.scale
+        );
+    }
+    for r in &s.reference_errors_at {
+        let _ = writeln!(
+            o,
+            "  at t = {:.4e} s (transient): L2 {:.3e}, max {:.3e}",
+            r.time, r.l2, r.max
         );
     }
     if let Some(t) = s.stopped_at {

@@ -86,10 +86,10 @@ pub struct ProfileFit {
 }
 
 /// Errors against the analytic profile, normalised by the analytic peak.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct ReferenceErrors {
     /// `velocity` (Poiseuille, Couette) or `pressure` (hydrostatic).
-    pub quantity: &'static str,
+    pub quantity: String,
     /// What the errors are normalised by: the analytic peak velocity or lid
     /// speed (m/s), or the hydrostatic pressure at the bottom (Pa).
     pub scale: f64,
@@ -143,8 +143,10 @@ pub struct Summary {
     pub wall_slip_velocity: Option<f64>,
     /// The parabola fitted to the final profile.
     pub profile_fit: Option<ProfileFit>,
-    /// Errors against the analytic reference.
+    /// Errors against the analytic reference at the end.
     pub reference_errors: Option<ReferenceErrors>,
+    /// Errors against the reference's transient at `probes.error_times`.
+    pub reference_errors_at: Vec<ReferenceErrors>,
     /// Largest `max |ρ/ρ0 − 1|` over the run.
     pub max_density_deviation: f64,
     /// `max |ρ/ρ0 − 1|` at the end.
@@ -201,6 +203,40 @@ fn fit(bins: &[Bin]) -> Option<ProfileFit> {
     })
 }
 
+/// The binned profile's errors against the reference at the current time.
+fn errors_against(sim: &Simulation, r: Analytic, bins: &[Bin]) -> ReferenceErrors {
+    let (mut se, mut n, mut mx) = (0.0, 0usize, 0.0f64);
+    let scale = r.scale();
+    // Pressure is compared below the free surface only (two smoothing
+    // lengths down: the kernel is truncated at the surface).
+    let top = match r {
+        Analytic::Hydrostatic(h) => h.top - 2.0 * sim.derived.h,
+        _ => f64::INFINITY,
+    };
+    for b in bins.iter().filter(|b| b.count > 0 && b.y < top) {
+        let (got, want) = match (r.velocity(b.y, sim.time), r.pressure(b.y)) {
+            (Some(u), _) => (b.u_mean, u),
+            (None, Some(p)) => (b.p_mean, p),
+            (None, None) => continue,
+        };
+        se += ((got - want) / scale).powi(2);
+        n += 1;
+        mx = mx.max((got - want).abs() / scale);
+    }
+    ReferenceErrors {
+        quantity: if r.velocity(0.0, 0.0).is_some() {
+            "velocity"
+        } else {
+            "pressure"
+        }
+        .into(),
+        scale,
+        l2: (se / n.max(1) as f64).sqrt(),
+        max: mx,
+        time: sim.time,
+    }
+}
+
 /// Runs a validated scene and writes its outputs into `opts.out`.
 ///
 /// The step loop itself runs on a worker of rayon's pool, so each parallel
@@ -252,6 +288,7 @@ fn run_loop(
     let scene = &scene;
     let wall0 = Instant::now();
     let probes = Probes::new(&sim);
+    let reference = reference_of(&sim);
     let end = scene.time.end;
     let interval = scene.probes.sample_interval.unwrap_or(end / 400.0);
     let band = scene.time.settle_band;
@@ -275,6 +312,7 @@ fn run_loop(
         next_log: 0.1 * end,
         next_checkpoint: opts.checkpoint_every.unwrap_or(f64::INFINITY),
         wall_before: 0.0,
+        errors_at: Vec::new(),
     });
     if !fresh
         && let Some(every) = opts.checkpoint_every
@@ -311,9 +349,18 @@ fn run_loop(
     let max_steps = scene.time.max_steps.unwrap_or(u64::MAX);
     let steps0 = sim.steps;
     while sim.time < end - eps && sim.steps < max_steps {
-        if let Err(e) = sim.step(end) {
+        let next_error = scene.probes.error_times.get(st.errors_at.len()).copied();
+        if let Err(e) = sim.step(next_error.map_or(end, |t| t.min(end))) {
             failure = Some(e);
             break;
+        }
+        if let (Some(t_err), Some(r)) = (next_error, reference)
+            && sim.time >= t_err - eps
+        {
+            let t = Instant::now();
+            let bins = probes.profile(&sim);
+            st.errors_at.push(errors_against(&sim, r, &bins));
+            sim.phases.probes += t.elapsed().as_secs_f64();
         }
         if sim.time >= st.next_sample - eps {
             let t = Instant::now();
@@ -381,7 +428,6 @@ fn run_loop(
     }
     let wall = wall(wall0);
     let t_out = Instant::now();
-    let reference = reference_of(&sim);
     let settle = probes::settling(&samples, band).map(|(time, wall_time)| {
         let analytic_time = reference.and_then(|r| r.settling_time(band));
         Settling {
@@ -406,37 +452,9 @@ fn run_loop(
     let channel = sim.derived.channel_width;
     let force = scene.body_force[0];
     let driven = !scene.domain.periodic[1] && scene.domain.periodic[0] && force != 0.0;
-    let reference_errors = reference.filter(|_| !bins.is_empty()).map(|r| {
-        let (mut se, mut n, mut mx) = (0.0, 0usize, 0.0f64);
-        let scale = r.scale();
-        // Pressure is compared below the free surface only (two smoothing
-        // lengths down: the kernel is truncated at the surface).
-        let top = match r {
-            Analytic::Hydrostatic(h) => h.top - 2.0 * sim.derived.h,
-            _ => f64::INFINITY,
-        };
-        for b in bins.iter().filter(|b| b.count > 0 && b.y < top) {
-            let (got, want) = match (r.velocity(b.y, sim.time), r.pressure(b.y)) {
-                (Some(u), _) => (b.u_mean, u),
-                (None, Some(p)) => (b.p_mean, p),
-                (None, None) => continue,
-            };
-            se += ((got - want) / scale).powi(2);
-            n += 1;
-            mx = mx.max((got - want).abs() / scale);
-        }
-        ReferenceErrors {
-            quantity: if r.velocity(0.0, 0.0).is_some() {
-                "velocity"
-            } else {
-                "pressure"
-            },
-            scale,
-            l2: (se / n.max(1) as f64).sqrt(),
-            max: mx,
-            time: sim.time,
-        }
-    });
+    let reference_errors = reference
+        .filter(|_| !bins.is_empty())
+        .map(|r| errors_against(&sim, r, &bins));
     let wall_bins: Vec<f64> = [bins.first(), bins.last()]
         .into_iter()
         .flatten()
@@ -476,6 +494,7 @@ fn run_loop(
             .then(|| wall_bins.iter().sum::<f64>() / wall_bins.len() as f64),
         profile_fit,
         reference_errors,
+        reference_errors_at: std::mem::take(&mut st.errors_at),
         max_density_deviation: sim.max_density_deviation,
         final_density_deviation: sim.extremes.density_dev,
         particles_outside: sim.particles_outside(),

@@ -150,7 +150,9 @@ pub enum DensityMode {
 
 /// How the walls act on the fluid: one scene field switches a scene's walls
 /// between the three models.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum WallModel {
     /// Model 1, the paper's: penalty contact (25)–(26) and Coulomb friction
@@ -313,7 +315,7 @@ pub struct TimeSpec {
 }
 
 /// What is measured during and after the run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ProbeSpec {
     /// Number of bins across the channel; default one per lattice row.
@@ -325,6 +327,10 @@ pub struct ProbeSpec {
     pub centre_band: f64,
     /// Simulated time between time-series samples; default `end / 400`.
     pub sample_interval: Option<f64>,
+    /// Simulated times (s, ascending, before `time.end`) at which the
+    /// profile is also compared with the reference's transient; the step is
+    /// cut to land on each. Empty by default.
+    pub error_times: Vec<f64>,
 }
 
 /// The run watchdog: after every step, the run stops with a diagnosis at
@@ -459,6 +465,7 @@ impl Default for ProbeSpec {
             slab: 1.0,
             centre_band: 0.1,
             sample_interval: None,
+            error_times: Vec::new(),
         }
     }
 }

@@ -13,8 +13,8 @@ use crate::scene::*;
 use glam::DVec2;
 use serde::Serialize;
 use sph_boundary::{
-    wall_lattice, BoundarySurface, BoxInterior, Circle, Contact, ContactSpec, HalfPlane, Polygon, Polyline,
-    Shape, Surface,
+    BoundarySurface, BoxInterior, Circle, Contact, ContactSpec, HalfPlane, Polygon, Polyline,
+    Shape, Surface, wall_lattice,
 };
 use sph_core::forces::Fields;
 use sph_core::fused;
@@ -549,9 +549,15 @@ impl Simulation {
                 particles.rho[i] = eos.density(p);
             }
         }
-        let dummies = (scene.wall_model == WallModel::Dummy && !walls.is_empty()).then(|| {
-            dummy_particles(&scene, &walls, &domain, support, &eos)
-        });
+        if scene.wall_model != WallModel::Penalty && !walls.is_empty() && eos.background != 0.0 {
+            tracing::warn!(
+                "wall model {} with a background pressure of {} Pa: models 2 and 3 need none, and a background pressure gives the particle lattice a shear stiffness that slows sheared flow (3.5% on the Poiseuille benchmark); set material.background_pressure = 0",
+                scene.wall_model.name(),
+                eos.background
+            );
+        }
+        let dummies = (scene.wall_model == WallModel::Dummy && !walls.is_empty())
+            .then(|| dummy_particles(&scene, &walls, &domain, support, &eos));
         let wall_velocity: Vec<DVec2> = walls.iter().map(|w| w.velocity).collect();
         let list_radius = support * (1.0 + scene.neighbor_skin);
         let mut sim = Simulation {
@@ -1008,7 +1014,8 @@ impl Simulation {
                 let mirror = model == WallModel::Mirror;
                 self.contact_acc.resize(n, DVec2::ZERO);
                 if mirror {
-                    self.frames.resize(n * nw, Frame::new(0.0, DVec2::ZERO, 0.0));
+                    self.frames
+                        .resize(n * nw, Frame::new(0.0, DVec2::ZERO, 0.0));
                 } else {
                     self.frames.clear();
                 }
@@ -1105,12 +1112,12 @@ impl Simulation {
         };
         self.walls
             .iter()
-            .enumerate()
-            .map(|(k, w)| {
+            .zip(&field)
+            .map(|(w, acc)| {
                 let (mut fn_sum, mut ft_sum) = (0.0, 0.0);
-                for i in 0..p.len() {
+                for (i, a) in acc.iter().enumerate() {
                     let proj = w.project(p.x[i]);
-                    let mut f = p.m[i] * field[k][i];
+                    let mut f = p.m[i] * *a;
                     if model != WallModel::Dummy {
                         f += w.contact.force(&proj, p.v_eval[i] - w.velocity);
                     }
@@ -1144,9 +1151,7 @@ impl Simulation {
         (0..self.walls.len())
             .map(|w| {
                 with_wall_term!(self, model, kernel, visc, &p.x, &p.m, |term| {
-                    (0..p.len())
-                        .map(|i| term.accel(i, &f, Some(w)))
-                        .collect()
+                    (0..p.len()).map(|i| term.accel(i, &f, Some(w))).collect()
                 })
             })
             .collect()

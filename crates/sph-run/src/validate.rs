@@ -218,6 +218,25 @@ pub fn validate(s: &Scene) -> Check {
     if let Some(dt) = p.sample_interval {
         positive("probes.sample_interval", dt)?;
     }
+    for (k, &t) in p.error_times.iter().enumerate() {
+        let field = format!("probes.error_times[{k}]");
+        positive(&field, t)?;
+        if k > 0 && t <= p.error_times[k - 1] {
+            return fail(
+                &field,
+                format!("times must ascend, got {t} after {}", p.error_times[k - 1]),
+            );
+        }
+        if t >= s.time.end {
+            return fail(
+                &field,
+                format!("must come before time.end = {}, got {t}", s.time.end),
+            );
+        }
+    }
+    if !p.error_times.is_empty() && s.reference == Reference::None {
+        return fail("probes.error_times", "needs a reference to compare with");
+    }
     positive(
         "watchdog.max_density_deviation",
         s.watchdog.max_density_deviation,
