@@ -26,28 +26,47 @@ fn state(scene: &sph_run::Scene, steps: usize) -> Vec<(u64, u64, u64, u64, u64)>
 #[test]
 fn strategies_and_threads_agree_bit_for_bit() {
     // Enough steps for several neighbour-list rebuilds (forced by a zero
-    // skin) and for wall contact and friction to act.
-    let base = case(
-        "tube",
-        &[
-            "resolution.particles=400",
-            "neighbor_skin=0",
-            "body_force=[2000, 0]",
-        ],
-    );
-    let reference = state(&base, 300);
-    for strategy in ["bvh", "brute"] {
-        let mut s = base.clone();
-        s.neighbors = strategy.parse().unwrap();
-        assert!(state(&s, 300) == reference, "{strategy} differs from grid");
-    }
-    for threads in [1, 2, 3] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        let got = pool.install(|| state(&base, 300));
-        assert!(got == reference, "{threads} threads differ");
+    // skin) and for the walls to act, under each wall model (model 3 also
+    // splits a combined fluid-and-wall list; on the Couette case its wall
+    // particles move with the lid).
+    for (name, wall) in [
+        ("tube", "penalty"),
+        ("tube", "mirror"),
+        ("tube", "dummy"),
+        ("couette", "dummy"),
+    ] {
+        let base = case(
+            name,
+            &[
+                "resolution.particles=400",
+                "neighbor_skin=0",
+                &format!("wall_model={wall}"),
+            ],
+        );
+        let mut base = base;
+        if name == "tube" {
+            base.body_force = [2000.0, 0.0];
+        } else {
+            // A fast lid, so the wall particles cross lattice cells.
+            base.walls[1].velocity = [0.002, 0.0];
+        }
+        let reference = state(&base, 300);
+        for strategy in ["bvh", "brute"] {
+            let mut s = base.clone();
+            s.neighbors = strategy.parse().unwrap();
+            assert!(
+                state(&s, 300) == reference,
+                "{name}/{wall}: {strategy} differs from grid"
+            );
+        }
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let got = pool.install(|| state(&base, 300));
+            assert!(got == reference, "{name}/{wall}: {threads} threads differ");
+        }
     }
 }
 

@@ -13,6 +13,39 @@ fn opts(out: &std::path::Path) -> RunOptions {
 }
 
 #[test]
+fn resumed_couette_with_moving_wall_particles_is_bit_identical() {
+    // Model 3's wall particles move with the lid; the checkpoint must put
+    // them, and the list built from them, back as they were.
+    let mut scene = case(
+        "couette",
+        &[
+            "resolution.particles=300",
+            "time.end=0.05",
+            "wall_model=dummy",
+            "probes.error_times=[0.02]",
+        ],
+    );
+    scene.walls[1].velocity = [0.002, 0.0];
+    let whole = temp_dir("whole-dummy");
+    let a = sph_run::run(&scene, &opts(&whole)).unwrap();
+    let piece = temp_dir("piece-dummy");
+    let mut o = opts(&piece);
+    o.stop_at = Some(0.0311);
+    let first = sph_run::run(&scene, &o).unwrap();
+    assert_eq!(first.status, "interrupted");
+    let b = sph_run::resume(&opts(&piece)).unwrap();
+    assert_eq!(a.steps, b.steps);
+    assert_eq!(a.reference_errors_at, b.reference_errors_at);
+    for f in ["particles.csv", "profile.csv", "timeseries.csv"] {
+        let x = std::fs::read(whole.join(f)).unwrap();
+        let y = std::fs::read(piece.join(f)).unwrap();
+        assert!(x == y, "{f} differs after resuming");
+    }
+    let _ = std::fs::remove_dir_all(whole);
+    let _ = std::fs::remove_dir_all(piece);
+}
+
+#[test]
 fn resumed_run_is_bit_identical() {
     // The tube (walls, friction, continuity density) with VTK frames, so
     // every piece of state a run carries is exercised.

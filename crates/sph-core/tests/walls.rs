@@ -1,0 +1,273 @@
+//! Wall models 2 and 3 on a lattice beside a flat wall: what they add must
+//! make a wall-adjacent particle see exactly what it would see inside an
+//! unbounded lattice continued through the wall.
+#![allow(clippy::needless_range_loop)]
+
+use glam::DVec2;
+use sph_core::density::summation_at;
+use sph_core::forces::{Fields, particle_accel};
+use sph_core::walls::{AdamiDummies, DummyParticles, Frame, MirrorGhosts, WallTerm};
+use sph_core::{CubicSpline, Domain, Kernel, Laminar, NeighborList, Tait};
+use sph_neighbors::{NeighborSearch, UniformGrid};
+
+const NX: usize = 20;
+const DX: f64 = 0.05;
+const RHO0: f64 = 1000.0;
+
+/// Lattice rows `j0..j1` at `y = (j + 1/2) dx`, periodic in x over 1.
+fn rows(j0: i32, j1: i32) -> Vec<DVec2> {
+    let mut x = Vec::new();
+    for j in j0..j1 {
+        for i in 0..NX {
+            x.push(DVec2::new((i as f64 + 0.5) * DX, (j as f64 + 0.5) * DX));
+        }
+    }
+    x
+}
+
+struct Setup {
+    kernel: CubicSpline,
+    domain: Domain,
+    eos: Tait,
+    /// Fluid rows 0..12 above the wall y = 0.
+    x: Vec<DVec2>,
+    list: NeighborList,
+    /// The same rows with 4 more rows below (the unbounded reference).
+    x_full: Vec<DVec2>,
+    list_full: NeighborList,
+    /// Rows below the wall in `x_full` come first.
+    below: usize,
+}
+
+fn setup() -> Setup {
+    let kernel = CubicSpline::new(1.3 * DX);
+    let domain = Domain::new(DVec2::new(0.0, -1.0), DVec2::new(1.0, 2.0), [true, false]);
+    let x = rows(0, 12);
+    let x_full = rows(-4, 12);
+    let mut list = NeighborList::default();
+    let mut list_full = NeighborList::default();
+    UniformGrid::default()
+        .build(&x, kernel.support(), &domain, &mut list)
+        .unwrap();
+    UniformGrid::default()
+        .build(&x_full, kernel.support(), &domain, &mut list_full)
+        .unwrap();
+    Setup {
+        kernel,
+        domain,
+        eos: Tait {
+            rho0: RHO0,
+            // Stiff enough that ρ0 g H changes the density by 6e-6 only.
+            c0: 1000.0,
+            gamma: 7.0,
+            background: 0.0,
+        },
+        x,
+        list,
+        x_full,
+        list_full,
+        below: 4 * NX,
+    }
+}
+
+/// Frames of the fluid to the wall y = 0 (normal +y).
+fn frames(s: &Setup) -> Vec<Frame> {
+    s.x.iter()
+        .map(|p| Frame::new(p.y, DVec2::Y, s.kernel.support()))
+        .collect()
+}
+
+/// Dummy particles filling 3 rows below the wall (a support is 2.6 dx).
+fn dummies(s: &Setup) -> DummyParticles {
+    let pts: Vec<(DVec2, usize)> = rows(-3, 0).into_iter().map(|p| (p, 0)).collect();
+    let mut d = DummyParticles::new(&pts, DX * DX, &s.eos);
+    let mut all = s.x.clone();
+    all.extend_from_slice(&d.x);
+    let mut whole = NeighborList::default();
+    UniformGrid::default()
+        .build(&all, s.kernel.support(), &s.domain, &mut whole)
+        .unwrap();
+    let mut ff = NeighborList::default();
+    whole.split_into(
+        s.x.len(),
+        &mut ff,
+        &mut d.fluid_to_wall,
+        &mut d.wall_to_fluid,
+    );
+    assert_eq!(ff, s.list);
+    d
+}
+
+#[test]
+fn ghosts_and_dummies_complete_the_summation_density() {
+    let s = setup();
+    let m = vec![RHO0 * DX * DX; s.x.len()];
+    let m_full = vec![RHO0 * DX * DX; s.x_full.len()];
+    let fr = frames(&s);
+    let wv = [DVec2::ZERO];
+    let mirror = MirrorGhosts {
+        kernel: &s.kernel,
+        viscosity: &Laminar { nu: 1e-6 },
+        list: &s.list,
+        domain: &s.domain,
+        x: &s.x,
+        m: &m,
+        frames: &fr,
+        wall_velocity: &wv,
+        body_force: DVec2::ZERO,
+        eos: &s.eos,
+    };
+    let d = dummies(&s);
+    let dummy = AdamiDummies {
+        kernel: &s.kernel,
+        viscosity: &Laminar { nu: 1e-6 },
+        domain: &s.domain,
+        x: &s.x,
+        dummies: &d,
+        wall_velocity: &wv,
+    };
+    for i in 0..4 * NX {
+        let want = summation_at(
+            &s.kernel,
+            &s.list_full,
+            &s.domain,
+            &s.x_full,
+            &m_full,
+            s.below + i,
+        );
+        let bare = summation_at(&s.kernel, &s.list, &s.domain, &s.x, &m, i);
+        let ghost = bare + mirror.density(i);
+        let wall = bare + dummy.density(i);
+        assert!(
+            (ghost - want).abs() < 1e-12 * want,
+            "row {}: {ghost} vs {want}",
+            i / NX
+        );
+        assert!(
+            (wall - want).abs() < 1e-12 * want,
+            "row {}: {wall} vs {want}",
+            i / NX
+        );
+        if i < NX {
+            // Model 1 leaves the first row short of its support.
+            assert!(bare < 0.9 * want);
+        }
+    }
+}
+
+#[test]
+fn mirror_ghosts_continue_a_hydrostatic_pressure_and_a_shear_flow() {
+    // Pressure p = ρ0 g (H − y) under gravity, and the linear shear flow
+    // u = A y of a Couette gap: the ghosts continue both (pressure by the
+    // ρ_j g·(x' − x) correction, exact but for ρ_j ≠ ρ0 by 6e-6; velocity
+    // by 2 v_w − v, exactly), so the first rows feel what the same rows
+    // feel inside the unbounded lattice.
+    let s = setup();
+    let g = DVec2::new(0.0, -9.81);
+    let (h_top, a_shear) = (0.6, 0.3);
+    let state = |x: &[DVec2]| {
+        let p: Vec<f64> = x.iter().map(|q| RHO0 * 9.81 * (h_top - q.y)).collect();
+        let rho: Vec<f64> = p.iter().map(|&p| s.eos.density(p)).collect();
+        let c: Vec<f64> = rho.iter().map(|&r| s.eos.sound_speed(r)).collect();
+        let inv: Vec<f64> = rho.iter().map(|r| 1.0 / r).collect();
+        let pr2: Vec<f64> = p.iter().zip(&inv).map(|(p, i)| p * i * i).collect();
+        let v: Vec<DVec2> = x.iter().map(|q| DVec2::new(a_shear * q.y, 0.0)).collect();
+        let m = vec![RHO0 * DX * DX; x.len()];
+        (rho, c, inv, pr2, v, m)
+    };
+    let (rho, c, inv, pr2, v, m) = state(&s.x);
+    let (rho_f, c_f, inv_f, pr2_f, v_f, m_f) = state(&s.x_full);
+    let visc = Laminar { nu: 1e-3 };
+    let f = Fields {
+        x: &s.x,
+        v: &v,
+        rho: &rho,
+        inv_rho: &inv,
+        pr2: &pr2,
+        c: &c,
+        m: &m,
+    };
+    let f_full = Fields {
+        x: &s.x_full,
+        v: &v_f,
+        rho: &rho_f,
+        inv_rho: &inv_f,
+        pr2: &pr2_f,
+        c: &c_f,
+        m: &m_f,
+    };
+    let fr = frames(&s);
+    let wv = [DVec2::ZERO];
+    let mirror = MirrorGhosts {
+        kernel: &s.kernel,
+        viscosity: &visc,
+        list: &s.list,
+        domain: &s.domain,
+        x: &s.x,
+        m: &m,
+        frames: &fr,
+        wall_velocity: &wv,
+        body_force: g,
+        eos: &s.eos,
+    };
+    for i in 0..3 * NX {
+        let want = particle_accel(
+            &s.kernel,
+            &visc,
+            &s.list_full,
+            &s.domain,
+            &f_full,
+            s.below + i,
+        );
+        let got =
+            particle_accel(&s.kernel, &visc, &s.list, &s.domain, &f, i) + mirror.accel(i, &f, None);
+        // Equal but for the ghosts' density (ρ_j instead of ρ0, 6e-6).
+        assert!(
+            (got - want).length() < 1e-4 * 9.81,
+            "row {}: {got} vs {want}",
+            i / NX
+        );
+        // And it holds the liquid up against gravity to the lattice's
+        // accuracy (0.5% at h = 1.3 dx).
+        assert!((got.y - 9.81).abs() < 0.05 * 9.81, "row {}: {got}", i / NX);
+        assert_eq!(mirror.accel(i, &f, Some(1)), DVec2::ZERO);
+    }
+}
+
+#[test]
+fn dummy_extrapolation_gives_no_slip_and_the_hydrostatic_wall_pressure() {
+    // Fluid at rest under gravity with p = ρ0 g (H − y): the wall particles
+    // take the pressure the fluid's would continue to (Adami et al. eq. 27),
+    // to the Shepard interpolation's accuracy; a fluid moving at speed U
+    // along the wall gives them velocity −U (no slip at the wall).
+    let s = setup();
+    let mut d = dummies(&s);
+    let g = DVec2::new(0.0, -9.81);
+    let p: Vec<f64> = s.x.iter().map(|q| RHO0 * 9.81 * (0.6 - q.y)).collect();
+    let rho = vec![RHO0; s.x.len()];
+    let v = vec![DVec2::new(0.2, 0.0); s.x.len()];
+    sph_core::walls::extrapolate_dummies(
+        &s.kernel,
+        &mut d,
+        &s.domain,
+        &s.x,
+        &v,
+        &p,
+        &rho,
+        &[DVec2::ZERO],
+        g,
+        &s.eos,
+    );
+    for (b, st) in d.state.iter().enumerate() {
+        if d.wall_to_fluid.neighbors(b).is_empty() {
+            continue;
+        }
+        let want = RHO0 * 9.81 * (0.6 - d.x[b].y);
+        let got = st.pr2 * st.rho * st.rho;
+        assert!(
+            (got - want).abs() < 1e-9 * want,
+            "wall particle {b}: {got} vs {want}"
+        );
+        assert!((st.v_ghost - DVec2::new(-0.2, 0.0)).length() < 1e-12);
+    }
+}
