@@ -107,8 +107,10 @@ struct SweepArgs {
         default_value = "fixed,compensated,laminar"
     )]
     viscosity: Vec<ViscModel>,
-    /// Override a scene value for every run.
-    #[arg(long = "set", global = true, value_name = "KEY=VALUE")]
+    /// Override a scene value for every run, or with a wall model's name
+    /// first (`penalty:material.background_pressure=0.001`) for that
+    /// model's runs only. Models 2 and 3 run without background pressure.
+    #[arg(long = "set", global = true, value_name = "[MODEL:]KEY=VALUE")]
     set: Vec<String>,
     /// Sweep folder (default out/sweep/<scene name>).
     #[arg(long, global = true)]

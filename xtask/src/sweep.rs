@@ -125,10 +125,30 @@ fn reference_nu(base: &Scene, finest: usize) -> Result<(f64, f64), String> {
     })
 }
 
+/// `model:key=value` → `(model, key=value)`, for an override that names a
+/// wall model before its key.
+fn scoped_override(o: &str) -> Option<(&str, &str)> {
+    let (head, rest) = o.split_once(':')?;
+    let key_end = o.find('=')?;
+    (head.len() < key_end && !head.contains('.')).then_some((head, rest))
+}
+
 /// The whole matrix, in a fixed order.
 pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
     let (text, file) = &cfg.scene;
-    let base = Scene::load(text, file, &cfg.overrides).map_err(|e| e.to_string())?;
+    // `model:key=value` applies to the runs of that wall model only.
+    let (scoped, common): (Vec<String>, Vec<String>) = cfg
+        .overrides
+        .iter()
+        .cloned()
+        .partition(|o| scoped_override(o).is_some());
+    for o in &scoped {
+        let (model, _) = scoped_override(o).expect("scoped");
+        model
+            .parse::<WallModel>()
+            .map_err(|e| format!("--set {o}: {e}"))?;
+    }
+    let base = Scene::load(text, file, &common).map_err(|e| e.to_string())?;
     let finest = *cfg.particles.iter().max().ok_or("no particle counts")?;
     let (nu_ref, beta) = reference_nu(&base, finest)?;
     let channel = base.domain.periodic[0] && !base.domain.periodic[1];
@@ -147,6 +167,17 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                     if walls != WallModel::Penalty {
                         s.material.background_pressure = 0.0;
                     }
+                    let mine: Vec<String> = scoped
+                        .iter()
+                        .filter_map(|o| scoped_override(o))
+                        .filter(|(m, _)| *m == walls.name())
+                        .map(|(_, kv)| kv.to_string())
+                        .collect();
+                    if !mine.is_empty() {
+                        s = sph_run::overrides::apply(&s, &mine).map_err(|(field, message)| {
+                            format!("--set {}:{field}: {message}", walls.name())
+                        })?;
+                    }
                     s.viscosity = match (visc, base.viscosity) {
                         (ViscModel::Fixed, v @ ViscositySpec::Artificial { .. }) => v,
                         (ViscModel::Fixed, _) | (ViscModel::Compensated, _) => {
@@ -154,7 +185,9 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                         }
                         (ViscModel::Laminar, _) => ViscositySpec::Laminar { nu: nu_ref },
                     };
-                    if channel {
+                    // A channel without a reference of its own is compared
+                    // with plane Poiseuille flow.
+                    if channel && base.reference == Reference::None {
                         s.reference = Reference::Poiseuille;
                     }
                     s.name = format!(
@@ -180,6 +213,23 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
         }
     }
     Ok(specs)
+}
+
+/// The observed convergence order from `(particles, error)` pairs: minus
+/// twice the least-squares slope of `ln error` against `ln N` (the spacing
+/// goes as `N^(-1/2)`). `None` with fewer than three points.
+pub fn observed_order(pts: &[(f64, f64)]) -> Option<f64> {
+    if pts.len() < 3 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let xs: Vec<f64> = pts.iter().map(|p| p.0.ln()).collect();
+    let ys: Vec<f64> = pts.iter().map(|p| p.1.ln()).collect();
+    let mx = xs.iter().sum::<f64>() / n;
+    let my = ys.iter().sum::<f64>() / n;
+    let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
+    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+    (sxx > 0.0).then(|| -2.0 * sxy / sxx)
 }
 
 fn run_dir(root: &Path, key: &str) -> PathBuf {
@@ -663,17 +713,36 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
             );
         }
     }
-    // Run time against error.
-    let mut front: Vec<Series> = Vec::new();
-    for v in [ViscModel::Fixed, ViscModel::Compensated, ViscModel::Laminar] {
-        let pts: Vec<(f64, f64)> = pick(v)
+    // Run time against error, and convergence, for every method (wall
+    // model × viscosity) with the first strategy.
+    let mut methods: Vec<(WallModel, ViscModel)> = rows
+        .iter()
+        .filter(|r| Some(r.0.neighbors) == first_strategy)
+        .map(|r| (r.0.walls, r.0.viscosity))
+        .collect();
+    methods.sort();
+    methods.dedup();
+    let method_rows = |w: WallModel, v: ViscModel| -> Vec<&(&RunSpec, RunResult)> {
+        let mut m: Vec<_> = rows
             .iter()
-            .map(|(_, r)| (r.wall_time, r.l2_error))
+            .filter(|(s, _)| {
+                s.walls == w && s.viscosity == v && Some(s.neighbors) == first_strategy
+            })
             .collect();
-        if !pts.is_empty() {
-            front.push((v.name().into(), pts));
-        }
-    }
+        m.sort_by_key(|r| r.1.particles);
+        m
+    };
+    let label = |w: WallModel, v: ViscModel| format!("{} walls, {}", w.name(), v.name());
+    let front: Vec<Series> = methods
+        .iter()
+        .map(|&(w, v)| {
+            let pts = method_rows(w, v)
+                .iter()
+                .map(|(_, r)| (r.wall_time, r.l2_error))
+                .collect();
+            (label(w, v), pts)
+        })
+        .collect();
     if front.iter().any(|s| s.1.iter().any(|p| p.1.is_finite())) {
         svg(
             out,
@@ -689,17 +758,18 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
         )?;
         let _ = writeln!(
             md,
-            "## Run time against error\n\n![](front.svg)\n\nEach point is one run; the error is the relative L2 distance of the binned profile from the analytic plane Poiseuille profile for the run's own viscosity, normalised by the analytic peak. A method is better where it reaches lower error for less wall time.\n"
+            "## Run time against error\n\n![](front.svg)\n\nEach point is one run; the error is the relative L2 distance of the binned profile from the scene's analytic reference (plane Poiseuille flow for a channel that names none) for the run's own viscosity, normalised by the analytic scale. A method is better where it reaches lower error for less wall time.\n"
         );
         let _ = writeln!(
             md,
-            "| viscosity | particles | L2 error | max error | wall time (s) |\n|---|---|---|---|---|"
+            "| walls | viscosity | particles | L2 error | max error | wall time (s) |\n|---|---|---|---|---|---|"
         );
-        for v in [ViscModel::Fixed, ViscModel::Compensated, ViscModel::Laminar] {
-            for (_, r) in pick(v) {
+        for &(w, v) in &methods {
+            for (_, r) in method_rows(w, v) {
                 let _ = writeln!(
                     md,
-                    "| {} | {} | {:.3e} | {:.3e} | {:.2} |",
+                    "| {} | {} | {} | {:.3e} | {:.3e} | {:.2} |",
+                    w.name(),
                     v.name(),
                     r.particles,
                     r.l2_error,
@@ -709,6 +779,31 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
             }
         }
         md.push('\n');
+        let orders: Vec<(String, usize, Option<f64>)> = methods
+            .iter()
+            .map(|&(w, v)| {
+                let pts: Vec<(f64, f64)> = method_rows(w, v)
+                    .iter()
+                    .filter(|r| r.1.l2_error > 0.0 && r.1.l2_error.is_finite())
+                    .map(|r| (r.1.particles as f64, r.1.l2_error))
+                    .collect();
+                (label(w, v), pts.len(), observed_order(&pts))
+            })
+            .collect();
+        if orders.iter().any(|o| o.2.is_some()) {
+            let _ = writeln!(
+                md,
+                "## Convergence\n\nObserved order `p` in the particle spacing, `error ∝ dx^p` with `dx ∝ N^(-1/2)`, the least-squares slope of log error against log dx over each method's runs (at least three). The paper's fixed α cannot converge to the profile of one viscosity: its ν grows with h.\n\n| method | runs | observed order |\n|---|---|---|"
+            );
+            for (name, n, p) in orders {
+                let _ = writeln!(
+                    md,
+                    "| {name} | {n} | {} |",
+                    p.map_or("–".to_string(), |p| format!("{p:.2}"))
+                );
+            }
+            md.push('\n');
+        }
     }
     // Neighbour search cost.
     let mut strategies: Vec<Strategy> = rows.iter().map(|r| r.0.neighbors).collect();
@@ -797,4 +892,20 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
         );
     }
     write(out, "report.md", &md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::observed_order;
+
+    #[test]
+    fn observed_order_of_a_power_law() {
+        // error = 3 dx² with dx = N^(-1/2): order 2 exactly.
+        let pts: Vec<(f64, f64)> = [300.0, 1000.0, 3000.0, 10000.0]
+            .iter()
+            .map(|&n: &f64| (n, 3.0 / n))
+            .collect();
+        assert!((observed_order(&pts).unwrap() - 2.0).abs() < 1e-12);
+        assert_eq!(observed_order(&pts[..2]), None);
+    }
 }

@@ -324,6 +324,47 @@ impl Surface for Shape {
     }
 }
 
+impl Shape {
+    /// The smooth pieces of the surface: a box as its four sides (inward
+    /// half-planes), a polygon or polyline as its edges (segments with the
+    /// fluid on the left), a plane or circle as itself. Mirror images are
+    /// taken across one piece at a time; a corner is where two pieces meet.
+    pub fn faces(&self) -> Vec<Shape> {
+        let segment = |a: DVec2, b: DVec2| {
+            Shape::Polyline(Polyline::new(vec![a, b]).expect("an edge of a valid shape"))
+        };
+        match self {
+            Shape::HalfPlane(_) | Shape::Circle(_) => vec![self.clone()],
+            Shape::Box(b) => vec![
+                Shape::HalfPlane(HalfPlane::new(b.min, DVec2::Y)),
+                Shape::HalfPlane(HalfPlane::new(b.max, -DVec2::Y)),
+                Shape::HalfPlane(HalfPlane::new(b.min, DVec2::X)),
+                Shape::HalfPlane(HalfPlane::new(b.max, -DVec2::X)),
+            ],
+            Shape::Polygon(p) => {
+                let v = p.vertices();
+                let n = v.len();
+                (0..n)
+                    .map(|i| {
+                        let (a, b) = (v[i], v[(i + 1) % n]);
+                        // Counter-clockwise: the inside is on the left.
+                        if p.fluid_inside {
+                            segment(a, b)
+                        } else {
+                            segment(b, a)
+                        }
+                    })
+                    .collect()
+            }
+            Shape::Polyline(l) => l
+                .vertices()
+                .windows(2)
+                .map(|w| segment(w[0], w[1]))
+                .collect(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -458,6 +499,42 @@ mod tests {
                 Polygon::new(vec![v(-1.0, -1.0), v(1.2, -0.8), v(0.1, 1.1)], true).unwrap(),
             ),
         ]
+    }
+
+    #[test]
+    fn faces_of_a_box_and_a_polygon_give_their_distance_inside() {
+        let b = Shape::Box(BoxInterior {
+            min: DVec2::new(0.0, 0.0),
+            max: DVec2::new(2.0, 1.0),
+        });
+        let sq = Shape::Polygon(
+            Polygon::new(
+                vec![
+                    DVec2::new(0.0, 0.0),
+                    DVec2::new(0.0, 1.0),
+                    DVec2::new(2.0, 1.0),
+                    DVec2::new(2.0, 0.0),
+                ],
+                true,
+            )
+            .unwrap(),
+        );
+        for shape in [b, sq] {
+            let faces = shape.faces();
+            assert_eq!(faces.len(), 4);
+            for k in 0..200 {
+                let p = DVec2::new(
+                    0.01 + 1.98 * ((k * 37) % 100) as f64 / 100.0,
+                    0.01 + 0.98 * ((k * 61) % 100) as f64 / 100.0,
+                );
+                let near = faces
+                    .iter()
+                    .map(|f| f.signed_distance(p))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(faces.iter().all(|f| f.signed_distance(p) > 0.0), "{p}");
+                assert!((near - shape.signed_distance(p)).abs() < 1e-12, "{p}");
+            }
+        }
     }
 
     proptest! {

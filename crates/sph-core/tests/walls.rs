@@ -271,3 +271,81 @@ fn dummy_extrapolation_gives_no_slip_and_the_hydrostatic_wall_pressure() {
         assert!((st.v_ghost - DVec2::new(-0.2, 0.0)).length() < 1e-12);
     }
 }
+
+#[test]
+fn corner_images_complete_the_density_in_a_right_angled_corner() {
+    // The quadrant x, y > 0 beside the faces x = 0 and y = 0: single and
+    // double reflections together give every particle, the corner ones
+    // included, the density of the unbounded lattice.
+    let kernel = CubicSpline::new(1.3 * DX);
+    let domain = Domain::new(DVec2::splat(-1.0), DVec2::splat(1.0), [false, false]);
+    let grid = |lo: i32| {
+        let mut x = Vec::new();
+        for j in lo..8 {
+            for i in lo..8 {
+                x.push(DVec2::new((i as f64 + 0.5) * DX, (j as f64 + 0.5) * DX));
+            }
+        }
+        x
+    };
+    let x = grid(0);
+    let x_full = grid(-4);
+    let build = |x: &[DVec2]| {
+        let mut l = NeighborList::default();
+        UniformGrid::default()
+            .build(x, kernel.support(), &domain, &mut l)
+            .unwrap();
+        l
+    };
+    let (list, list_full) = (build(&x), build(&x_full));
+    let m = vec![RHO0 * DX * DX; x.len()];
+    let m_full = vec![RHO0 * DX * DX; x_full.len()];
+    let frames: Vec<Frame> = x
+        .iter()
+        .flat_map(|p| {
+            [
+                Frame::new(p.y, DVec2::Y, kernel.support()),
+                Frame::new(p.x, DVec2::X, kernel.support()),
+            ]
+        })
+        .collect();
+    let wv = [DVec2::ZERO; 2];
+    let eos = Tait {
+        rho0: RHO0,
+        c0: 10.0,
+        gamma: 7.0,
+        background: 0.0,
+    };
+    let mirror = MirrorGhosts {
+        kernel: &kernel,
+        viscosity: &Laminar { nu: 1e-6 },
+        list: &list,
+        domain: &domain,
+        x: &x,
+        m: &m,
+        frames: &frames,
+        wall_velocity: &wv,
+        body_force: DVec2::ZERO,
+        eos: &eos,
+    };
+    let full_index = |i: usize| {
+        let (a, b) = (i % 8, i / 8);
+        (b + 4) * 12 + (a + 4)
+    };
+    for i in 0..x.len() {
+        let want = summation_at(
+            &kernel,
+            &list_full,
+            &domain,
+            &x_full,
+            &m_full,
+            full_index(i),
+        );
+        let got = summation_at(&kernel, &list, &domain, &x, &m, i) + mirror.density(i);
+        assert!(
+            (got - want).abs() < 1e-12 * want,
+            "particle {i} at {}: {got} vs {want}",
+            x[i]
+        );
+    }
+}

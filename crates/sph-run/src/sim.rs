@@ -266,6 +266,11 @@ pub struct Simulation {
     pub(crate) wall_ref_offsets: Vec<DVec2>,
     /// Each wall's rigid velocity.
     wall_velocity: Vec<DVec2>,
+    /// Model 2's mirror faces (a box's sides, a polygon's edges), each with
+    /// the wall it belongs to.
+    faces: Vec<(Shape, usize)>,
+    /// Each face's rigid velocity.
+    face_velocity: Vec<DVec2>,
     pub(crate) search: Box<dyn NeighborSearch>,
     pub(crate) list: NeighborList,
     /// Positions at the last list build (for the Verlet skin).
@@ -372,7 +377,7 @@ macro_rules! with_wall_term {
                     x: $x,
                     m: $m,
                     frames: &$sim.frames,
-                    wall_velocity: &$sim.wall_velocity,
+                    wall_velocity: &$sim.face_velocity,
                     body_force: $sim.body,
                     eos: &$sim.eos,
                 };
@@ -559,6 +564,16 @@ impl Simulation {
         let dummies = (scene.wall_model == WallModel::Dummy && !walls.is_empty())
             .then(|| dummy_particles(&scene, &walls, &domain, support, &eos));
         let wall_velocity: Vec<DVec2> = walls.iter().map(|w| w.velocity).collect();
+        let faces: Vec<(Shape, usize)> = if scene.wall_model == WallModel::Mirror {
+            walls
+                .iter()
+                .enumerate()
+                .flat_map(|(k, w)| w.shape.faces().into_iter().map(move |f| (f, k)))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let face_velocity: Vec<DVec2> = faces.iter().map(|f| wall_velocity[f.1]).collect();
         let list_radius = support * (1.0 + scene.neighbor_skin);
         let mut sim = Simulation {
             search: scene.neighbors.make(),
@@ -584,6 +599,8 @@ impl Simulation {
             list_all: NeighborList::default(),
             wall_ref_offsets: vec![DVec2::ZERO; wall_velocity.len()],
             wall_velocity,
+            faces,
+            face_velocity,
             list: NeighborList::default(),
             x_ref: Vec::new(),
             list_radius,
@@ -1010,23 +1027,26 @@ impl Simulation {
                 })
                 .reduce(|| 0.0, f64::max),
             model => {
-                let nw = walls.len();
+                let faces = &self.faces;
+                let nf = faces.len();
                 let mirror = model == WallModel::Mirror;
                 self.contact_acc.resize(n, DVec2::ZERO);
                 if mirror {
                     self.frames
-                        .resize(n * nw, Frame::new(0.0, DVec2::ZERO, 0.0));
+                        .resize(n * nf, Frame::new(0.0, DVec2::ZERO, 0.0));
                 } else {
                     self.frames.clear();
                 }
                 let per = |i: usize, a: &mut DVec2, frames: &mut [Frame]| {
                     let mut f = DVec2::ZERO;
                     let mut pen: f64 = 0.0;
-                    for (k, w) in walls.iter().enumerate() {
+                    for (k, (face, w)) in faces.iter().enumerate() {
+                        let o = walls[*w].offset;
+                        let proj = face.project(x[i] - o);
+                        frames[k] = Frame::new(proj.distance, proj.normal, support);
+                    }
+                    for w in walls {
                         let proj = w.project(x[i]);
-                        if mirror {
-                            frames[k] = Frame::new(proj.distance, proj.normal, support);
-                        }
                         let delta = w.contact.radius - proj.distance;
                         if delta > 0.0 {
                             f += w.contact.force_stepped(&proj, v[i] - w.velocity, m[i], dt);
@@ -1039,7 +1059,7 @@ impl Simulation {
                 if mirror {
                     self.contact_acc
                         .par_iter_mut()
-                        .zip(self.frames.par_chunks_mut(nw))
+                        .zip(self.frames.par_chunks_mut(nf))
                         .with_min_len(512)
                         .enumerate()
                         .map(|(i, (a, fr))| per(i, a, fr))
@@ -1150,8 +1170,18 @@ impl Simulation {
         };
         (0..self.walls.len())
             .map(|w| {
+                // Model 2 counts faces: a wall's force is its faces' sum.
+                let parts: Vec<usize> = if model == WallModel::Mirror {
+                    (0..self.faces.len())
+                        .filter(|&k| self.faces[k].1 == w)
+                        .collect()
+                } else {
+                    vec![w]
+                };
                 with_wall_term!(self, model, kernel, visc, &p.x, &p.m, |term| {
-                    (0..p.len()).map(|i| term.accel(i, &f, Some(w))).collect()
+                    (0..p.len())
+                        .map(|i| parts.iter().map(|&k| term.accel(i, &f, Some(k))).sum())
+                        .collect()
                 })
             })
             .collect()

@@ -18,8 +18,11 @@
 //! the same side of a line are closer to each other than to their mirror
 //! images, so every ghost within the support of `i` is the image of a
 //! neighbour already in `i`'s list: the term needs no search of its own.
-//! Corners (two walls within one support) get each wall's ghosts but not the
-//! doubly reflected ones.
+//! Surfaces are taken face by face (a box's four sides, a polygon's edges);
+//! at a right-angled corner (two faces within one support with nearly
+//! perpendicular normals) the images reflected across both faces fill the
+//! quadrant that single reflections miss, with velocity `v_j + 2(v_b − v_a)`
+//! (reflected twice). Other corners get single reflections only.
 
 use super::WallTerm;
 use crate::forces::Fields;
@@ -75,15 +78,32 @@ pub struct MirrorGhosts<'a, K, V> {
     pub x: &'a [DVec2],
     /// Fluid masses.
     pub m: &'a [f64],
-    /// Frames of every particle to every wall, particle-major:
-    /// `frames[i · walls + w]`.
+    /// Frames of every particle to every face, particle-major:
+    /// `frames[i · faces + w]`.
     pub frames: &'a [Frame],
-    /// Each wall's rigid velocity.
+    /// Each face's rigid velocity (the length gives the face count).
     pub wall_velocity: &'a [DVec2],
     /// Body force per unit mass (for the ghosts' hydrostatic pressure).
     pub body_force: DVec2,
     /// The equation of state (the ghost density at the corrected pressure).
     pub eos: &'a Tait,
+}
+
+/// One image of a fluid particle `j` as particle `i` sees it.
+#[derive(Debug, Clone, Copy)]
+struct Image {
+    /// The particle imaged.
+    j: usize,
+    /// `r_ij' = x_i − x_j'`.
+    r: DVec2,
+    /// `x_j' − x_j`.
+    shift: DVec2,
+    /// The image's velocity is `sign · v_j + offset`.
+    sign: f64,
+    /// See `sign`.
+    offset: DVec2,
+    /// The face it is attributed to (a corner's: its first face).
+    face: usize,
 }
 
 impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
@@ -92,23 +112,64 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
         self.wall_velocity.len()
     }
 
-    /// Calls `f(j, r_ij')` for each ghost within reach of `i` (its own
-    /// included, as `j = i`) of wall `w`, where `r_ij' = x_i − x_j'`.
+    /// Calls `f` for each image within reach of `i` (its own included, as
+    /// `j = i`): the reflection across each face near `i`, and across both
+    /// faces of a right-angled corner near `i` (`|n_a · n_b| < 0.1`), which
+    /// fills the quadrant two single reflections miss.
     #[inline(always)]
-    fn ghosts(&self, i: usize, w: usize, mut f: impl FnMut(usize, DVec2)) {
+    fn images(&self, i: usize, mut f: impl FnMut(Image)) {
         let nw = self.walls();
-        let fi = self.frames[i * nw + w];
-        if fi.d == Frame::FAR {
-            return;
-        }
-        let reach = self.kernel.support() - fi.d;
-        f(i, 2.0 * fi.d * fi.n);
+        let fr = &self.frames[i * nw..(i + 1) * nw];
         let xi = self.x[i];
-        for &j in self.list.neighbors(i) {
-            let j = j as usize;
-            let fj = self.frames[j * nw + w];
-            if fj.d < reach {
-                f(j, self.domain.min_image(xi - self.x[j]) + 2.0 * fj.d * fj.n);
+        let support = self.kernel.support();
+        for a in 0..nw {
+            let fa = fr[a];
+            if fa.d == Frame::FAR {
+                continue;
+            }
+            let reach = support - fa.d;
+            let offset = 2.0 * self.wall_velocity[a];
+            let one = |j: usize, rij: DVec2, fj: Frame| Image {
+                j,
+                r: rij + 2.0 * fj.d * fj.n,
+                shift: -2.0 * fj.d * fj.n,
+                sign: -1.0,
+                offset,
+                face: a,
+            };
+            f(one(i, DVec2::ZERO, fa));
+            for &j in self.list.neighbors(i) {
+                let j = j as usize;
+                let fj = self.frames[j * nw + a];
+                if fj.d < reach {
+                    f(one(j, self.domain.min_image(xi - self.x[j]), fj));
+                }
+            }
+            for b in a + 1..nw {
+                let fb = fr[b];
+                if fb.d == Frame::FAR || fa.n.dot(fb.n).abs() >= 0.1 {
+                    continue;
+                }
+                let offset = 2.0 * (self.wall_velocity[b] - self.wall_velocity[a]);
+                let two = |j: usize, rij: DVec2, ja: Frame, jb: Frame| {
+                    let shift = -2.0 * (ja.d * ja.n + jb.d * jb.n);
+                    Image {
+                        j,
+                        r: rij - shift,
+                        shift,
+                        sign: 1.0,
+                        offset,
+                        face: a,
+                    }
+                };
+                f(two(i, DVec2::ZERO, fa, fb));
+                for &j in self.list.neighbors(i) {
+                    let j = j as usize;
+                    let (ja, jb) = (self.frames[j * nw + a], self.frames[j * nw + b]);
+                    if ja.d != Frame::FAR && jb.d != Frame::FAR {
+                        f(two(j, self.domain.min_image(xi - self.x[j]), ja, jb));
+                    }
+                }
             }
         }
     }
@@ -118,9 +179,7 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
     #[inline]
     fn density(&self, i: usize) -> f64 {
         let mut s = 0.0;
-        for w in 0..self.walls() {
-            self.ghosts(i, w, |j, r| s += self.m[j] * self.kernel.w(r.length()));
-        }
+        self.images(i, |g| s += self.m[g.j] * self.kernel.w(g.r.length()));
         s
     }
 
@@ -128,64 +187,58 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
     fn continuity(&self, i: usize, v: &[DVec2]) -> f64 {
         let mut s = 0.0;
         let vi = v[i];
-        for w in 0..self.walls() {
-            let vw2 = 2.0 * self.wall_velocity[w];
-            self.ghosts(i, w, |j, r| {
-                let ghost_v = vw2 - v[j];
-                s += self.m[j] * (vi - ghost_v).dot(self.kernel.grad(r, r.length()));
-            });
-        }
+        self.images(i, |g| {
+            let ghost_v = g.sign * v[g.j] + g.offset;
+            s += self.m[g.j] * (vi - ghost_v).dot(self.kernel.grad(g.r, g.r.length()));
+        });
         s
     }
 
     #[inline]
     fn accel(&self, i: usize, f: &Fields<'_>, only: Option<usize>) -> DVec2 {
-        let nw = self.walls();
         let h = self.kernel.h();
         let eps = 0.01 * h * h;
         let vi = f.v[i];
         let pri = f.pr2[i];
         let mut acc = DVec2::ZERO;
-        for w in 0..nw {
-            if only.is_some_and(|o| o != w) {
-                continue;
+        self.images(i, |g| {
+            if only.is_some_and(|o| o != g.face) {
+                return;
             }
-            let vw2 = 2.0 * self.wall_velocity[w];
-            self.ghosts(i, w, |j, rij| {
-                let fj = self.frames[j * nw + w];
-                let r2 = rij.length_squared();
-                let r = r2.sqrt();
-                let d = 1.0 / (r * (r2 + eps)).max(f64::MIN_POSITIVE);
-                let fij = self.kernel.dw_dr(r) * (r2 + eps) * d;
-                let m_j = f.m[j];
-                // p_j' = p_j + ρ_j g·(x_j' − x_j), x_j' − x_j = −2 d_j n_j.
-                let dp = -2.0 * fj.d * f.rho[j] * self.body_force.dot(fj.n);
-                let (rho_g, inv_rho_g, pr2_g, c_g) = if dp == 0.0 {
-                    (f.rho[j], f.inv_rho[j], f.pr2[j], f.c[j])
-                } else {
-                    let p = f.pr2[j] * f.rho[j] * f.rho[j] + dp;
-                    let rho = self.eos.density(p);
-                    let inv = 1.0 / rho;
-                    (rho, inv, p * inv * inv, self.eos.sound_speed(rho))
-                };
-                acc -= (m_j * (pri + pr2_g) * fij) * rij;
-                acc += self.viscosity.accel(&Pair {
-                    rij,
-                    r2,
-                    vij: vi - (vw2 - f.v[j]),
-                    f: fij,
-                    inv_r2e: r * d,
-                    rho_i: f.rho[i],
-                    rho_j: rho_g,
-                    inv_rho_i: f.inv_rho[i],
-                    inv_rho_j: inv_rho_g,
-                    c_i: f.c[i],
-                    c_j: c_g,
-                    m_j,
-                    h,
-                });
+            let j = g.j;
+            let rij = g.r;
+            let r2 = rij.length_squared();
+            let r = r2.sqrt();
+            let d = 1.0 / (r * (r2 + eps)).max(f64::MIN_POSITIVE);
+            let fij = self.kernel.dw_dr(r) * (r2 + eps) * d;
+            let m_j = f.m[j];
+            // p_j' = p_j + ρ_j g·(x_j' − x_j).
+            let dp = f.rho[j] * self.body_force.dot(g.shift);
+            let (rho_g, inv_rho_g, pr2_g, c_g) = if dp == 0.0 {
+                (f.rho[j], f.inv_rho[j], f.pr2[j], f.c[j])
+            } else {
+                let p = f.pr2[j] * f.rho[j] * f.rho[j] + dp;
+                let rho = self.eos.density(p);
+                let inv = 1.0 / rho;
+                (rho, inv, p * inv * inv, self.eos.sound_speed(rho))
+            };
+            acc -= (m_j * (pri + pr2_g) * fij) * rij;
+            acc += self.viscosity.accel(&Pair {
+                rij,
+                r2,
+                vij: vi - (g.sign * f.v[j] + g.offset),
+                f: fij,
+                inv_r2e: r * d,
+                rho_i: f.rho[i],
+                rho_j: rho_g,
+                inv_rho_i: f.inv_rho[i],
+                inv_rho_j: inv_rho_g,
+                c_i: f.c[i],
+                c_j: c_g,
+                m_j,
+                h,
             });
-        }
+        });
         acc
     }
 }

@@ -39,7 +39,8 @@ pub trait WallTerm: Sync {
 
     /// Added to the momentum equation (13): the pressure and viscous terms
     /// of the wall's stand-ins on particle `i`; with `only = Some(w)`, those
-    /// of wall `w` alone (for the force each wall exerts).
+    /// of wall `w` alone (for the force each wall exerts; the mirror model
+    /// counts faces, and gives a corner's images to its first face).
     fn accel(&self, i: usize, f: &Fields<'_>, only: Option<usize>) -> DVec2;
 }
 
