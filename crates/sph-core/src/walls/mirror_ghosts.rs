@@ -145,8 +145,7 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
                     f(one(j, self.domain.min_image(xi - self.x[j]), fj));
                 }
             }
-            for b in a + 1..nw {
-                let fb = fr[b];
+            for (b, &fb) in fr.iter().enumerate().skip(a + 1) {
                 if fb.d == Frame::FAR || fa.n.dot(fb.n).abs() >= 0.1 {
                     continue;
                 }
