@@ -2,7 +2,7 @@
 //!
 //!     cargo xtask sweep [--scene FILE] [--particles 300,600,1000,2000,3000]
 //!                       [--neighbors grid,bvh] [--walls penalty,mirror,dummy]
-//!                       [--viscosity fixed,compensated,laminar] [--set key=value]...
+//!                       [--viscosity fixed,compensated,laminar,laminar_be,laminar_cn] [--set [model:]key=value]...
 //!                       [--out DIR] [--shard i/n] [--jobs J]
 //!     cargo xtask sweep collect --from DIR [--from DIR]... [same matrix flags] [--out DIR]
 

@@ -30,6 +30,10 @@ pub enum ViscModel {
     Compensated,
     /// Laminar (Morris) viscosity with that same `ν`.
     Laminar,
+    /// Laminar viscosity integrated implicitly, backward Euler.
+    LaminarBe,
+    /// Laminar viscosity integrated implicitly, Crank–Nicolson.
+    LaminarCn,
 }
 
 impl ViscModel {
@@ -39,6 +43,8 @@ impl ViscModel {
             ViscModel::Fixed => "fixed",
             ViscModel::Compensated => "compensated",
             ViscModel::Laminar => "laminar",
+            ViscModel::LaminarBe => "laminar_be",
+            ViscModel::LaminarCn => "laminar_cn",
         }
     }
 }
@@ -50,8 +56,10 @@ impl std::str::FromStr for ViscModel {
             "fixed" => Ok(ViscModel::Fixed),
             "compensated" => Ok(ViscModel::Compensated),
             "laminar" => Ok(ViscModel::Laminar),
+            "laminar_be" => Ok(ViscModel::LaminarBe),
+            "laminar_cn" => Ok(ViscModel::LaminarCn),
             o => Err(format!(
-                "unknown viscosity model `{o}` (fixed, compensated, laminar)"
+                "unknown viscosity model `{o}` (fixed, compensated, laminar, laminar_be, laminar_cn)"
             )),
         }
     }
@@ -183,7 +191,14 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                         (ViscModel::Fixed, _) | (ViscModel::Compensated, _) => {
                             ViscositySpec::ArtificialForNu { nu: nu_ref, beta }
                         }
-                        (ViscModel::Laminar, _) => ViscositySpec::Laminar { nu: nu_ref },
+                        (ViscModel::Laminar | ViscModel::LaminarBe | ViscModel::LaminarCn, _) => {
+                            ViscositySpec::Laminar { nu: nu_ref }
+                        }
+                    };
+                    s.viscous_scheme = match visc {
+                        ViscModel::LaminarBe => sph_run::scene::ViscousScheme::BackwardEuler,
+                        ViscModel::LaminarCn => sph_run::scene::ViscousScheme::CrankNicolson,
+                        _ => sph_run::scene::ViscousScheme::Explicit,
                     };
                     // A channel without a reference of its own is compared
                     // with plane Poiseuille flow.

@@ -14,6 +14,9 @@
 //! - [`integrate`]: kick-drift-kick leapfrog.
 //! - [`fused`]: the same step as three fused passes, for the step loop.
 //! - [`timestep`]: the time-step rule and which of its limits binds.
+//! - `implicit` (feature `implicit`): the laminar viscous term solved
+//!   implicitly (backward Euler or Crank–Nicolson) with faer's sparse
+//!   Cholesky.
 //! - [`walls`]: wall models that give particles beside a wall the part of
 //!   their support the wall hides: mirror ghosts on analytic surfaces and
 //!   Adami's dummy particles.
@@ -30,6 +33,8 @@ pub mod density;
 pub mod eos;
 pub mod forces;
 pub mod fused;
+#[cfg(feature = "implicit")]
+pub mod implicit;
 pub mod integrate;
 pub mod kernel;
 mod par;

@@ -4,6 +4,10 @@
 pub const CASES: &[(&str, &str)] = &[
     ("tube", include_str!("../../../cases/tube.ron")),
     ("poiseuille", include_str!("../../../cases/poiseuille.ron")),
+    (
+        "poiseuille_implicit",
+        include_str!("../../../cases/poiseuille_implicit.ron"),
+    ),
     ("box", include_str!("../../../cases/box.ron")),
     ("dam_break", include_str!("../../../cases/dam_break.ron")),
     ("couette", include_str!("../../../cases/couette.ron")),

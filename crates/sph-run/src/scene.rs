@@ -8,6 +8,7 @@
 
 use crate::overrides;
 use serde::{Deserialize, Serialize};
+pub use sph_core::implicit::ViscousScheme;
 use sph_core::{KernelKind, TimeStepRule};
 use sph_neighbors::Strategy;
 use std::fmt;
@@ -30,6 +31,10 @@ pub struct Scene {
     pub material: Material,
     /// Viscosity model.
     pub viscosity: ViscositySpec,
+    /// How the laminar viscous term is integrated: `explicit`, or implicitly
+    /// by `backward_euler` or `crank_nicolson` (faer's sparse Cholesky; the
+    /// time step then drops its viscous limit).
+    pub viscous_scheme: ViscousScheme,
     /// Density by summation (8) or by the continuity equation (10).
     pub density: DensityMode,
     /// Smoothing kernel.
@@ -408,6 +413,7 @@ impl Default for Scene {
                 alpha: 0.1,
                 beta: 0.0,
             },
+            viscous_scheme: ViscousScheme::Explicit,
             density: DensityMode::Continuity,
             kernel: KernelKind::CubicSpline,
             h_over_dx: 1.3,

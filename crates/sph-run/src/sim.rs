@@ -18,12 +18,13 @@ use sph_boundary::{
 };
 use sph_core::forces::Fields;
 use sph_core::fused;
+use sph_core::implicit::{ImplicitError, ImplicitViscosity};
 use sph_core::viscosity::{alpha_for_nu, artificial_effective_nu};
 use sph_core::walls::{
     AdamiDummies, DummyParticles, Frame, MirrorGhosts, NoWall, WallTerm, extrapolate_dummies,
 };
 use sph_core::{
-    Artificial, Domain, Kernel, Laminar, NeighborList, PairViscosity, Particles, Tait,
+    Artificial, Domain, Kernel, Laminar, NeighborList, NoViscosity, PairViscosity, Particles, Tait,
     TimeStepLimits, with_kernel,
 };
 use sph_neighbors::{NeighborError, NeighborSearch};
@@ -126,6 +127,9 @@ pub enum StepError {
     /// A watchdog bound was broken.
     #[error("{0}")]
     Watchdog(Box<Diagnosis>),
+    /// The implicit viscous solve failed.
+    #[error("{0}")]
+    Implicit(#[from] ImplicitError),
 }
 
 /// What the watchdog saw when it stopped a run.
@@ -271,6 +275,12 @@ pub struct Simulation {
     faces: Vec<(Shape, usize)>,
     /// Each face's rigid velocity.
     face_velocity: Vec<DVec2>,
+    /// The implicit viscous solver and its `θ` (implicit schemes only).
+    implicit: Option<(f64, ImplicitViscosity)>,
+    /// The list build the implicit solver's pattern was taken from.
+    pattern_of_build: u64,
+    /// Scratch: `L v + c` (Crank–Nicolson).
+    a_visc: Vec<DVec2>,
     pub(crate) search: Box<dyn NeighborSearch>,
     pub(crate) list: NeighborList,
     /// Positions at the last list build (for the Verlet skin).
@@ -515,11 +525,17 @@ impl Simulation {
             .filter(|r| r.velocity(0.0, 0.0).is_some())
             .map(|r| r.scale());
         let body = dvec(scene.body_force);
+        // An implicit viscous term sets no step limit.
+        let nu_limit = if scene.viscous_scheme.theta().is_some() {
+            0.0
+        } else {
+            nu
+        };
         let limits = scene.timestep.limits(
             h,
             c0,
             expected_peak.unwrap_or(0.0).abs(),
-            nu,
+            nu_limit,
             body.length(),
             contact_period,
         );
@@ -575,6 +591,7 @@ impl Simulation {
         };
         let face_velocity: Vec<DVec2> = faces.iter().map(|f| wall_velocity[f.1]).collect();
         let list_radius = support * (1.0 + scene.neighbor_skin);
+        let scene_theta = scene.viscous_scheme.theta();
         let mut sim = Simulation {
             search: scene.neighbors.make(),
             scene,
@@ -601,6 +618,9 @@ impl Simulation {
             wall_velocity,
             faces,
             face_velocity,
+            implicit: scene_theta.map(|t| (t, ImplicitViscosity::default())),
+            pattern_of_build: 0,
+            a_visc: Vec::new(),
             list: NeighborList::default(),
             x_ref: Vec::new(),
             list_radius,
@@ -621,11 +641,16 @@ impl Simulation {
     /// as not to pass `t_max`.
     pub fn step(&mut self, t_max: f64) -> Result<f64, StepError> {
         let e = self.extremes;
+        let nu_limit = if self.implicit.is_some() {
+            0.0
+        } else {
+            self.derived.nu
+        };
         let limits = self.scene.timestep.limits(
             self.derived.h,
             e.c_max,
             e.v_max,
-            self.derived.nu,
+            nu_limit,
             e.a_max,
             self.contact_period,
         );
@@ -765,6 +790,10 @@ impl Simulation {
         let h = self.derived.h;
         let kind = self.scene.kernel;
         match self.derived.viscous {
+            // The implicit solve takes the laminar term out of the force pass.
+            Viscous::Laminar(_) if self.implicit.is_some() => {
+                with_kernel!(kind, h, |k| self.evaluate_with(&k, &NoViscosity, half))
+            }
             Viscous::Artificial(v) => with_kernel!(kind, h, |k| self.evaluate_with(&k, &v, half)),
             Viscous::Laminar(v) => with_kernel!(kind, h, |k| self.evaluate_with(&k, &v, half)),
         }
@@ -924,6 +953,11 @@ impl Simulation {
         if !fm.finite {
             return Err(self.first_non_finite());
         }
+        if self.implicit.is_some() {
+            let t4 = Instant::now();
+            self.implicit_viscosity(kernel, visc, model, 2.0 * half)?;
+            self.phases.forces += secs(t4.elapsed());
+        }
         self.extremes = Extremes {
             v_max: fm.v_max,
             a_max: fm.a_max,
@@ -931,6 +965,62 @@ impl Simulation {
             density_dev: dm.density_dev,
         };
         self.max_density_deviation = self.max_density_deviation.max(dm.density_dev);
+        Ok(())
+    }
+
+    /// The implicit closing kick (`sph_core::implicit`): assembles the
+    /// laminar operator at the end-of-step state and solves
+    /// `(I − θ dt L) v = v + θ dt c` (the force pass has already added the
+    /// other accelerations' half kick to `v`). With `dt = 0` (the first
+    /// evaluation) it only assembles. Under Crank–Nicolson the explicit half
+    /// of the next step's viscous term, `L v + c`, is added to `a`, which
+    /// the next first kick applies.
+    fn implicit_viscosity<K: Kernel, V: PairViscosity>(
+        &mut self,
+        kernel: &K,
+        visc: &V,
+        model: WallModel,
+        dt: f64,
+    ) -> Result<(), StepError> {
+        let nu = self.derived.nu;
+        let (theta, mut solver) = self.implicit.take().expect("an implicit scheme");
+        let result = (|| {
+            if self.pattern_of_build != self.rebuilds || solver.len() != self.particles.len() {
+                solver.set_pattern(&self.list)?;
+                self.pattern_of_build = self.rebuilds;
+            }
+            {
+                let p = &self.particles;
+                let f = Fields {
+                    x: &p.x,
+                    v: &p.v,
+                    rho: &p.rho,
+                    inv_rho: &p.inv_rho,
+                    pr2: &p.pr2,
+                    c: &p.c,
+                    m: &p.m,
+                };
+                with_wall_term!(self, model, kernel, visc, &p.x, &p.m, |term| {
+                    solver.assemble(kernel, term, &self.list, &self.domain, &f, nu)
+                });
+            }
+            if dt > 0.0 {
+                solver.solve(theta, dt, &self.particles.m, &mut self.particles.v)?;
+            }
+            if theta < 1.0 {
+                self.a_visc.resize(self.particles.len(), DVec2::ZERO);
+                solver.apply(&self.particles.v, &mut self.a_visc);
+                for (a, av) in self.particles.a.iter_mut().zip(&self.a_visc) {
+                    *a += *av;
+                }
+            }
+            Ok::<(), ImplicitError>(())
+        })();
+        self.implicit = Some((theta, solver));
+        result?;
+        if !self.particles.v.iter().all(|v| v.is_finite()) {
+            return Err(self.first_non_finite());
+        }
         Ok(())
     }
 

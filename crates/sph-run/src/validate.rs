@@ -205,6 +205,17 @@ pub fn validate(s: &Scene) -> Check {
             format!("must lie in (0, 1), got {}", t.settle_band),
         );
     }
+    if s.viscous_scheme != ViscousScheme::Explicit
+        && !matches!(s.viscosity, ViscositySpec::Laminar { .. })
+    {
+        return fail(
+            "viscous_scheme",
+            format!(
+                "`{}` integrates the laminar viscosity implicitly; this scene's viscosity is artificial (use `explicit`, or `viscosity: laminar(nu: ...)`)",
+                s.viscous_scheme.name()
+            ),
+        );
+    }
     positive("timestep.cfl", s.timestep.cfl)?;
     positive("timestep.viscous", s.timestep.viscous)?;
     positive("timestep.force", s.timestep.force)?;

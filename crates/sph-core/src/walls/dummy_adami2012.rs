@@ -256,4 +256,33 @@ impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
         }
         acc
     }
+
+    /// The wall particles' ghost velocities are taken as they were last
+    /// extrapolated (lagged): each adds `K` to the diagonal and `−K v_b` to
+    /// the constant, so the operator keeps the fluid's sparsity pattern.
+    fn laminar_row(
+        &self,
+        i: usize,
+        f: &Fields<'_>,
+        nu: f64,
+        _off: &mut dyn FnMut(usize, f64),
+    ) -> (f64, DVec2) {
+        let d = self.dummies;
+        let h = self.kernel.h();
+        let eps = 0.01 * h * h;
+        let xi = f.x[i];
+        let (mut diag, mut c) = (0.0, DVec2::ZERO);
+        for &b in d.fluid_to_wall.neighbors(i) {
+            let b = b as usize;
+            let s = d.state[b];
+            let rij = self.domain.min_image(xi - d.x[b]);
+            let r2 = rij.length_squared();
+            let r = r2.sqrt();
+            let fij = self.kernel.dw_dr(r) / r.max(f64::MIN_POSITIVE);
+            let k = d.m[b] * nu * (f.inv_rho[i] + s.inv_rho) * fij * r2 / (r2 + eps);
+            diag += k;
+            c -= k * s.v_ghost;
+        }
+        (diag, c)
+    }
 }

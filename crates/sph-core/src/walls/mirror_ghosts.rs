@@ -240,4 +240,34 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
         });
         acc
     }
+
+    fn laminar_row(
+        &self,
+        i: usize,
+        f: &Fields<'_>,
+        nu: f64,
+        off: &mut dyn FnMut(usize, f64),
+    ) -> (f64, DVec2) {
+        let h = self.kernel.h();
+        let eps = 0.01 * h * h;
+        let (mut diag, mut c) = (0.0, DVec2::ZERO);
+        self.images(i, |g| {
+            let r2 = g.r.length_squared();
+            let r = r2.sqrt();
+            let fij = self.kernel.dw_dr(r) / r.max(f64::MIN_POSITIVE);
+            let dp = f.rho[g.j] * self.body_force.dot(g.shift);
+            let inv_rho_g = if dp == 0.0 {
+                f.inv_rho[g.j]
+            } else {
+                let p = f.pr2[g.j] * f.rho[g.j] * f.rho[g.j] + dp;
+                1.0 / self.eos.density(p)
+            };
+            // K (v_i − (s v_j + o)), Morris's coefficient K.
+            let k = f.m[g.j] * nu * (f.inv_rho[i] + inv_rho_g) * fij * r2 / (r2 + eps);
+            diag += k;
+            off(g.j, -g.sign * k);
+            c -= k * g.offset;
+        });
+        (diag, c)
+    }
 }

@@ -42,6 +42,22 @@ pub trait WallTerm: Sync {
     /// of wall `w` alone (for the force each wall exerts; the mirror model
     /// counts faces, and gives a corner's images to its first face).
     fn accel(&self, i: usize, f: &Fields<'_>, only: Option<usize>) -> DVec2;
+
+    /// The wall's share of row `i` of the linear laminar viscous operator
+    /// (Morris et al. 1997, kinematic viscosity `nu`), for implicit
+    /// viscosity: the wall's viscous acceleration on `i` is
+    /// `diag · v_i + Σ_j k_j v_j + c`; `off(j, k_j)` receives the
+    /// off-diagonal coefficients (each `j` a neighbour of `i`, or `i`
+    /// itself), and the returned pair is `(diag, c)`.
+    fn laminar_row(
+        &self,
+        _i: usize,
+        _f: &Fields<'_>,
+        _nu: f64,
+        _off: &mut dyn FnMut(usize, f64),
+    ) -> (f64, DVec2) {
+        (0.0, DVec2::ZERO)
+    }
 }
 
 /// No wall contribution (model 1, or no walls).
