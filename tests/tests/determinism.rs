@@ -34,6 +34,8 @@ fn strategies_and_threads_agree_bit_for_bit() {
         ("tube", "mirror"),
         ("tube", "dummy"),
         ("couette", "dummy"),
+        ("poiseuille_implicit", "mirror"),
+        ("poiseuille_implicit", "dummy"),
     ] {
         let base = case(
             name,
@@ -46,6 +48,10 @@ fn strategies_and_threads_agree_bit_for_bit() {
         let mut base = base;
         if name == "tube" {
             base.body_force = [2000.0, 0.0];
+        } else if name == "poiseuille_implicit" {
+            // The implicit solve (faer, sequential) and model 3's fixed
+            // point, with a new symbolic factorisation every step.
+            base.timestep.cfl = 0.02;
         } else {
             // A fast lid, so the wall particles cross lattice cells.
             base.walls[1].velocity = [0.002, 0.0];

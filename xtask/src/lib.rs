@@ -5,9 +5,12 @@
 //!   shardable, with a report.
 //! - [`bench`]: throughput, phase times and memory of the step loop.
 //! - [`stress`]: deliberately hard runs and the stable region.
+//! - [`timestep`]: the transient error of each viscous scheme against the
+//!   time step, and its observed order.
 #![warn(missing_docs)]
 
 pub mod bench;
 pub mod plot;
 pub mod stress;
 pub mod sweep;
+pub mod timestep;

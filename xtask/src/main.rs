@@ -38,6 +38,28 @@ enum Command {
         #[arg(long, default_value = "out/stress")]
         out: PathBuf,
     },
+    /// The transient error of the implicit viscous schemes against the time
+    /// step, and their observed orders.
+    Timestep {
+        /// Scene file or built-in case.
+        #[arg(long, default_value = "poiseuille_implicit")]
+        scene: String,
+        /// Particle count.
+        #[arg(long, default_value_t = 1000)]
+        particles: usize,
+        /// Time-step rule `cfl` values (the step scales with them).
+        #[arg(long, value_delimiter = ',', default_value = "0.2,0.1,0.05,0.025")]
+        cfl: Vec<f64>,
+        /// Simulated time the runs are compared at (s).
+        #[arg(long, default_value_t = 0.1)]
+        time: f64,
+        /// Override a scene value.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Output folder.
+        #[arg(long, default_value = "out/timestep")]
+        out: PathBuf,
+    },
     /// Throughput, time per phase and peak memory across particle counts,
     /// strategies and thread counts.
     Bench {
@@ -137,6 +159,16 @@ fn main() -> ExitCode {
                     ExitCode::from(1)
                 }
             };
+        }
+        Command::Timestep {
+            scene,
+            particles,
+            cfl,
+            time,
+            set,
+            out,
+        } => {
+            return timestep(&scene, particles, &cfl, time, set, &out);
         }
         Command::Bench {
             scenes,
@@ -264,6 +296,46 @@ fn bench(
     };
     match xtask::bench::run(&cfg) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn timestep(
+    scene: &str,
+    particles: usize,
+    cfl: &[f64],
+    time: f64,
+    mut set: Vec<String>,
+    out: &std::path::Path,
+) -> ExitCode {
+    let loaded = sph_run::read_scene_source(Some(scene)).and_then(|(text, file)| {
+        set.insert(0, format!("resolution.particles={particles}"));
+        sph_run::Scene::load(&text, &file, &set)
+    });
+    let scene = match loaded {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let schemes = [
+        sph_run::scene::ViscousScheme::BackwardEuler,
+        sph_run::scene::ViscousScheme::CrankNicolson,
+    ];
+    match xtask::timestep::study(&scene, &schemes, cfl, time)
+        .and_then(|s| xtask::timestep::write(&s, out).map(|()| s))
+    {
+        Ok(s) => {
+            for (scheme, order) in &s.orders {
+                println!("{}: observed order {:?}", scheme.name(), order);
+            }
+            println!("report: {}", out.join("timestep.md").display());
+            ExitCode::SUCCESS
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(1)

@@ -230,21 +230,15 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
     Ok(specs)
 }
 
-/// The observed convergence order from `(particles, error)` pairs: minus
-/// twice the least-squares slope of `ln error` against `ln N` (the spacing
-/// goes as `N^(-1/2)`). `None` with fewer than three points.
+/// The observed convergence order from `(particles, error)` pairs, at
+/// least three: the order in the spacing `dx ∝ N^(-1/2)`, fitted by least
+/// squares (`sph_run::fit::observed_order`).
 pub fn observed_order(pts: &[(f64, f64)]) -> Option<f64> {
     if pts.len() < 3 {
         return None;
     }
-    let n = pts.len() as f64;
-    let xs: Vec<f64> = pts.iter().map(|p| p.0.ln()).collect();
-    let ys: Vec<f64> = pts.iter().map(|p| p.1.ln()).collect();
-    let mx = xs.iter().sum::<f64>() / n;
-    let my = ys.iter().sum::<f64>() / n;
-    let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
-    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
-    (sxx > 0.0).then(|| -2.0 * sxy / sxx)
+    let in_dx: Vec<(f64, f64)> = pts.iter().map(|&(n, e)| (1.0 / n.sqrt(), e)).collect();
+    sph_run::fit::observed_order(&in_dx)
 }
 
 fn run_dir(root: &Path, key: &str) -> PathBuf {

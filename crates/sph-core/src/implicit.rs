@@ -103,6 +103,7 @@ pub struct ImplicitViscosity {
     /// The walls' constant term `c`.
     c: Vec<DVec2>,
     symbolic: Option<SymbolicLlt<u32>>,
+    factor: Option<Llt<u32, f64>>,
     /// Symbolic factorisations computed so far (one per pattern).
     pub symbolic_factorisations: u64,
     /// Numeric factorisations (one per step).
@@ -217,16 +218,9 @@ impl ImplicitViscosity {
         });
     }
 
-    /// Solves `(I − θ dt L) v_new = v + θ dt c` in place (`v` holds the
-    /// right-hand side's velocity part on entry), scaled by the masses `m`
-    /// so that the matrix is symmetric positive definite.
-    pub fn solve(
-        &mut self,
-        theta: f64,
-        dt: f64,
-        m: &[f64],
-        v: &mut [DVec2],
-    ) -> Result<(), ImplicitError> {
+    /// Factorises `M (I − θ dt L)` on the assembled `L` (numeric
+    /// Cholesky on the reused symbolic analysis).
+    pub fn factor(&mut self, theta: f64, dt: f64, m: &[f64]) -> Result<(), ImplicitError> {
         let n = self.len();
         let s = theta * dt;
         let (col_ptr, row_idx, diag) = (&self.col_ptr, &self.row_idx, &self.diag);
@@ -243,9 +237,30 @@ impl ImplicitViscosity {
             .symbolic
             .clone()
             .ok_or_else(|| ImplicitError::Symbolic("no pattern set".into()))?;
-        let llt = Llt::try_new_with_symbolic(symbolic, mat, Side::Lower)
-            .map_err(|e| ImplicitError::Numeric(format!("{e:?}")))?;
+        self.factor = Some(
+            Llt::try_new_with_symbolic(symbolic, mat, Side::Lower)
+                .map_err(|e| ImplicitError::Numeric(format!("{e:?}")))?,
+        );
         self.numeric_factorisations += 1;
+        Ok(())
+    }
+
+    /// Solves `(I − θ dt L) v_new = v + θ dt c` in place (`v` holds the
+    /// right-hand side's velocity part on entry) with the factor of the
+    /// last [`ImplicitViscosity::factor`] call and the current `c`.
+    pub fn solve(
+        &self,
+        theta: f64,
+        dt: f64,
+        m: &[f64],
+        v: &mut [DVec2],
+    ) -> Result<(), ImplicitError> {
+        let n = self.len();
+        let s = theta * dt;
+        let llt = self
+            .factor
+            .as_ref()
+            .ok_or_else(|| ImplicitError::Numeric("not factorised".into()))?;
         let mut rhs = faer::Mat::<f64>::zeros(n, 2);
         for i in 0..n {
             let b = m[i] * (v[i] + s * self.c[i]);

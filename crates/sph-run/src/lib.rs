@@ -8,6 +8,7 @@
 
 pub mod cases;
 pub mod checkpoint;
+pub mod fit;
 pub mod output;
 pub mod overrides;
 pub mod probes;

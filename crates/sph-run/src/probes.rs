@@ -198,12 +198,12 @@ pub fn settled_now(samples: &[Sample], band: f64) -> bool {
 }
 
 /// Least-squares parabola `u ≈ c0 + c1 y + c2 y²` through the points, and
-/// the fraction of variance it explains (R²).
+/// the fraction of variance it explains (R²), by QR (`crate::fit`).
 pub fn fit_parabola(points: &[(f64, f64)]) -> Option<([f64; 3], f64)> {
     if points.len() < 3 {
         return None;
     }
-    // Centre and scale y for conditioning; solve the 3×3 normal equations.
+    // Centre and scale y for conditioning.
     let n = points.len() as f64;
     let ym = points.iter().map(|p| p.0).sum::<f64>() / n;
     let ys = points
@@ -211,23 +211,15 @@ pub fn fit_parabola(points: &[(f64, f64)]) -> Option<([f64; 3], f64)> {
         .map(|p| (p.0 - ym).abs())
         .fold(0.0, f64::max)
         .max(1e-300);
-    let mut a = [[0.0f64; 3]; 3];
-    let mut b = [0.0f64; 3];
-    for &(y, u) in points {
-        let t = (y - ym) / ys;
-        let phi = [1.0, t, t * t];
-        for r in 0..3 {
-            for c in 0..3 {
-                a[r][c] += phi[r] * phi[c];
-            }
-            b[r] += phi[r] * u;
-        }
-    }
-    let coef = solve3(a, b)?;
+    let scaled: Vec<(f64, f64)> = points.iter().map(|&(y, u)| ((y - ym) / ys, u)).collect();
+    let coef = crate::fit::least_squares(3, &scaled, |t, phi| {
+        phi[0] = 1.0;
+        phi[1] = t;
+        phi[2] = t * t;
+    })?;
     let um = points.iter().map(|p| p.1).sum::<f64>() / n;
     let (mut ss_res, mut ss_tot) = (0.0, 0.0);
-    for &(y, u) in points {
-        let t = (y - ym) / ys;
+    for &(t, u) in &scaled {
         let f = coef[0] + coef[1] * t + coef[2] * t * t;
         ss_res += (u - f).powi(2);
         ss_tot += (u - um).powi(2);
@@ -242,31 +234,6 @@ pub fn fit_parabola(points: &[(f64, f64)]) -> Option<([f64; 3], f64)> {
     let c1 = coef[1] / ys - 2.0 * c2 * ym;
     let c0 = coef[0] - coef[1] * ym / ys + c2 * ym * ym;
     Some(([c0, c1, c2], r2))
-}
-
-fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
-    for col in 0..3 {
-        let piv = (col..3).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if a[piv][col].abs() < 1e-300 {
-            return None;
-        }
-        a.swap(col, piv);
-        b.swap(col, piv);
-        for r in col + 1..3 {
-            let f = a[r][col] / a[col][col];
-            let pivot_row = a[col];
-            for (x, p) in a[r].iter_mut().zip(pivot_row).skip(col) {
-                *x -= f * p;
-            }
-            b[r] -= f * b[col];
-        }
-    }
-    let mut x = [0.0; 3];
-    for r in (0..3).rev() {
-        let s: f64 = (r + 1..3).map(|c| a[r][c] * x[c]).sum();
-        x[r] = (b[r] - s) / a[r][r];
-    }
-    Some(x)
 }
 
 #[cfg(test)]

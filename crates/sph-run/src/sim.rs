@@ -281,6 +281,8 @@ pub struct Simulation {
     pattern_of_build: u64,
     /// Scratch: `L v + c` (Crank–Nicolson).
     a_visc: Vec<DVec2>,
+    /// Implicit solves so far (model 3 iterates several per step).
+    pub implicit_iterations: u64,
     pub(crate) search: Box<dyn NeighborSearch>,
     pub(crate) list: NeighborList,
     /// Positions at the last list build (for the Verlet skin).
@@ -621,6 +623,7 @@ impl Simulation {
             implicit: scene_theta.map(|t| (t, ImplicitViscosity::default())),
             pattern_of_build: 0,
             a_visc: Vec::new(),
+            implicit_iterations: 0,
             list: NeighborList::default(),
             x_ref: Vec::new(),
             list_radius,
@@ -1005,7 +1008,63 @@ impl Simulation {
                 });
             }
             if dt > 0.0 {
-                solver.solve(theta, dt, &self.particles.m, &mut self.particles.v)?;
+                solver.factor(theta, dt, &self.particles.m)?;
+                if let Some(d) = &mut self.dummies {
+                    // Model 3's ghost velocities depend on the fluid's new
+                    // ones: iterate the solve (same factor) and the
+                    // extrapolation to their fixed point, which converges
+                    // because the walls' share of each diagonal is below one.
+                    let rhs = self.particles.v.clone();
+                    let scale = rhs.iter().map(|v| v.length()).fold(0.0, f64::max);
+                    for _ in 0..50 {
+                        let before = self.particles.v.clone();
+                        self.particles.v.clone_from(&rhs);
+                        solver.solve(theta, dt, &self.particles.m, &mut self.particles.v)?;
+                        let p = &self.particles;
+                        extrapolate_dummies(
+                            kernel,
+                            d,
+                            &self.domain,
+                            &p.x,
+                            &p.v,
+                            &p.p,
+                            &p.rho,
+                            &self.wall_velocity,
+                            self.body,
+                            &self.eos,
+                        );
+                        let change = before
+                            .iter()
+                            .zip(&p.v)
+                            .map(|(a, b)| (*a - *b).length())
+                            .fold(0.0, f64::max);
+                        self.implicit_iterations += 1;
+                        let f = Fields {
+                            x: &p.x,
+                            v: &p.v,
+                            rho: &p.rho,
+                            inv_rho: &p.inv_rho,
+                            pr2: &p.pr2,
+                            c: &p.c,
+                            m: &p.m,
+                        };
+                        let term = AdamiDummies {
+                            kernel,
+                            viscosity: visc,
+                            domain: &self.domain,
+                            x: &p.x,
+                            dummies: d,
+                            wall_velocity: &self.wall_velocity,
+                        };
+                        solver.assemble(kernel, &term, &self.list, &self.domain, &f, nu);
+                        if change <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
+                            break;
+                        }
+                    }
+                } else {
+                    solver.solve(theta, dt, &self.particles.m, &mut self.particles.v)?;
+                    self.implicit_iterations += 1;
+                }
             }
             if theta < 1.0 {
                 self.a_visc.resize(self.particles.len(), DVec2::ZERO);
