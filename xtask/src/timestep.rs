@@ -97,10 +97,10 @@ pub fn study(
         let p = &sim.particles;
         let n = p.len() as f64;
         let (mut e_ref, mut e_an) = (0.0, 0.0);
-        for i in 0..p.len() {
-            e_ref += ((p.v[i] - v_ref[i]).length() / scale).powi(2);
-            let u = reference.velocity(p.x[i].y, sim.time).unwrap_or(f64::NAN);
-            e_an += ((p.v[i].x - u) / scale).powi(2) + (p.v[i].y / scale).powi(2);
+        for ((x, v), v0) in p.x.iter().zip(&p.v).zip(&v_ref) {
+            e_ref += ((*v - *v0).length() / scale).powi(2);
+            let u = reference.velocity(x.y, sim.time).unwrap_or(f64::NAN);
+            e_an += ((v.x - u) / scale).powi(2) + (v.y / scale).powi(2);
         }
         Ok(StudyRow {
             scheme,
