@@ -130,3 +130,26 @@ fn outputs_do_not_depend_on_threads_or_strategy() {
     }
     let _ = std::fs::remove_dir_all(a);
 }
+
+#[test]
+fn the_verlet_skin_does_not_change_explicit_results() {
+    // Pairs beyond the support add exactly zero, and rows are sorted, so a
+    // list with more of them (a larger skin, rebuilt less often) gives the
+    // same sums bit for bit, under every wall model.
+    for wall in ["penalty", "mirror", "dummy"] {
+        let base = case(
+            "tube",
+            &["resolution.particles=300", &format!("wall_model={wall}")],
+        );
+        let mut reference = None;
+        for skin in [0.0, 0.05, 0.1, 0.3] {
+            let mut s = base.clone();
+            s.neighbor_skin = skin;
+            let got = state(&s, 400);
+            match &reference {
+                None => reference = Some(got),
+                Some(r) => assert!(got == *r, "{wall}: skin {skin} differs from skin 0"),
+            }
+        }
+    }
+}

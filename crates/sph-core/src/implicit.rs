@@ -25,7 +25,10 @@
 //! list's (pairs in the Verlet skin included with zero weight), so the
 //! symbolic factorisation (ordering and elimination tree) is computed once
 //! per list build and reused by every step until the next build.
-//! The lower triangle is the one read: for planar walls the matrix is
+//! Because the pattern includes the skin's zero entries, the elimination
+//! order, and so the result at round-off, depends on the Verlet skin and
+//! on when the list was built (not on the thread count or the neighbour
+//! strategy, which give the same list). The lower triangle is the one read: for planar walls the matrix is
 //! exactly symmetric; for curved walls, whose images are not exactly
 //! reciprocal, this symmetrises it.
 

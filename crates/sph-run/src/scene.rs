@@ -421,7 +421,7 @@ impl Default for Scene {
             walls: Vec::new(),
             wall_model: WallModel::Penalty,
             neighbors: Strategy::Grid,
-            neighbor_skin: 0.1,
+            neighbor_skin: 0.05,
             time: TimeSpec::default(),
             timestep: TimeStepRule::default(),
             probes: ProbeSpec::default(),
