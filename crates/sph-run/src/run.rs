@@ -147,6 +147,8 @@ pub struct Summary {
     pub reference_errors: Option<ReferenceErrors>,
     /// Errors against the reference's transient at `probes.error_times`.
     pub reference_errors_at: Vec<ReferenceErrors>,
+    /// What the implicit viscous solver did (implicit schemes only).
+    pub implicit: Option<crate::sim::ImplicitCounts>,
     /// Largest `max |ρ/ρ0 − 1|` over the run.
     pub max_density_deviation: f64,
     /// `max |ρ/ρ0 − 1|` at the end.
@@ -495,6 +497,7 @@ fn run_loop(
         profile_fit,
         reference_errors,
         reference_errors_at: std::mem::take(&mut st.errors_at),
+        implicit: sim.implicit_counts(),
         max_density_deviation: sim.max_density_deviation,
         final_density_deviation: sim.extremes.density_dev,
         particles_outside: sim.particles_outside(),

@@ -181,6 +181,18 @@ impl std::fmt::Display for Diagnosis {
     }
 }
 
+/// What the implicit viscous solver did over a run (of this process: a
+/// resumed run counts from its resumption).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ImplicitCounts {
+    /// Symbolic analyses (one per neighbour-list build).
+    pub symbolic_factorisations: u64,
+    /// Numeric Cholesky factorisations (one per step).
+    pub numeric_factorisations: u64,
+    /// Triangular solves (model 3 iterates several per step).
+    pub solves: u64,
+}
+
 /// Wall-clock time spent in each phase of the step.
 #[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize)]
 pub struct PhaseTimes {
@@ -633,6 +645,17 @@ impl Simulation {
         };
         sim.evaluate(0.0)?;
         Ok(sim)
+    }
+
+    /// Counts of the implicit viscous solver so far: `(symbolic
+    /// factorisations, numeric factorisations, solves)`; `None` when the
+    /// viscosity is explicit.
+    pub fn implicit_counts(&self) -> Option<ImplicitCounts> {
+        self.implicit.as_ref().map(|(_, s)| ImplicitCounts {
+            symbolic_factorisations: s.symbolic_factorisations,
+            numeric_factorisations: s.numeric_factorisations,
+            solves: self.implicit_iterations,
+        })
     }
 
     /// The neighbour list of the current positions.
