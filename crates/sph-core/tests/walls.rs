@@ -104,6 +104,7 @@ fn ghosts_and_dummies_complete_the_summation_density() {
     let m = vec![RHO0 * DX * DX; s.x.len()];
     let m_full = vec![RHO0 * DX * DX; s.x_full.len()];
     let fr = frames(&s);
+    let near: Vec<u32> = (0..s.x.len() as u32).collect();
     let wv = [DVec2::ZERO];
     let mirror = MirrorGhosts {
         kernel: &s.kernel,
@@ -113,6 +114,7 @@ fn ghosts_and_dummies_complete_the_summation_density() {
         x: &s.x,
         m: &m,
         frames: &fr,
+        near: &near,
         wall_velocity: &wv,
         body_force: DVec2::ZERO,
         eos: &s.eos,
@@ -197,6 +199,7 @@ fn mirror_ghosts_continue_a_hydrostatic_pressure_and_a_shear_flow() {
         m: &m_f,
     };
     let fr = frames(&s);
+    let near: Vec<u32> = (0..s.x.len() as u32).collect();
     let wv = [DVec2::ZERO];
     let mirror = MirrorGhosts {
         kernel: &s.kernel,
@@ -206,6 +209,7 @@ fn mirror_ghosts_continue_a_hydrostatic_pressure_and_a_shear_flow() {
         x: &s.x,
         m: &m,
         frames: &fr,
+        near: &near,
         wall_velocity: &wv,
         body_force: g,
         eos: &s.eos,
@@ -309,6 +313,7 @@ fn corner_images_complete_the_density_in_a_right_angled_corner() {
             ]
         })
         .collect();
+    let near: Vec<u32> = (0..x.len() as u32).collect();
     let wv = [DVec2::ZERO; 2];
     let eos = Tait {
         rho0: RHO0,
@@ -324,6 +329,7 @@ fn corner_images_complete_the_density_in_a_right_angled_corner() {
         x: &x,
         m: &m,
         frames: &frames,
+        near: &near,
         wall_velocity: &wv,
         body_force: DVec2::ZERO,
         eos: &eos,

@@ -268,9 +268,14 @@ pub struct Simulation {
     pub rebuilds: u64,
     /// Wall contact accelerations of the current evaluation.
     contact_acc: Vec<DVec2>,
-    /// Mirror-ghost frames of every particle to every wall (model 2 only),
-    /// `frames[i · walls + w]`.
+    /// Mirror-ghost frames to every face of the particles near a wall
+    /// (model 2 only), `frames[near[i] · faces + k]`.
     frames: Vec<Frame>,
+    /// Each particle's slot in `frames`, `u32::MAX` when it is farther than
+    /// a support from every wall (model 2 only).
+    near: Vec<u32>,
+    /// The particles near a wall, by slot.
+    near_list: Vec<u32>,
     /// The wall particles (model 3 only).
     pub dummies: Option<DummyParticles>,
     /// Fluid then wall positions, for the combined neighbour build (model 3).
@@ -401,6 +406,7 @@ macro_rules! with_wall_term {
                     x: $x,
                     m: $m,
                     frames: &$sim.frames,
+                    near: &$sim.near,
                     wall_velocity: &$sim.face_velocity,
                     body_force: $sim.body,
                     eos: &$sim.eos,
@@ -625,6 +631,8 @@ impl Simulation {
             rebuilds: 0,
             contact_acc: Vec::new(),
             frames: Vec::new(),
+            near: Vec::new(),
+            near_list: Vec::new(),
             dummies,
             x_all: Vec::new(),
             list_all: NeighborList::default(),
@@ -1200,23 +1208,12 @@ impl Simulation {
                 .reduce(|| 0.0, f64::max),
             model => {
                 let faces = &self.faces;
-                let nf = faces.len();
                 let mirror = model == WallModel::Mirror;
                 self.contact_acc.resize(n, DVec2::ZERO);
-                if mirror {
-                    self.frames
-                        .resize(n * nf, Frame::new(0.0, DVec2::ZERO, 0.0));
-                } else {
-                    self.frames.clear();
-                }
-                let per = |i: usize, a: &mut DVec2, frames: &mut [Frame]| {
+                self.near.resize(if mirror { n } else { 0 }, u32::MAX);
+                let per = |i: usize, a: &mut DVec2, near: &mut u32| {
                     let mut f = DVec2::ZERO;
                     let mut pen: f64 = 0.0;
-                    for (k, (face, w)) in faces.iter().enumerate() {
-                        let o = walls[*w].offset;
-                        let proj = face.project(x[i] - o);
-                        frames[k] = Frame::new(proj.distance, proj.normal, support);
-                    }
                     for w in walls {
                         let proj = w.project(x[i]);
                         let delta = w.contact.radius - proj.distance;
@@ -1224,24 +1221,59 @@ impl Simulation {
                             f += w.contact.force_stepped(&proj, v[i] - w.velocity, m[i], dt);
                             pen = pen.max(-proj.distance);
                         }
+                        // Within a support of a wall: a face of it may be.
+                        if mirror && proj.distance < support {
+                            *near = 0;
+                        }
                     }
                     *a = f / m[i];
                     pen * inv_dx
                 };
                 if mirror {
-                    self.contact_acc
+                    let deepest = self
+                        .contact_acc
                         .par_iter_mut()
-                        .zip(self.frames.par_chunks_mut(nf))
+                        .zip(self.near.par_iter_mut())
                         .with_min_len(512)
                         .enumerate()
-                        .map(|(i, (a, fr))| per(i, a, fr))
-                        .reduce(|| 0.0, f64::max)
+                        .map(|(i, (a, near))| {
+                            *near = u32::MAX;
+                            per(i, a, near)
+                        })
+                        .reduce(|| 0.0, f64::max);
+                    // Frames only for the particles near a wall: a slot each.
+                    self.near_list.clear();
+                    for (i, slot) in self.near.iter_mut().enumerate() {
+                        if *slot != u32::MAX {
+                            *slot = self.near_list.len() as u32;
+                            self.near_list.push(i as u32);
+                        }
+                    }
+                    let nf = faces.len();
+                    self.frames
+                        .resize(self.near_list.len() * nf, Frame::new(0.0, DVec2::ZERO, 0.0));
+                    let near_list = &self.near_list;
+                    self.frames
+                        .par_chunks_mut(nf)
+                        .with_min_len(64)
+                        .enumerate()
+                        .for_each(|(slot, fr)| {
+                            let i = near_list[slot] as usize;
+                            for (k, (face, w)) in faces.iter().enumerate() {
+                                let proj = face.project(x[i] - walls[*w].offset);
+                                fr[k] = Frame::new(proj.distance, proj.normal, support);
+                            }
+                        });
+                    deepest
                 } else {
                     self.contact_acc
                         .par_iter_mut()
                         .with_min_len(512)
                         .enumerate()
-                        .map(|(i, a)| per(i, a, &mut []))
+                        .map(|(i, a)| {
+                            let mut near = u32::MAX;
+                            per(i, a, &mut near)
+                        })
                         .reduce(|| 0.0, f64::max)
                 }
             }
@@ -1282,6 +1314,7 @@ impl Simulation {
         self.particles.memory_bytes()
             + self.list.memory_bytes()
             + self.frames.capacity() * size_of::<Frame>()
+            + (self.near.capacity() + self.near_list.capacity()) * size_of::<u32>()
             + self.dummies.as_ref().map_or(0, |d| d.memory_bytes())
             + self.x_all.capacity() * size_of::<DVec2>()
             + self.list_all.memory_bytes()

@@ -78,9 +78,12 @@ pub struct MirrorGhosts<'a, K, V> {
     pub x: &'a [DVec2],
     /// Fluid masses.
     pub m: &'a [f64],
-    /// Frames of every particle to every face, particle-major:
-    /// `frames[i · faces + w]`.
+    /// Frames to every face of the particles near a wall, by slot:
+    /// `frames[near[i] · faces + w]`.
     pub frames: &'a [Frame],
+    /// Each particle's slot in `frames`; `u32::MAX` for a particle farther
+    /// than a support from every wall (its frames would all be far).
+    pub near: &'a [u32],
     /// Each face's rigid velocity (the length gives the face count).
     pub wall_velocity: &'a [DVec2],
     /// Body force per unit mass (for the ghosts' hydrostatic pressure).
@@ -112,6 +115,18 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
         self.wall_velocity.len()
     }
 
+    /// Particle `j`'s frame to face `a`.
+    #[inline(always)]
+    fn frame(&self, j: usize, a: usize) -> Frame {
+        match self.near[j] {
+            u32::MAX => Frame {
+                d: Frame::FAR,
+                n: DVec2::ZERO,
+            },
+            slot => self.frames[slot as usize * self.walls() + a],
+        }
+    }
+
     /// Calls `f` for each image within reach of `i` (its own included, as
     /// `j = i`): the reflection across each face near `i`, and across both
     /// faces of a right-angled corner near `i` (`|n_a · n_b| < 0.1`), which
@@ -119,7 +134,11 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
     #[inline(always)]
     fn images(&self, i: usize, mut f: impl FnMut(Image)) {
         let nw = self.walls();
-        let fr = &self.frames[i * nw..(i + 1) * nw];
+        let slot = self.near[i];
+        if slot == u32::MAX {
+            return;
+        }
+        let fr = &self.frames[slot as usize * nw..(slot as usize + 1) * nw];
         let xi = self.x[i];
         let support = self.kernel.support();
         for a in 0..nw {
@@ -140,7 +159,7 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
             f(one(i, DVec2::ZERO, fa));
             for &j in self.list.neighbors(i) {
                 let j = j as usize;
-                let fj = self.frames[j * nw + a];
+                let fj = self.frame(j, a);
                 if fj.d < reach {
                     f(one(j, self.domain.min_image(xi - self.x[j]), fj));
                 }
@@ -164,7 +183,7 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
                 f(two(i, DVec2::ZERO, fa, fb));
                 for &j in self.list.neighbors(i) {
                     let j = j as usize;
-                    let (ja, jb) = (self.frames[j * nw + a], self.frames[j * nw + b]);
+                    let (ja, jb) = (self.frame(j, a), self.frame(j, b));
                     if ja.d != Frame::FAR && jb.d != Frame::FAR {
                         f(two(j, self.domain.min_image(xi - self.x[j]), ja, jb));
                     }
