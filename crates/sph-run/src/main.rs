@@ -233,8 +233,31 @@ fn describe(sim: &Simulation) -> String {
             );
         }
         sph_run::sim::Viscous::Laminar(l) => {
-            let _ = writeln!(o, "viscosity    laminar (Morris), nu = {:.4e} m²/s", l.nu);
+            let _ = writeln!(
+                o,
+                "viscosity    laminar (Morris), nu = {:.4e} m²/s, {}",
+                l.nu,
+                match s.viscous_scheme {
+                    sph_run::scene::ViscousScheme::Explicit => "explicit",
+                    sph_run::scene::ViscousScheme::BackwardEuler =>
+                        "implicit backward Euler (no viscous step limit)",
+                    sph_run::scene::ViscousScheme::CrankNicolson =>
+                        "implicit Crank-Nicolson (no viscous step limit)",
+                }
+            );
         }
+    }
+    if !s.walls.is_empty() {
+        let _ = writeln!(
+            o,
+            "walls        {} surface(s), wall model {}",
+            s.walls.len(),
+            match s.wall_model {
+                sph_run::scene::WallModel::Penalty => "1 (penalty contact and friction)",
+                sph_run::scene::WallModel::Mirror => "2 (mirror ghosts, penalty guard)",
+                sph_run::scene::WallModel::Dummy => "3 (Adami dummy particles)",
+            }
+        );
     }
     let l = d.limits;
     let _ = writeln!(
