@@ -110,6 +110,41 @@ fn bad_scenes_are_refused_with_their_field_named() {
             Box::new(|s| s.replace("particles(200)", "particles(3)")),
             "field `domain`",
         ),
+        (
+            "implicit scheme with artificial viscosity",
+            Box::new(|s| {
+                s.replace(
+                    "h_over_dx: 1.3,",
+                    "h_over_dx: 1.3,\n    viscous_scheme: crank_nicolson,",
+                )
+            }),
+            "field `viscous_scheme`: `crank_nicolson` integrates the laminar viscosity implicitly",
+        ),
+        (
+            "unknown wall model",
+            Box::new(|s| s.replace("h_over_dx: 1.3,", "h_over_dx: 1.3,\n    wall_model: glass,")),
+            "scene.ron:8:",
+        ),
+        (
+            "error times out of order",
+            Box::new(|s| {
+                s.replace(
+                    "h_over_dx: 1.3,",
+                    "h_over_dx: 1.3,\n    reference: poiseuille,\n    probes: ProbeSpec(error_times: [0.004, 0.002]),",
+                )
+            }),
+            "field `probes.error_times[1]`: times must ascend",
+        ),
+        (
+            "error times without a reference",
+            Box::new(|s| {
+                s.replace(
+                    "h_over_dx: 1.3,",
+                    "h_over_dx: 1.3,\n    probes: ProbeSpec(error_times: [0.002]),",
+                )
+            }),
+            "field `probes.error_times`: needs a reference",
+        ),
     ];
     for (what, edit, fragment) in cases {
         let file = dir.join("scene.ron");
