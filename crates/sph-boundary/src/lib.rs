@@ -10,6 +10,11 @@
 //! `N = λ_N λ_Nᵀ` and `T = I − N` (19)–(24) ([`operators`]), and from those the
 //! penalty contact force `f_c = f_d + f_f` (25)–(28) ([`contact`]).
 //!
+//! The same surfaces serve the other wall models (their SPH sums are in
+//! `sph_core::walls`): [`Shape::faces`] splits a shape into the smooth
+//! pieces that mirror images are reflected across, and [`wall_lattice`]
+//! places the fixed wall particles of a particle-based wall behind them.
+//!
 //! ```
 //! use glam::DVec2;
 //! use sph_boundary::{HalfPlane, Surface};
