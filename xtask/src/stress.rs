@@ -105,6 +105,38 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
             }
         }
     }
+    // Wall models: does each keep summation and continuity density stable
+    // next to its walls, and up to which step? Models 2 and 3 run without
+    // background pressure, as the sweep runs them.
+    for wall in ["penalty", "mirror", "dummy"] {
+        for density in ["continuity", "summation"] {
+            for &f in if quick {
+                &[1.0][..]
+            } else {
+                &[1.0, 2.0, 4.0][..]
+            } {
+                for &g in if quick { &[1.0][..] } else { &[1.0, 10.0][..] } {
+                    let mut o = base.to_vec();
+                    o.extend(scaled(f));
+                    o.push(format!("wall_model={wall}"));
+                    o.push(format!("density={density}"));
+                    o.push(format!("body_force=[{}, 0]", 9.81 * g));
+                    if wall != "penalty" {
+                        o.push("material.background_pressure=0".into());
+                    }
+                    cases.push(Case {
+                        group: "walls",
+                        method: format!("{wall}+{density}"),
+                        dt_factor: f,
+                        force_factor: g,
+                        contact_ratio: 1.0,
+                        particles: 300,
+                        scene: load("tube", &o)?,
+                    });
+                }
+            }
+        }
+    }
     // Contact stiffness: the push is a strong body force into the lower wall.
     let ratios: &[f64] = if quick {
         &[0.01, 1.0]
@@ -461,6 +493,42 @@ fn report(cases: &[Case], results: &[Outcome], out: &Path) -> Result<(), String>
         md,
         " {model_limited} of {cells} method-and-force cells fail at every step; there the broken bound belongs to the model, not to the step ({}). Summation density loses a large part of its value in the rows next to a wall without wall particles (the truncated kernel sum), which the density bound catches at once; a driving force strong enough that the steady flow would outrun the sound speed is caught by the speed bound however small the step.\n",
         why.join("; ")
+    );
+    // Wall models.
+    let _ = writeln!(
+        md,
+        "## Wall models and density\n\nThe tube at 300 particles under each wall model (models 2 and 3 without background pressure), with summation and continuity density, at the rule's step and at 2× and 4× it, body force ×1 and ×10.\n\n| wall model + density | step factor | force × | status | reason | max density deviation |\n|---|---|---|---|---|---|"
+    );
+    for (c, o) in cases
+        .iter()
+        .zip(results)
+        .filter(|(c, _)| c.group == "walls")
+    {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {:.2e} |",
+            c.method, c.dt_factor, c.force_factor, o.status, o.reason, o.density_dev
+        );
+    }
+    let summation_ok: Vec<&str> = ["penalty", "mirror", "dummy"]
+        .into_iter()
+        .filter(|w| {
+            cases.iter().zip(results).any(|(c, o)| {
+                c.group == "walls"
+                    && c.method == format!("{w}+summation")
+                    && c.dt_factor == 1.0
+                    && o.status == "stable"
+            })
+        })
+        .collect();
+    let _ = writeln!(
+        md,
+        "\nSummation density at the rule's step is stable under: {}. Model 1 leaves the rows beside a wall short of their kernel support; models 2 and 3 fill it.\n",
+        if summation_ok.is_empty() {
+            "no wall model".to_string()
+        } else {
+            summation_ok.join(", ")
+        }
     );
     // Walls.
     let _ = writeln!(
