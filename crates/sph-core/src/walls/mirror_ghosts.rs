@@ -6,7 +6,8 @@
 //! `d_j` the signed distance and `n_j` the normal into the fluid. The ghost
 //! carries `j`'s mass and density, the no-slip velocity `v_j' = 2 v_w − v_j`
 //! (both components reversed relative to the wall, so the wall is
-//! impermeable and sticky), and the pressure the body force implies at the
+//! impermeable and sticky) in the viscous term, the free-slip velocity (only
+//! the normal part reversed) in the continuity equation, and the pressure the body force implies at the
 //! ghost's place, `p_j' = p_j + ρ_j g·(x_j' − x_j)`. This is the
 //! fictitious-particle idea of Libersky et al. (1993) and Morris, Fox & Zhu
 //! (1997, whose boundary particles carry the velocity extrapolated so that
@@ -107,6 +108,23 @@ struct Image {
     offset: DVec2,
     /// The face it is attributed to (a corner's: its first face).
     face: usize,
+    /// The normals it is reflected across (the second zero for a single
+    /// reflection), with their faces' velocities, for the free-slip
+    /// velocity the continuity equation uses.
+    normals: [(DVec2, DVec2); 2],
+}
+
+impl Image {
+    /// The image's velocity reflected free-slip: the normal part (relative
+    /// to each face's motion) reversed, the tangential part kept.
+    #[inline(always)]
+    fn free_slip(&self, v: DVec2) -> DVec2 {
+        let mut g = v;
+        for (n, vw) in self.normals {
+            g -= 2.0 * (g - vw).dot(n) * n;
+        }
+        g
+    }
 }
 
 impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
@@ -148,6 +166,7 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
             }
             let reach = support - fa.d;
             let offset = 2.0 * self.wall_velocity[a];
+            let va = self.wall_velocity[a];
             let one = |j: usize, rij: DVec2, fj: Frame| Image {
                 j,
                 r: rij + 2.0 * fj.d * fj.n,
@@ -155,6 +174,7 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
                 sign: -1.0,
                 offset,
                 face: a,
+                normals: [(fj.n, va), (DVec2::ZERO, DVec2::ZERO)],
             };
             f(one(i, DVec2::ZERO, fa));
             for &j in self.list.neighbors(i) {
@@ -169,6 +189,7 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
                     continue;
                 }
                 let offset = 2.0 * (self.wall_velocity[b] - self.wall_velocity[a]);
+                let vb = self.wall_velocity[b];
                 let two = |j: usize, rij: DVec2, ja: Frame, jb: Frame| {
                     let shift = -2.0 * (ja.d * ja.n + jb.d * jb.n);
                     Image {
@@ -178,6 +199,7 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
                         sign: 1.0,
                         offset,
                         face: a,
+                        normals: [(ja.n, va), (jb.n, vb)],
                     }
                 };
                 f(two(i, DVec2::ZERO, fa, fb));
@@ -206,7 +228,11 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
         let mut s = 0.0;
         let vi = v[i];
         self.images(i, |g| {
-            let ghost_v = g.sign * v[g.j] + g.offset;
+            // The wall's motion, as in Adami et al. (2012): only the normal
+            // velocity is mirrored, so tangential flow past a wall does not
+            // feed the density (with the no-slip image it would, wherever
+            // the neighbours are not symmetric along the wall).
+            let ghost_v = g.free_slip(v[g.j]);
             s += self.m[g.j] * (vi - ghost_v).dot(self.kernel.grad(g.r, g.r.length()));
         });
         s
