@@ -112,7 +112,7 @@ fn frictionless_penalty_walls_cannot_hold_the_flow() {
 #[test]
 fn hydrostatic_tank_keeps_its_liquid_under_every_wall_model() {
     // Measured at 400 particles (t = 0.3 s), L2 of ρ0 g H below the
-    // surface: penalty 6.9%, mirror 0.99%, dummy 0.94% (0.62% and 0.57% at
+    // surface: penalty 6.9%, mirror 1.0%, dummy 0.94% (0.55% and 0.57% at
     // 1024 particles, t = 0.5 s). Without its corner images the mirror
     // model compressed the liquid into the box's corners (10% at 2025
     // particles, stopped by the watchdog).
