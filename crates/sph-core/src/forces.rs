@@ -24,6 +24,21 @@ pub struct Fields<'a> {
     pub m: &'a [f64],
 }
 
+impl<'a> Fields<'a> {
+    /// The fields of `p`, with `v` as the velocities the viscous terms see.
+    pub fn of(p: &'a crate::Particles, v: &'a [DVec2]) -> Self {
+        Self {
+            x: &p.x,
+            v,
+            rho: &p.rho,
+            inv_rho: &p.inv_rho,
+            pr2: &p.pr2,
+            c: &p.c,
+            m: &p.m,
+        }
+    }
+}
+
 /// `1/ρ_i` and `p_i/ρ_i²` from densities and pressures, for callers that
 /// hold only those (the step loop gets them from its density pass).
 pub fn pressure_fields(rho: &[f64], p: &[f64]) -> (Vec<f64>, Vec<f64>) {

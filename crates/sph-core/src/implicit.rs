@@ -33,6 +33,7 @@
 //! reciprocal, this symmetrises it.
 
 use crate::forces::Fields;
+use crate::viscosity::morris_coefficient;
 use crate::walls::WallTerm;
 use crate::{Kernel, par};
 use faer::Side;
@@ -168,7 +169,6 @@ impl ImplicitViscosity {
         nu: f64,
     ) {
         let h = kernel.h();
-        let eps = 0.01 * h * h;
         let (col_ptr, row_idx, diag) = (&self.col_ptr, &self.row_idx, &self.diag);
         // Each row's slice of the values, written by that row alone.
         let mut rows: Vec<(&mut [f64], &mut DVec2)> = Vec::with_capacity(diag.len());
@@ -192,7 +192,7 @@ impl ImplicitViscosity {
                 let r2 = r.length_squared();
                 let rl = r2.sqrt();
                 let fij = kernel.dw_dr(rl) / rl.max(f64::MIN_POSITIVE);
-                let kij = f.m[j] * nu * (f.inv_rho[i] + f.inv_rho[j]) * fij * r2 / (r2 + eps);
+                let kij = morris_coefficient(f.m[j], nu, f.inv_rho[i], f.inv_rho[j], fij, r2, h);
                 sum += kij;
                 // The pattern is the list with the diagonal slotted in.
                 vals[if k < d { k } else { k + 1 }] -= kij;
@@ -205,6 +205,15 @@ impl ImplicitViscosity {
             });
             vals[d] += sum + wd;
             **c = wc;
+        });
+    }
+
+    /// Recomputes only the walls' constant term `c` (the matrix is left as
+    /// assembled), for a wall model whose stand-ins' velocities changed
+    /// while the operator did not.
+    pub fn refresh_wall_constant<W: WallTerm>(&mut self, wall: &W, f: &Fields<'_>, nu: f64) {
+        par::for_each_mut(&mut self.c, |i, c| {
+            *c = wall.laminar_row(i, f, nu, &mut |_, _| {}).1;
         });
     }
 

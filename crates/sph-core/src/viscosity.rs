@@ -100,6 +100,24 @@ impl PairViscosity for Laminar {
     }
 }
 
+/// The coefficient `K_ij` of Morris's laminar term written as a linear
+/// operator, `dv_i/dt += K_ij (v_i − v_j)`:
+/// `K_ij = m_j ν (1/ρ_i + 1/ρ_j) F_ij r² / (r² + 0.01 h²)`, with
+/// `F_ij = (∂W/∂r)/r` (the same term [`Laminar`] adds, for the implicit
+/// operator and the wall models' share of it).
+#[inline(always)]
+pub fn morris_coefficient(
+    m_j: f64,
+    nu: f64,
+    inv_rho_i: f64,
+    inv_rho_j: f64,
+    f: f64,
+    r2: f64,
+    h: f64,
+) -> f64 {
+    m_j * nu * (inv_rho_i + inv_rho_j) * f * r2 / (r2 + 0.01 * h * h)
+}
+
 /// Two terms together (for example laminar viscosity plus a little
 /// artificial viscosity for stability).
 impl<A: PairViscosity, B: PairViscosity> PairViscosity for (A, B) {

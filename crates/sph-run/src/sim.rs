@@ -1025,15 +1025,7 @@ impl Simulation {
             }
             {
                 let p = &self.particles;
-                let f = Fields {
-                    x: &p.x,
-                    v: &p.v,
-                    rho: &p.rho,
-                    inv_rho: &p.inv_rho,
-                    pr2: &p.pr2,
-                    c: &p.c,
-                    m: &p.m,
-                };
+                let f = Fields::of(p, &p.v);
                 with_wall_term!(self, model, kernel, visc, &p.x, &p.m, |term| {
                     solver.assemble(kernel, term, &self.list, &self.domain, &f, nu)
                 });
@@ -1044,10 +1036,13 @@ impl Simulation {
                     // Model 3's ghost velocities depend on the fluid's new
                     // ones: iterate the solve (same factor) and the
                     // extrapolation to their fixed point, which converges
-                    // because the walls' share of each diagonal is below one.
+                    // because the walls' share of each diagonal is below one
+                    // (measured on the Poiseuille benchmark: each update
+                    // 0.75 of the last, so ~50 solves reach 1e-6 of the
+                    // largest velocity, far below the profile's error).
                     let rhs = self.particles.v.clone();
                     let scale = rhs.iter().map(|v| v.length()).fold(0.0, f64::max);
-                    for _ in 0..50 {
+                    for _ in 0..200 {
                         let before = self.particles.v.clone();
                         self.particles.v.clone_from(&rhs);
                         solver.solve(theta, dt, &self.particles.m, &mut self.particles.v)?;
@@ -1070,15 +1065,8 @@ impl Simulation {
                             .map(|(a, b)| (*a - *b).length())
                             .fold(0.0, f64::max);
                         self.implicit_iterations += 1;
-                        let f = Fields {
-                            x: &p.x,
-                            v: &p.v,
-                            rho: &p.rho,
-                            inv_rho: &p.inv_rho,
-                            pr2: &p.pr2,
-                            c: &p.c,
-                            m: &p.m,
-                        };
+                        // Only the walls' constant moves with the ghost
+                        // velocities; the matrix (and its factor) stay.
                         let term = AdamiDummies {
                             kernel,
                             viscosity: visc,
@@ -1087,8 +1075,8 @@ impl Simulation {
                             dummies: d,
                             wall_velocity: &self.wall_velocity,
                         };
-                        solver.assemble(kernel, &term, &self.list, &self.domain, &f, nu);
-                        if change <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
+                        solver.refresh_wall_constant(&term, &Fields::of(p, &p.v), nu);
+                        if change <= 1e-6 * scale.max(f64::MIN_POSITIVE) {
                             break;
                         }
                     }
@@ -1364,15 +1352,7 @@ impl Simulation {
     ) -> Vec<Vec<DVec2>> {
         let p = &self.particles;
         let model = self.active_model();
-        let f = Fields {
-            x: &p.x,
-            v: &p.v_eval,
-            rho: &p.rho,
-            inv_rho: &p.inv_rho,
-            pr2: &p.pr2,
-            c: &p.c,
-            m: &p.m,
-        };
+        let f = Fields::of(p, &p.v_eval);
         (0..self.walls.len())
             .map(|w| {
                 // Model 2 counts faces: a wall's force is its faces' sum.

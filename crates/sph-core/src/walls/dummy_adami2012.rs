@@ -22,7 +22,7 @@
 
 use super::WallTerm;
 use crate::forces::Fields;
-use crate::viscosity::{Pair, PairViscosity};
+use crate::viscosity::{Pair, PairViscosity, morris_coefficient};
 use crate::{Kernel, Tait, par};
 use glam::DVec2;
 use sph_neighbors::{Domain, NeighborList};
@@ -269,7 +269,6 @@ impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
     ) -> (f64, DVec2) {
         let d = self.dummies;
         let h = self.kernel.h();
-        let eps = 0.01 * h * h;
         let xi = f.x[i];
         let (mut diag, mut c) = (0.0, DVec2::ZERO);
         for &b in d.fluid_to_wall.neighbors(i) {
@@ -279,7 +278,7 @@ impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
             let r2 = rij.length_squared();
             let r = r2.sqrt();
             let fij = self.kernel.dw_dr(r) / r.max(f64::MIN_POSITIVE);
-            let k = d.m[b] * nu * (f.inv_rho[i] + s.inv_rho) * fij * r2 / (r2 + eps);
+            let k = morris_coefficient(d.m[b], nu, f.inv_rho[i], s.inv_rho, fij, r2, h);
             diag += k;
             c -= k * s.v_ghost;
         }

@@ -27,7 +27,7 @@
 
 use super::WallTerm;
 use crate::forces::Fields;
-use crate::viscosity::{Pair, PairViscosity};
+use crate::viscosity::{Pair, PairViscosity, morris_coefficient};
 use crate::{Kernel, Tait};
 use glam::DVec2;
 use sph_neighbors::{Domain, NeighborList};
@@ -294,7 +294,6 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
         off: &mut dyn FnMut(usize, f64),
     ) -> (f64, DVec2) {
         let h = self.kernel.h();
-        let eps = 0.01 * h * h;
         let (mut diag, mut c) = (0.0, DVec2::ZERO);
         self.images(i, |g| {
             let r2 = g.r.length_squared();
@@ -308,7 +307,7 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
                 1.0 / self.eos.density(p)
             };
             // K (v_i − (s v_j + o)), Morris's coefficient K.
-            let k = f.m[g.j] * nu * (f.inv_rho[i] + inv_rho_g) * fij * r2 / (r2 + eps);
+            let k = morris_coefficient(f.m[g.j], nu, f.inv_rho[i], inv_rho_g, fij, r2, h);
             diag += k;
             off(g.j, -g.sign * k);
             c -= k * g.offset;
