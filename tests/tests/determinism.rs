@@ -29,13 +29,17 @@ fn strategies_and_threads_agree_bit_for_bit() {
     // skin) and for the walls to act, under each wall model (model 3 also
     // splits a combined fluid-and-wall list; on the Couette case its wall
     // particles move with the lid).
-    for (name, wall) in [
-        ("tube", "penalty"),
-        ("tube", "mirror"),
-        ("tube", "dummy"),
-        ("couette", "dummy"),
-        ("poiseuille_implicit", "mirror"),
-        ("poiseuille_implicit", "dummy"),
+    // The one-pass Heun step too (its fused pass writes only particle i's
+    // entries, like the others).
+    for (name, wall, integrator) in [
+        ("tube", "penalty", "verlet"),
+        ("tube", "mirror", "verlet"),
+        ("tube", "dummy", "verlet"),
+        ("tube", "penalty", "heun"),
+        ("tube", "dummy", "heun"),
+        ("couette", "dummy", "verlet"),
+        ("poiseuille_implicit", "mirror", "verlet"),
+        ("poiseuille_implicit", "dummy", "heun"),
     ] {
         let base = case(
             name,
@@ -43,6 +47,7 @@ fn strategies_and_threads_agree_bit_for_bit() {
                 "resolution.particles=400",
                 "neighbor_skin=0",
                 &format!("wall_model={wall}"),
+                &format!("integrator={integrator}"),
             ],
         );
         let mut base = base;
@@ -62,7 +67,7 @@ fn strategies_and_threads_agree_bit_for_bit() {
             s.neighbors = strategy.parse().unwrap();
             assert!(
                 state(&s, 300) == reference,
-                "{name}/{wall}: {strategy} differs from grid"
+                "{name}/{wall}/{integrator}: {strategy} differs from grid"
             );
         }
         for threads in [1, 2, 3] {
@@ -71,7 +76,10 @@ fn strategies_and_threads_agree_bit_for_bit() {
                 .build()
                 .unwrap();
             let got = pool.install(|| state(&base, 300));
-            assert!(got == reference, "{name}/{wall}: {threads} threads differ");
+            assert!(
+                got == reference,
+                "{name}/{wall}/{integrator}: {threads} threads differ"
+            );
         }
     }
 }

@@ -69,6 +69,37 @@ fn every_wall_model_gives_the_poiseuille_and_couette_profiles_at_300_particles()
 }
 
 #[test]
+fn heun_and_verlet_give_the_same_poiseuille_flow() {
+    // The one-pass Heun step changes only the pressure the force sees, by
+    // O(dt²) of the density rate; in Poiseuille flow the pressure is uniform
+    // and the rate is round-off, so its profile errors against the analytic
+    // one must equal Verlet's but for round-off (measured: 1e-9 relative).
+    // A slip in the fused pass's continuity or viscous sums would show here.
+    for wall in ["mirror", "dummy"] {
+        let mut errors = Vec::new();
+        for integrator in ["verlet", "heun"] {
+            let mut o = model(wall);
+            o.push("resolution.particles=300");
+            let set = format!("integrator={integrator}");
+            o.push(&set);
+            let scene = case("poiseuille", &o);
+            let (s, out) = run(&scene, &format!("heun-{wall}-{integrator}"));
+            let mut e: Vec<f64> = s.reference_errors_at.iter().map(|t| t.l2).collect();
+            e.push(s.reference_errors.expect("a reference").l2);
+            assert!(s.max_density_deviation < 1e-4, "{wall}/{integrator}");
+            errors.push(e);
+            let _ = std::fs::remove_dir_all(out);
+        }
+        for (v, h) in errors[0].iter().zip(&errors[1]) {
+            assert!(
+                (v - h).abs() < 1e-6 * v,
+                "{wall}: Heun's L2 {h} against Verlet's {v}"
+            );
+        }
+    }
+}
+
+#[test]
 fn mirror_and_dummy_walls_converge_at_second_order() {
     // Measured on Poiseuille, L2 at 289 / 1024 / 3025 particles:
     //   mirror 0.506% / 0.147% / 0.054%, dummy 0.684% / 0.245% / 0.112%;

@@ -81,8 +81,17 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
             format!("timestep.contact={}", 0.1 * f),
         ]
     };
+    // Density update: continuity under either integrator, or summation.
+    let densities: [(&str, &[&str]); 3] = [
+        ("continuity", &["density=continuity"]),
+        (
+            "continuity_heun",
+            &["density=continuity", "integrator=heun"],
+        ),
+        ("summation", &["density=summation"]),
+    ];
     for kernel in ["cubic_spline", "wendland_c2", "quintic_spline"] {
-        for density in ["continuity", "summation"] {
+        for (density, set) in densities {
             let h = if kernel == "wendland_c2" { 1.5 } else { 1.3 };
             for &f in dt_factors {
                 for &g in forces {
@@ -90,7 +99,7 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
                     o.extend(scaled(f));
                     o.push(format!("kernel={kernel}"));
                     o.push(format!("h_over_dx={h}"));
-                    o.push(format!("density={density}"));
+                    o.extend(set.iter().map(|x| x.to_string()));
                     o.push(format!("body_force=[{}, 0]", 9.81 * g));
                     cases.push(Case {
                         group: "step_force",
@@ -109,7 +118,7 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
     // next to its walls, and up to which step? Models 2 and 3 run without
     // background pressure, as the sweep runs them.
     for wall in ["penalty", "mirror", "dummy"] {
-        for density in ["continuity", "summation"] {
+        for (density, set) in densities {
             for &f in if quick {
                 &[1.0][..]
             } else {
@@ -119,7 +128,7 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
                     let mut o = base.to_vec();
                     o.extend(scaled(f));
                     o.push(format!("wall_model={wall}"));
-                    o.push(format!("density={density}"));
+                    o.extend(set.iter().map(|x| x.to_string()));
                     o.push(format!("body_force=[{}, 0]", 9.81 * g));
                     if wall != "penalty" {
                         o.push("material.background_pressure=0".into());
@@ -184,22 +193,25 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
             scene: load("tube", &o)?,
         });
     }
-    for &f in if quick {
-        &[1.0][..]
-    } else {
-        &[1.0, 2.0, 4.0][..]
-    } {
-        let mut o = vec!["output.plots=false".into(), "output.particles=false".into()];
-        o.extend(scaled(f));
-        cases.push(Case {
-            group: "dam_break",
-            method: "cubic_spline+continuity".into(),
-            dt_factor: f,
-            force_factor: 1.0,
-            contact_ratio: 1.0,
-            particles: 800,
-            scene: load("dam_break", &o)?,
-        });
+    for (density, set) in &densities[..2] {
+        for &f in if quick {
+            &[1.0][..]
+        } else {
+            &[1.0, 2.0, 4.0][..]
+        } {
+            let mut o = vec!["output.plots=false".into(), "output.particles=false".into()];
+            o.extend(scaled(f));
+            o.extend(set.iter().map(|x| x.to_string()));
+            cases.push(Case {
+                group: "dam_break",
+                method: format!("cubic_spline+{density}"),
+                dt_factor: f,
+                force_factor: 1.0,
+                contact_ratio: 1.0,
+                particles: 800,
+                scene: load("dam_break", &o)?,
+            });
+        }
     }
     Ok(cases)
 }
@@ -494,10 +506,73 @@ fn report(cases: &[Case], results: &[Outcome], out: &Path) -> Result<(), String>
         " {model_limited} of {cells} method-and-force cells fail at every step; there the broken bound belongs to the model, not to the step ({}). Summation density loses a large part of its value in the rows next to a wall without wall particles (the truncated kernel sum), which the density bound catches at once; a driving force strong enough that the steady flow would outrun the sound speed is caught by the speed bound however small the step.\n",
         why.join("; ")
     );
+    // Verlet against Heun: the same scenes, continuity density.
+    let _ = writeln!(
+        md,
+        "## Integrators: Verlet and Heun\n\nContinuity density under `integrator: verlet` (two pair passes per step) and `heun` (one pass, rates at the predicted state); largest density deviation of the same runs (body force ×1; the dam break at 800 particles).\n\n| scene, method | step factor | verlet | heun | heun / verlet |\n|---|---|---|---|---|"
+    );
+    let mut ratios_at: Vec<(f64, f64)> = Vec::new();
+    for (c, o) in cases.iter().zip(results).filter(|(c, _)| {
+        (c.group == "step_force" || c.group == "walls" || c.group == "dam_break")
+            && c.force_factor == 1.0
+            && c.method.ends_with("+continuity")
+    }) {
+        let twin = format!("{}_heun", c.method);
+        let Some((_, h)) = cases.iter().zip(results).find(|(d, _)| {
+            d.group == c.group
+                && d.method == twin
+                && d.dt_factor == c.dt_factor
+                && d.force_factor == c.force_factor
+        }) else {
+            continue;
+        };
+        let cell = |o: &Outcome| {
+            if o.status == "stable" {
+                format!("{:.2e}", o.density_dev)
+            } else {
+                format!("{} ({})", o.status, o.reason)
+            }
+        };
+        let ratio = if o.status == "stable" && h.status == "stable" {
+            let r = h.density_dev / o.density_dev;
+            ratios_at.push((c.dt_factor, r));
+            format!("{r:.2}")
+        } else {
+            "–".into()
+        };
+        let _ = writeln!(
+            md,
+            "| {} {} | {} | {} | {} | {} |",
+            c.group,
+            c.method.trim_end_matches("+continuity"),
+            c.dt_factor,
+            cell(o),
+            cell(h),
+            ratio
+        );
+    }
+    let span = |f: f64| {
+        ratios_at
+            .iter()
+            .filter(|(d, _)| *d == f)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, (_, r)| {
+                (a.0.min(*r), a.1.max(*r))
+            })
+    };
+    for f in [1.0, 2.0] {
+        let (lo, hi) = span(f);
+        if lo.is_finite() {
+            let _ = writeln!(
+                md,
+                "\nAt ×{f} the rule's step, Heun's density deviation is {lo:.2}–{hi:.2} times Verlet's where both are stable."
+            );
+        }
+    }
+    md.push('\n');
     // Wall models.
     let _ = writeln!(
         md,
-        "## Wall models and density\n\nThe tube at 300 particles under each wall model (models 2 and 3 without background pressure), with summation and continuity density, at the rule's step and at 2× and 4× it, body force ×1 and ×10.\n\n| wall model + density | step factor | force × | status | reason | max density deviation |\n|---|---|---|---|---|---|"
+        "## Wall models and density\n\nThe tube at 300 particles under each wall model (models 2 and 3 without background pressure), with summation and continuity density (continuity under both integrators), at the rule's step and at 2× and 4× it, body force ×1 and ×10.\n\n| wall model + density | step factor | force × | status | reason | max density deviation |\n|---|---|---|---|---|---|"
     );
     for (c, o) in cases
         .iter()

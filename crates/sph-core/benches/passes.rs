@@ -37,7 +37,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| density::summation(&k, &list, &domain, &p.x, &p.m, &mut p.rho))
         });
         let mut a = vec![DVec2::ZERO; n];
-        let (inv_rho, pr2) = pressure_fields(&p.rho, &p.p);
+        let (inv_rho, pr2) = pressure_fields(&p.rho, &vec![0.0; n]);
         g.bench_with_input(BenchmarkId::new("forces_laminar", n), &n, |b, _| {
             b.iter(|| {
                 accelerations(

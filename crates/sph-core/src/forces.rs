@@ -25,12 +25,14 @@ pub struct Fields<'a> {
 }
 
 impl<'a> Fields<'a> {
-    /// The fields of `p`, with `v` as the velocities the viscous terms see.
+    /// The fields of `p` at its evaluation state (densities
+    /// [`crate::Particles::rho_eval`] and the pressure fields kept for
+    /// them), with `v` as the velocities the viscous terms see.
     pub fn of(p: &'a crate::Particles, v: &'a [DVec2]) -> Self {
         Self {
             x: &p.x,
             v,
-            rho: &p.rho,
+            rho: &p.rho_eval,
             inv_rho: &p.inv_rho,
             pr2: &p.pr2,
             c: &p.c,
@@ -101,6 +103,63 @@ pub fn particle_accel<K: Kernel, V: PairViscosity>(
         });
     }
     acc
+}
+
+/// Both neighbour sums of a continuity-density step for particle `i`, from
+/// one pass over its neighbours: the continuity rate
+/// `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) and the momentum sum of
+/// [`particle_accel`] (13). Each pair's geometry (minimum image, `r`,
+/// `∇W`) is computed once and serves both; the sums are the ones the two
+/// separate functions give, up to rounding (`1/r` is taken as in
+/// [`particle_accel`]).
+#[inline(always)]
+pub fn particle_rates<K: Kernel, V: PairViscosity>(
+    kernel: &K,
+    viscosity: &V,
+    list: &NeighborList,
+    domain: &Domain,
+    f: &Fields<'_>,
+    i: usize,
+) -> (f64, DVec2) {
+    let h = kernel.h();
+    let eps = 0.01 * h * h;
+    let xi = f.x[i];
+    let vi = f.v[i];
+    let rho_i = f.rho[i];
+    let inv_rho_i = f.inv_rho[i];
+    let pri = f.pr2[i];
+    let c_i = f.c[i];
+    let mut acc = DVec2::ZERO;
+    let mut drho = 0.0;
+    for &j in list.neighbors(i) {
+        let j = j as usize;
+        let rij = domain.min_image(xi - f.x[j]);
+        let r2 = rij.length_squared();
+        let r = r2.sqrt();
+        let d = 1.0 / (r * (r2 + eps)).max(f64::MIN_POSITIVE);
+        let inv_r = (r2 + eps) * d;
+        let fij = kernel.dw_dr(r) * inv_r;
+        let m_j = f.m[j];
+        let vij = vi - f.v[j];
+        drho += m_j * fij * vij.dot(rij);
+        acc -= (m_j * (pri + f.pr2[j]) * fij) * rij;
+        acc += viscosity.accel(&Pair {
+            rij,
+            r2,
+            vij,
+            f: fij,
+            inv_r2e: r * d,
+            rho_i,
+            rho_j: f.rho[j],
+            inv_rho_i,
+            inv_rho_j: f.inv_rho[j],
+            c_i,
+            c_j: f.c[j],
+            m_j,
+            h,
+        });
+    }
+    (drho, acc)
 }
 
 /// Accelerations from the momentum equation (13) plus a body force `g`:

@@ -1,22 +1,44 @@
 //! The step loop's passes, fused where the physics allows.
 //!
 //! A kick-drift-kick step (see [`crate::integrate`]) needs, per particle,
-//! only its own state between neighbour sums, so it runs as three passes
-//! over the particles instead of a dozen:
+//! only its own state between neighbour sums, so it runs as a few passes
+//! over the particles instead of a dozen.
 //!
-//! 1. [`begin_step`]: first kick, drift, velocity prediction (and the first
-//!    density half-kick in continuity mode);
-//! 2. [`continuity_and_pressure`] or [`summation_and_pressure`]: the density
-//!    (a neighbour sum) and, for the same particle, the equation of state;
+//! With summation density (8), the density of a particle needs its
+//! neighbours' positions and the force needs their pressures, so there are
+//! two neighbour passes:
+//!
+//! 1. [`begin_step`]: first kick, drift, velocity prediction;
+//! 2. [`summation_and_pressure`]: the density (a neighbour sum) and, for
+//!    the same particle, the equation of state;
 //! 3. [`forces_and_kick`]: the momentum equation (a neighbour sum), any
 //!    per-particle force such as wall contact, and the closing kick.
+//!
+//! With continuity density (10) under [`crate::integrate::Integrator::Verlet`]
+//! the same three passes run, pass 2 being [`continuity_and_pressure`].
+//! Under [`crate::integrate::Integrator::Heun`] the density is predicted to
+//! the end of the step like the velocity (`ρ* = ρ^{n+½} + dt/2 dρ^n/dt`,
+//! the counterpart of `v* = v^{n+½} + dt/2 a^n`) and one neighbour pass
+//! gives both rates:
+//!
+//! 1. [`begin_step`]: first kicks of `v` and `ρ`, drift, prediction `v*`;
+//! 2. [`predicted_pressure`]: `ρ*` and the equation of state there;
+//! 3. [`continuity_forces_and_kick`]: `dρ/dt` (10) and `dv/dt` (13) at
+//!    `(x^{n+1}, v*, ρ*)` from one pass over each particle's neighbours,
+//!    and the closing kicks of both.
+//!
+//! The predicted density changes the pressure the force sees by
+//! `dt/2 (dρ^{n+1}/dt − dρ^n/dt) = O(dt²)`, so the step stays second order
+//! and saves the second pass over every pair (its square root, division,
+//! kernel and gathers); the price is acoustic stability margin (see
+//! [`crate::integrate::Integrator`]).
 //!
 //! Each pass writes only particle `i`'s entries and reduces only maxima and
 //! logical ands, so results are bit-identical on any thread count. Every
 //! pass also reports whether what it wrote is finite.
 
 use crate::density::{continuity_at, summation_at};
-use crate::forces::{Fields, particle_accel};
+use crate::forces::{Fields, particle_accel, particle_rates};
 use crate::viscosity::PairViscosity;
 use crate::walls::WallTerm;
 use crate::{Kernel, Tait, par};
@@ -129,20 +151,18 @@ pub fn begin_step(
     )
 }
 
-/// The equation of state for one particle of density `rho`: its pressure,
-/// sound speed, `1/ρ` and `p/ρ²`, and its contribution to the maxima.
+/// The equation of state for one particle of density `rho`: its sound
+/// speed, `1/ρ` and `p/ρ²`, and its contribution to the maxima.
 #[inline(always)]
 fn pressure_state(
     eos: &Tait,
     inv_rho0: f64,
     rho: f64,
-    p: &mut f64,
     c: &mut f64,
     inv_rho: &mut f64,
     pr2: &mut f64,
 ) -> DensityMaxima {
     let (pp, cc) = eos.state(rho);
-    *p = pp;
     *c = cc;
     *inv_rho = 1.0 / rho;
     *pr2 = pp * *inv_rho * *inv_rho;
@@ -153,11 +173,109 @@ fn pressure_state(
     }
 }
 
-/// Pass 2, continuity mode: `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) at
-/// the predicted velocities, plus the wall model's share `wall`, the second
-/// density half-kick
-/// `ρ_i += half · dρ_i/dt`, then Tait (15)–(16): `p_i`, `c_i` and
-/// `1/ρ_i` and `P_i = p_i/ρ_i²` for the force pass.
+/// Pass 2, continuity mode under [`crate::integrate::Integrator::Heun`]:
+/// the predicted density
+/// `ρ*_i = ρ_i + half · dρ_i/dt` (after the first half-kick, so `ρ*` is
+/// `ρ^{n+½}` kicked on by the last rate) and Tait (15)–(16) at `ρ*`: `c_i`,
+/// `1/ρ*_i` and `P_i = p_i/ρ*_i²` for [`continuity_forces_and_kick`]. The
+/// maxima are those of `ρ*` (the step after uses `c_max`).
+#[allow(clippy::too_many_arguments)]
+pub fn predicted_pressure(
+    rho: &[f64],
+    drho: &[f64],
+    eos: &Tait,
+    half: f64,
+    rho_eval: &mut [f64],
+    c: &mut [f64],
+    inv_rho: &mut [f64],
+    pr2: &mut [f64],
+) -> DensityMaxima {
+    let inv_rho0 = 1.0 / eos.rho0;
+    par::zip4_reduce(
+        rho_eval,
+        c,
+        inv_rho,
+        pr2,
+        DensityMaxima::START,
+        DensityMaxima::merge,
+        |i, re, ci, ir, pri| {
+            *re = rho[i] + half * drho[i];
+            pressure_state(eos, inv_rho0, *re, ci, ir, pri)
+        },
+    )
+}
+
+/// Pass 3, continuity mode under [`crate::integrate::Integrator::Heun`]:
+/// for each particle, one pass over its
+/// neighbours ([`crate::forces::particle_rates`]) gives
+/// `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) and
+/// `a_i = − Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij + Σ_j visc_ij + g` (13)
+/// at `f` (positions at the end of the step, `f.v = v*`, `f.rho = ρ*` and
+/// the pressure fields of [`predicted_pressure`]), plus the wall model's
+/// shares of both and the per-particle `extra(i).0` (wall contact); then
+/// the closing kicks `ρ_i += half · dρ_i/dt`, `v_i += half · a_i`.
+///
+/// Returns the force maxima and the largest `|ρ_i/ρ0 − 1|` after the kick.
+#[allow(clippy::too_many_arguments)]
+pub fn continuity_forces_and_kick<K, V, W, E>(
+    kernel: &K,
+    viscosity: &V,
+    wall: &W,
+    list: &NeighborList,
+    domain: &Domain,
+    f: Fields<'_>,
+    rho0: f64,
+    body_force: DVec2,
+    extra: E,
+    half: f64,
+    drho: &mut [f64],
+    rho: &mut [f64],
+    a: &mut [DVec2],
+    v: &mut [DVec2],
+) -> (ForceMaxima, f64)
+where
+    K: Kernel,
+    V: PairViscosity,
+    W: WallTerm,
+    E: Fn(usize) -> (DVec2, f64) + Sync + Send,
+{
+    let inv_rho0 = 1.0 / rho0;
+    par::zip4_reduce(
+        drho,
+        rho,
+        a,
+        v,
+        (ForceMaxima::START, 0.0f64),
+        |p, q| (ForceMaxima::merge(p.0, q.0), p.1.max(q.1)),
+        |i, dr, r, ai, vi| {
+            let (s, acc) = particle_rates(kernel, viscosity, list, domain, &f, i);
+            let s = s + wall.continuity(i, f.v);
+            let (e, emax) = extra(i);
+            let total = acc + body_force + e + wall.accel(i, &f, None);
+            *dr = s;
+            *r += half * s;
+            *ai = total;
+            *vi += half * total;
+            (
+                ForceMaxima {
+                    v_max: vi.length(),
+                    a_max: total.length(),
+                    extra_max: emax,
+                    finite: total.is_finite() && vi.is_finite() && r.is_finite(),
+                },
+                (*r * inv_rho0 - 1.0).abs(),
+            )
+        },
+    )
+}
+
+/// Pass 2, continuity mode under [`crate::integrate::Integrator::Verlet`]:
+/// `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) at the predicted
+/// velocities, plus the wall model's share `wall`, the second density
+/// half-kick `ρ_i += half · dρ_i/dt` (so `ρ^{n+1}` is the Verlet position
+/// update `ρ^n + dt dρ^n/dt + dt²/2 d²ρ/dt²`), then Tait (15)–(16): `c_i`,
+/// `1/ρ_i` and `P_i = p_i/ρ_i²` for the force pass, which needs every
+/// neighbour's new density first.
 #[allow(clippy::too_many_arguments)]
 pub fn continuity_and_pressure<K: Kernel, W: WallTerm>(
     kernel: &K,
@@ -171,34 +289,32 @@ pub fn continuity_and_pressure<K: Kernel, W: WallTerm>(
     half: f64,
     drho: &mut [f64],
     rho: &mut [f64],
-    p: &mut [f64],
     c: &mut [f64],
     inv_rho: &mut [f64],
     pr2: &mut [f64],
 ) -> DensityMaxima {
     let inv_rho0 = 1.0 / eos.rho0;
-    par::zip6_reduce(
+    par::zip5_reduce(
         drho,
         rho,
-        p,
         c,
         inv_rho,
         pr2,
         DensityMaxima::START,
         DensityMaxima::merge,
-        |i, dr, r, pi, ci, ir, pri| {
+        |i, dr, r, ci, ir, pri| {
             let s =
                 continuity_at(kernel, list, domain, x, v_eval, m, i) + wall.continuity(i, v_eval);
             *dr = s;
             *r += half * s;
-            pressure_state(eos, inv_rho0, *r, pi, ci, ir, pri)
+            pressure_state(eos, inv_rho0, *r, ci, ir, pri)
         },
     )
 }
 
 /// Pass 2, summation mode: `ρ_i = Σ_j m_j W_ij` (8) plus the wall model's
-/// share `wall`, then Tait as in
-/// [`continuity_and_pressure`].
+/// share `wall`, then Tait (15)–(16): `c_i`, `1/ρ_i` and `P_i = p_i/ρ_i²`
+/// for the force pass.
 #[allow(clippy::too_many_arguments)]
 pub fn summation_and_pressure<K: Kernel, W: WallTerm>(
     kernel: &K,
@@ -209,24 +325,22 @@ pub fn summation_and_pressure<K: Kernel, W: WallTerm>(
     m: &[f64],
     eos: &Tait,
     rho: &mut [f64],
-    p: &mut [f64],
     c: &mut [f64],
     inv_rho: &mut [f64],
     pr2: &mut [f64],
 ) -> DensityMaxima {
     let inv_rho0 = 1.0 / eos.rho0;
-    par::zip5_reduce(
+    par::zip4_reduce(
         rho,
-        p,
         c,
         inv_rho,
         pr2,
         DensityMaxima::START,
         DensityMaxima::merge,
-        |i, r, pi, ci, ir, pri| {
+        |i, r, ci, ir, pri| {
             let s = summation_at(kernel, list, domain, x, m, i) + wall.density(i);
             *r = s;
-            pressure_state(eos, inv_rho0, s, pi, ci, ir, pri)
+            pressure_state(eos, inv_rho0, s, ci, ir, pri)
         },
     )
 }

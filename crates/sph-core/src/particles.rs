@@ -19,13 +19,19 @@ pub struct Particles {
     pub rho: Vec<f64>,
     /// Density rates `dρ_i/dt` (continuity mode).
     pub drho: Vec<f64>,
-    /// Pressures `p_i` (Pa).
-    pub p: Vec<f64>,
-    /// Local sound speeds `c_i = sqrt(dp/dρ)` (m/s).
+    /// Densities at which the pair sums are evaluated: in continuity mode
+    /// predicted to the end of the step by the integrator, like
+    /// [`Self::v_eval`] (`ρ_i + dt/2 dρ_i/dt` after the first half-kick);
+    /// unused by summation density (kg/m³).
+    pub rho_eval: Vec<f64>,
+    /// Local sound speeds `c_i = sqrt(dp/dρ)` at the evaluation density
+    /// (m/s).
     pub c: Vec<f64>,
-    /// `1 / ρ_i`, kept by the density pass for the force pass.
+    /// `1 / ρ_i` at the evaluation density, for the pair sums.
     pub inv_rho: Vec<f64>,
-    /// `p_i / ρ_i²`, kept by the density pass for the force pass.
+    /// `p_i / ρ_i²` at the evaluation density, for the pair sums. (The
+    /// pressure itself is not stored: outputs take `p(ρ_i)` from the
+    /// equation of state.)
     pub pr2: Vec<f64>,
     /// Masses `m_i` (kg per unit depth).
     pub m: Vec<f64>,
@@ -44,7 +50,7 @@ impl Particles {
             a: vec![DVec2::ZERO; n],
             rho: vec![rho0; n],
             drho: vec![0.0; n],
-            p: vec![0.0; n],
+            rho_eval: vec![rho0; n],
             c: vec![0.0; n],
             inv_rho: vec![1.0 / rho0; n],
             pr2: vec![0.0; n],
@@ -85,7 +91,7 @@ impl Particles {
             * size_of::<DVec2>()
             + (self.rho.capacity()
                 + self.drho.capacity()
-                + self.p.capacity()
+                + self.rho_eval.capacity()
                 + self.c.capacity()
                 + self.pr2.capacity()
                 + self.inv_rho.capacity()

@@ -2,7 +2,7 @@
 #![allow(clippy::needless_range_loop)] // struct-of-arrays tests index several arrays at once
 
 use glam::DVec2;
-use sph_core::forces::{Fields, accelerations, pressure_fields};
+use sph_core::forces::{Fields, accelerations};
 use sph_core::viscosity::{alpha_for_nu, artificial_effective_nu};
 use sph_core::{
     Artificial, CubicSpline, Domain, Kernel, KernelKind, Laminar, NeighborList, NoViscosity,
@@ -30,7 +30,10 @@ fn random_cloud(seed: u64, n: usize, h: f64) -> (Particles, Domain, NeighborList
     for i in 0..n {
         p.m[i] = 0.5 + r.next();
         p.rho[i] = 1000.0 * (0.95 + 0.1 * r.next());
-        p.p[i] = 1e3 * (r.next() - 0.3);
+        let pressure = 1e3 * (r.next() - 0.3);
+        p.rho_eval[i] = p.rho[i];
+        p.inv_rho[i] = 1.0 / p.rho[i];
+        p.pr2[i] = pressure * p.inv_rho[i] * p.inv_rho[i];
         p.c[i] = 10.0 * (0.9 + 0.2 * r.next());
         p.v[i] = DVec2::new(r.next() - 0.5, r.next() - 0.5);
     }
@@ -50,21 +53,12 @@ fn forces<V: PairViscosity>(
 ) -> Vec<DVec2> {
     let mut a = vec![DVec2::ZERO; p.len()];
     let k = CubicSpline::new(h);
-    let (inv_rho, pr2) = pressure_fields(&p.rho, &p.p);
     accelerations(
         &k,
         &v,
         list,
         domain,
-        Fields {
-            x: &p.x,
-            v: &p.v,
-            rho: &p.rho,
-            inv_rho: &inv_rho,
-            pr2: &pr2,
-            c: &p.c,
-            m: &p.m,
-        },
+        Fields::of(p, &p.v),
         DVec2::ZERO,
         &mut a,
     );
@@ -98,7 +92,7 @@ fn pressure_and_artificial_viscosity_conserve_momentum() {
         assert!(ang < 1e-13, "pressure angular: {ang}");
         // Artificial viscosity alone acts along r_ij: both again.
         let mut q = p.clone();
-        q.p.iter_mut().for_each(|x| *x = 0.0);
+        q.pr2.iter_mut().for_each(|x| *x = 0.0);
         let a = forces(
             &q,
             &domain,
@@ -122,7 +116,7 @@ fn pressure_and_artificial_viscosity_conserve_momentum() {
 #[test]
 fn artificial_viscosity_only_for_approaching_pairs() {
     let (mut p, domain, list) = random_cloud(5, 200, 0.05);
-    p.p.iter_mut().for_each(|x| *x = 0.0);
+    p.pr2.iter_mut().for_each(|x| *x = 0.0);
     // A pure expansion v = x: every pair separates, so no force at all.
     for i in 0..p.len() {
         p.v[i] = p.x[i];
@@ -160,7 +154,7 @@ fn artificial_viscosity_only_for_approaching_pairs() {
 #[test]
 fn laminar_viscosity_dissipates() {
     let (mut p, domain, list) = random_cloud(9, 300, 0.05);
-    p.p.iter_mut().for_each(|x| *x = 0.0);
+    p.pr2.iter_mut().for_each(|x| *x = 0.0);
     let a = forces(&p, &domain, &list, 0.05, Laminar { nu: 1e-3 });
     let power: f64 = (0..p.len()).map(|i| p.m[i] * p.v[i].dot(a[i])).sum();
     assert!(power < 0.0, "viscous power {power} must be negative");

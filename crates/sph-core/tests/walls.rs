@@ -249,6 +249,7 @@ fn dummy_extrapolation_gives_no_slip_and_the_hydrostatic_wall_pressure() {
     let g = DVec2::new(0.0, -9.81);
     let p: Vec<f64> = s.x.iter().map(|q| RHO0 * 9.81 * (0.6 - q.y)).collect();
     let rho = vec![RHO0; s.x.len()];
+    let pr2: Vec<f64> = p.iter().map(|p| p / (RHO0 * RHO0)).collect();
     let v = vec![DVec2::new(0.2, 0.0); s.x.len()];
     sph_core::walls::extrapolate_dummies(
         &s.kernel,
@@ -256,8 +257,8 @@ fn dummy_extrapolation_gives_no_slip_and_the_hydrostatic_wall_pressure() {
         &s.domain,
         &s.x,
         &v,
-        &p,
         &rho,
+        &pr2,
         &[DVec2::ZERO],
         g,
         &s.eos,

@@ -3,7 +3,9 @@
 //! neighbour list was built from, the walls' displacements, the running
 //! maxima and the probes' time series.
 //!
-//! Layout: the ASCII magic `SPHCKPT1`, the length of a RON header (u64 LE),
+//! Layout: the ASCII magic `SPHCKPT2` (version 2: the evaluation density
+//! in place of the pressure, since the continuity step predicts the
+//! density; version 1 files are refused), the length of a RON header (u64 LE),
 //! the header, then the particle arrays as little-endian `f64` (and `u32`
 //! for ids), in the order of [`ARRAYS`]. Written atomically.
 
@@ -15,11 +17,11 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"SPHCKPT1";
+const MAGIC: &[u8; 8] = b"SPHCKPT2";
 
 /// Names of the stored arrays, in file order (vectors first, as x then y).
 pub const ARRAYS: [&str; 13] = [
-    "x", "v", "v_eval", "a", "x_ref", "rho", "drho", "p", "c", "inv_rho", "pr2", "m", "id",
+    "x", "v", "v_eval", "a", "x_ref", "rho", "drho", "rho_eval", "c", "inv_rho", "pr2", "m", "id",
 ];
 
 /// The run loop's own state, saved with the simulation.
@@ -95,7 +97,7 @@ pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()
             bytes.extend_from_slice(&q.y.to_le_bytes());
         }
     }
-    for arr in [&p.rho, &p.drho, &p.p, &p.c, &p.inv_rho, &p.pr2, &p.m] {
+    for arr in [&p.rho, &p.drho, &p.rho_eval, &p.c, &p.inv_rho, &p.pr2, &p.m] {
         for q in arr.iter() {
             bytes.extend_from_slice(&q.to_le_bytes());
         }
@@ -151,7 +153,9 @@ pub fn load(dir: &Path) -> Result<(Simulation, LoopState), ResumeError> {
         at: 0,
     };
     if r.take(8)? != MAGIC {
-        return Err(ResumeError::Format("wrong magic".into()));
+        return Err(ResumeError::Format(
+            "wrong magic: not a checkpoint of this version of sph (a run written by an older version cannot be resumed; start it again)".into(),
+        ));
     }
     let len = u64::from_le_bytes(r.take(8)?.try_into().expect("8 bytes")) as usize;
     let text = std::str::from_utf8(r.take(len)?).map_err(|e| ResumeError::Format(e.to_string()))?;
@@ -201,7 +205,7 @@ pub fn load(dir: &Path) -> Result<(Simulation, LoopState), ResumeError> {
     let mut si = scalars.into_iter();
     p.rho = si.next().expect("7 arrays");
     p.drho = si.next().expect("7 arrays");
-    p.p = si.next().expect("7 arrays");
+    p.rho_eval = si.next().expect("7 arrays");
     p.c = si.next().expect("7 arrays");
     p.inv_rho = si.next().expect("7 arrays");
     p.pr2 = si.next().expect("7 arrays");

@@ -259,6 +259,18 @@ fn describe(sim: &Simulation) -> String {
             }
         );
     }
+    let _ = writeln!(
+        o,
+        "density      {}",
+        match (s.density, s.integrator) {
+            (sph_run::scene::DensityMode::Summation, _) =>
+                "summation (8), velocity Verlet (two pair passes per step)",
+            (_, sph_run::scene::Integrator::Verlet) =>
+                "continuity (10), velocity Verlet with the density as a position (two pair passes per step)",
+            (_, sph_run::scene::Integrator::Heun) =>
+                "continuity (10), Heun: rates at the predicted state (one pair pass per step)",
+        }
+    );
     let l = d.limits;
     let _ = writeln!(
         o,

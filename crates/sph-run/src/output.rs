@@ -96,13 +96,14 @@ pub fn timeseries_csv(samples: &[Sample]) -> String {
 /// `particles.csv`: `id,x,y,vx,vy,rho,p,m`, one row per fluid particle.
 pub fn particles_csv(sim: &Simulation) -> String {
     let p = &sim.particles;
+    let pressure = sim.pressures();
     let mut s = String::with_capacity(p.len() * 120);
     s.push_str("id,x,y,vx,vy,rho,p,m\n");
     for i in 0..p.len() {
         let _ = writeln!(
             s,
             "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
-            p.id[i], p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i], p.p[i], p.m[i]
+            p.id[i], p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i], pressure[i], p.m[i]
         );
     }
     s
@@ -358,7 +359,7 @@ fn vtu(sim: &Simulation) -> Vec<u8> {
     arrays.push(("Points", 3, pts, "Float64"));
     arrays.push(("velocity", 3, vel, "Float64"));
     arrays.push(("density", 1, f64s(&p.rho), "Float64"));
-    arrays.push(("pressure", 1, f64s(&p.p), "Float64"));
+    arrays.push(("pressure", 1, f64s(&sim.pressures()), "Float64"));
     arrays.push(("mass", 1, f64s(&p.m), "Float64"));
     arrays.push(("connectivity", 1, conn, "Int64"));
     arrays.push(("offsets", 1, offs, "Int64"));

@@ -9,6 +9,7 @@
 use crate::overrides;
 use serde::{Deserialize, Serialize};
 pub use sph_core::implicit::ViscousScheme;
+pub use sph_core::integrate::Integrator;
 use sph_core::{KernelKind, TimeStepRule};
 use sph_neighbors::Strategy;
 use std::fmt;
@@ -37,6 +38,10 @@ pub struct Scene {
     pub viscous_scheme: ViscousScheme,
     /// Density by summation (8) or by the continuity equation (10).
     pub density: DensityMode,
+    /// How a continuity step couples density and velocity: `verlet` (two
+    /// passes over the neighbour pairs, no acoustic growth) or `heun` (one
+    /// pass, about 1.5× faster, less stability margin above the step rule).
+    pub integrator: Integrator,
     /// Smoothing kernel.
     pub kernel: KernelKind,
     /// Smoothing length over particle spacing, `h/dx`.
@@ -415,6 +420,7 @@ impl Default for Scene {
             },
             viscous_scheme: ViscousScheme::Explicit,
             density: DensityMode::Continuity,
+            integrator: Integrator::Verlet,
             kernel: KernelKind::CubicSpline,
             h_over_dx: 1.3,
             body_force: [9.81, 0.0],

@@ -857,55 +857,70 @@ impl Simulation {
             self.phases.contact += secs(t2 - t1);
         }
         let model = self.active_model();
+        // One pair pass (Heun) or two (Verlet, summation): see
+        // `sph_core::fused`.
+        let one_pass = self.scene.density == DensityMode::Continuity
+            && self.scene.integrator == Integrator::Heun;
         let dm = {
             let Particles {
                 x,
                 v_eval,
                 m,
                 rho,
+                rho_eval,
                 drho,
-                p,
                 c,
                 inv_rho,
                 pr2,
                 ..
             } = &mut self.particles;
             let (x, v_eval, m) = (&*x, &*v_eval, &*m);
-            with_wall_term!(self, model, kernel, visc, x, m, |term| {
-                match self.scene.density {
-                    DensityMode::Summation => fused::summation_and_pressure(
-                        kernel,
-                        term,
-                        &self.list,
-                        &self.domain,
-                        x,
-                        m,
-                        &self.eos,
-                        rho,
-                        p,
-                        c,
-                        inv_rho,
-                        pr2,
-                    ),
-                    DensityMode::Continuity => fused::continuity_and_pressure(
-                        kernel,
-                        term,
-                        &self.list,
-                        &self.domain,
-                        x,
-                        v_eval,
-                        m,
-                        &self.eos,
-                        half,
-                        drho,
-                        rho,
-                        p,
-                        c,
-                        inv_rho,
-                        pr2,
-                    ),
+            match self.scene.density {
+                DensityMode::Continuity if one_pass => {
+                    fused::predicted_pressure(rho, drho, &self.eos, half, rho_eval, c, inv_rho, pr2)
                 }
-            })
+                DensityMode::Continuity => {
+                    let dm = with_wall_term!(self, model, kernel, visc, x, m, |term| {
+                        fused::continuity_and_pressure(
+                            kernel,
+                            term,
+                            &self.list,
+                            &self.domain,
+                            x,
+                            v_eval,
+                            m,
+                            &self.eos,
+                            half,
+                            drho,
+                            rho,
+                            c,
+                            inv_rho,
+                            pr2,
+                        )
+                    });
+                    rho_eval.copy_from_slice(rho);
+                    dm
+                }
+                DensityMode::Summation => {
+                    let dm = with_wall_term!(self, model, kernel, visc, x, m, |term| {
+                        fused::summation_and_pressure(
+                            kernel,
+                            term,
+                            &self.list,
+                            &self.domain,
+                            x,
+                            m,
+                            &self.eos,
+                            rho_eval,
+                            c,
+                            inv_rho,
+                            pr2,
+                        )
+                    });
+                    rho.copy_from_slice(rho_eval);
+                    dm
+                }
+            }
         };
         let mut t3 = Instant::now();
         self.phases.density += secs(t3 - t2);
@@ -920,8 +935,8 @@ impl Simulation {
                 &self.domain,
                 &p.x,
                 &p.v_eval,
-                &p.p,
-                &p.rho,
+                &p.rho_eval,
+                &p.pr2,
                 &self.wall_velocity,
                 self.body,
                 &self.eos,
@@ -932,12 +947,15 @@ impl Simulation {
         }
         let has_contact = !self.walls.is_empty() && model != WallModel::Dummy;
         let contact = &self.contact_acc;
+        let rho0 = self.eos.rho0;
         let Particles {
             x,
             v,
             v_eval,
             a,
             rho,
+            rho_eval,
+            drho,
             inv_rho,
             pr2,
             c,
@@ -948,39 +966,78 @@ impl Simulation {
         let f = Fields {
             x,
             v: v_eval,
-            rho,
+            rho: rho_eval,
             inv_rho,
             pr2,
             c,
             m,
         };
-        let fm = with_wall_term!(self, model, kernel, visc, x, m, |term| {
-            if has_contact {
-                fused::forces_and_kick(
+        let zero = |_: usize| (DVec2::ZERO, 0.0);
+        let touch = |i: usize| (contact[i], 0.0);
+        let (fm, density_dev) = with_wall_term!(self, model, kernel, visc, x, m, |term| {
+            match (one_pass, has_contact) {
+                (true, true) => fused::continuity_forces_and_kick(
                     kernel,
                     visc,
+                    term,
                     &self.list,
                     &self.domain,
                     f,
+                    rho0,
                     self.body,
-                    |i| (contact[i] + term.accel(i, &f, None), 0.0),
+                    touch,
                     half,
+                    drho,
+                    rho,
                     a,
                     v,
-                )
-            } else {
-                fused::forces_and_kick(
+                ),
+                (true, false) => fused::continuity_forces_and_kick(
                     kernel,
                     visc,
+                    term,
                     &self.list,
                     &self.domain,
                     f,
+                    rho0,
                     self.body,
-                    |i| (term.accel(i, &f, None), 0.0),
+                    zero,
                     half,
+                    drho,
+                    rho,
                     a,
                     v,
-                )
+                ),
+                (false, true) => (
+                    fused::forces_and_kick(
+                        kernel,
+                        visc,
+                        &self.list,
+                        &self.domain,
+                        f,
+                        self.body,
+                        |i| (contact[i] + term.accel(i, &f, None), 0.0),
+                        half,
+                        a,
+                        v,
+                    ),
+                    dm.density_dev,
+                ),
+                (false, false) => (
+                    fused::forces_and_kick(
+                        kernel,
+                        visc,
+                        &self.list,
+                        &self.domain,
+                        f,
+                        self.body,
+                        |i| (term.accel(i, &f, None), 0.0),
+                        half,
+                        a,
+                        v,
+                    ),
+                    dm.density_dev,
+                ),
             }
         });
         self.phases.forces += secs(t3.elapsed());
@@ -996,9 +1053,9 @@ impl Simulation {
             v_max: fm.v_max,
             a_max: fm.a_max,
             c_max: dm.c_max,
-            density_dev: dm.density_dev,
+            density_dev,
         };
-        self.max_density_deviation = self.max_density_deviation.max(dm.density_dev);
+        self.max_density_deviation = self.max_density_deviation.max(density_dev);
         Ok(())
     }
 
@@ -1053,8 +1110,8 @@ impl Simulation {
                             &self.domain,
                             &p.x,
                             &p.v,
-                            &p.p,
-                            &p.rho,
+                            &p.rho_eval,
+                            &p.pr2,
                             &self.wall_velocity,
                             self.body,
                             &self.eos,
@@ -1266,6 +1323,16 @@ impl Simulation {
                 }
             }
         }
+    }
+
+    /// The pressures `p(ρ_i)` of the particles' densities, by the equation
+    /// of state (15) (the step keeps only `p/ρ²` at its evaluation density).
+    pub fn pressures(&self) -> Vec<f64> {
+        self.particles
+            .rho
+            .iter()
+            .map(|&r| self.eos.state(r).0)
+            .collect()
     }
 
     fn first_non_finite(&self) -> StepError {

@@ -216,6 +216,12 @@ pub fn validate(s: &Scene) -> Check {
             ),
         );
     }
+    if s.integrator == Integrator::Heun && s.density != DensityMode::Continuity {
+        return fail(
+            "integrator",
+            "`heun` predicts the continuity density; with summation density the density follows from the positions (use `verlet`, or `density: continuity`)",
+        );
+    }
     positive("timestep.cfl", s.timestep.cfl)?;
     positive("timestep.viscous", s.timestep.viscous)?;
     positive("timestep.force", s.timestep.force)?;

@@ -121,6 +121,16 @@ fn bad_scenes_are_refused_with_their_field_named() {
             "field `viscous_scheme`: `crank_nicolson` integrates the laminar viscosity implicitly",
         ),
         (
+            "Heun with summation density",
+            Box::new(|s| {
+                s.replace(
+                    "h_over_dx: 1.3,",
+                    "h_over_dx: 1.3,\n    density: summation,\n    integrator: heun,",
+                )
+            }),
+            "field `integrator`: `heun` predicts the continuity density",
+        ),
+        (
             "unknown wall model",
             Box::new(|s| s.replace("h_over_dx: 1.3,", "h_over_dx: 1.3,\n    wall_model: glass,")),
             "scene.ron:8:",

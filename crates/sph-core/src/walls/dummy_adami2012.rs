@@ -121,7 +121,8 @@ impl DummyParticles {
 /// particle's pressure, density and ghost velocity from the fluid around
 /// it. A wall particle with no fluid in reach keeps the rest state and the
 /// wall's velocity. `wall_velocity[w]` is wall `w`'s velocity; `v` the
-/// fluid's predicted velocities.
+/// fluid's predicted velocities; `rho` and `pr2 = p/ρ²` the fluid's
+/// densities and pressure fields at which the pair sums are evaluated.
 #[allow(clippy::too_many_arguments)]
 pub fn extrapolate_dummies<K: Kernel>(
     kernel: &K,
@@ -129,8 +130,8 @@ pub fn extrapolate_dummies<K: Kernel>(
     domain: &Domain,
     x: &[DVec2],
     v: &[DVec2],
-    p: &[f64],
     rho: &[f64],
+    pr2: &[f64],
     wall_velocity: &[DVec2],
     body_force: DVec2,
     eos: &Tait,
@@ -150,7 +151,7 @@ pub fn extrapolate_dummies<K: Kernel>(
             let r = domain.min_image(xb[b] - x[f]);
             let w = kernel.w(r.length());
             sw += w;
-            sp += p[f] * w;
+            sp += (pr2[f] * rho[f] * rho[f]) * w;
             sr += (rho[f] * w) * r;
             sv += w * v[f];
         }
