@@ -99,11 +99,11 @@ pub fn particles_csv(sim: &Simulation) -> String {
     let pressure = sim.pressures();
     let mut s = String::with_capacity(p.len() * 120);
     s.push_str("id,x,y,vx,vy,rho,p,m\n");
-    for i in 0..p.len() {
+    for (i, pi) in pressure.iter().enumerate() {
         let _ = writeln!(
             s,
             "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
-            p.id[i], p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i], pressure[i], p.m[i]
+            p.id[i], p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i], pi, p.m[i]
         );
     }
     s

@@ -81,14 +81,14 @@ impl Probes {
         let mut sum_p = vec![0.0; self.bins];
         let mut count = vec![0usize; self.bins];
         let pressure = sim.pressures();
-        for i in 0..p.len() {
+        for (i, pi) in pressure.iter().enumerate() {
             let x = p.x[i];
             if !self.in_slab(x.x) || x.y < self.y_lo || x.y > self.y_hi {
                 continue;
             }
             let b = (((x.y - self.y_lo) / width) as usize).min(self.bins - 1);
             sum_u[b] += p.v[i].x;
-            sum_p[b] += pressure[i];
+            sum_p[b] += pi;
             count[b] += 1;
         }
         (0..self.bins)
