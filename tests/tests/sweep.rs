@@ -20,6 +20,7 @@ fn config(out: PathBuf, shard: Option<(usize, usize)>) -> SweepConfig {
         out,
         shard,
         jobs: 2,
+        strategy_steps: None,
     }
 }
 
@@ -67,5 +68,54 @@ fn shards_plus_collect_equal_one_sweep() {
     // The report says the strategies agreed.
     let report = std::fs::read_to_string(merged.join("report.md")).unwrap();
     assert!(report.contains("4 pairs of runs differing only in the neighbour strategy were compared: every one has a bit-identical"), "{report}");
+    let _ = std::fs::remove_dir_all(root);
+}
+
+#[test]
+fn strategy_checks_and_the_shared_finest_run() {
+    // With `strategy_steps`, the first strategy runs the matrix to the end
+    // and every strategy runs the first steps of each run; the compensated
+    // run at the finest count is the fixed one and is made once.
+    let root = sph_tests::temp_dir("sweep-check");
+    let mut cfg = config(root.clone(), None);
+    cfg.viscosity = vec![ViscModel::Fixed, ViscModel::Compensated];
+    cfg.strategy_steps = Some(30);
+    let specs = sweep::plan(&cfg).unwrap();
+    // Per (count, viscosity): one full grid run and a check per strategy.
+    assert_eq!(specs.len(), 12);
+    assert_eq!(specs.iter().filter(|s| s.check).count(), 8);
+    assert!(
+        specs
+            .iter()
+            .filter(|s| s.check)
+            .all(|s| s.scene.time.max_steps == Some(30))
+    );
+    // At 240 particles the compensated runs (full and checks) are the fixed
+    // ones: 3 runs fewer.
+    assert_eq!(sweep::run(&cfg, &specs).unwrap(), 9);
+    assert_eq!(
+        sweep::collect(&specs, std::slice::from_ref(&root), &root).unwrap(),
+        0
+    );
+    let csv = std::fs::read_to_string(root.join("runs.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 12);
+    let full = |visc: &str| {
+        rows.iter()
+            .find(|r| r[0] == "240" && r[4] == visc && r[5] == "full")
+            .unwrap()
+            .clone()
+    };
+    let (f, c) = (full("fixed"), full("compensated"));
+    assert_eq!(f[6..], c[6..], "the shared run is one run");
+    let report = std::fs::read_to_string(root.join("report.md")).unwrap();
+    assert!(
+        report.contains("4 pairs of runs differing only in the neighbour strategy were compared over the strategy checks: every one has a bit-identical end state"),
+        "{report}"
+    );
     let _ = std::fs::remove_dir_all(root);
 }

@@ -26,6 +26,9 @@ pub struct BenchConfig {
     pub work: f64,
     /// Output folder.
     pub out: PathBuf,
+    /// Scene overrides (`key=value`) applied to every run, e.g.
+    /// `integrator=heun`.
+    pub set: Vec<String>,
     /// The `sph` binary.
     pub sph: PathBuf,
 }
@@ -97,6 +100,7 @@ fn run_one(
             "output.plots=false",
         ])
         .args(["--set", "probes.sample_interval=1e9"])
+        .args(cfg.set.iter().flat_map(|o| ["--set", o.as_str()]))
         .arg("--out")
         .arg(&dir)
         .env("RUST_LOG", "warn")
@@ -191,7 +195,18 @@ pub fn run(cfg: &BenchConfig) -> Result<(), String> {
         .collect();
     keys.dedup();
     let mut md = String::from(
-        "# Benchmark\n\nEach configuration ran in its own `sph` process, repeated; figures are medians with the min–max spread in brackets. Throughput counts the step loop only (set-up excluded). The machine is shared and noisy: compare ratios measured in one run.\n\n| scene | particles | strategy | threads | particle-steps/s | ns per particle-step | neighbours | density | forces | contact | integration | peak B/particle | state B/particle | neighbours/particle |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "# Benchmark\n\nEach configuration ran in its own `sph` process, repeated; figures are medians with the min–max spread in brackets. Throughput counts the step loop only (set-up excluded). The machine is shared and noisy: compare ratios measured in one run.\n\nOVERRIDES| scene | particles | strategy | threads | particle-steps/s | ns per particle-step | neighbours | density | forces | contact | integration | peak B/particle | state B/particle | neighbours/particle |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    md = md.replace(
+        "OVERRIDES",
+        &if cfg.set.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "Scene overrides for every run: `{}`.\n\n",
+                cfg.set.join("`, `")
+            )
+        },
     );
     let mut series: std::collections::BTreeMap<String, Vec<(f64, f64)>> = Default::default();
     for (scene, n, st, t) in &keys {

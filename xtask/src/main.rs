@@ -3,7 +3,7 @@
 //!     cargo xtask sweep [--scene FILE] [--particles 300,600,1000,2000,3000]
 //!                       [--neighbors grid,bvh] [--walls penalty,mirror,dummy]
 //!                       [--viscosity fixed,compensated,laminar,laminar_be,laminar_cn] [--set [model:]key=value]...
-//!                       [--out DIR] [--shard i/n] [--jobs J]
+//!                       [--out DIR] [--shard i/n] [--jobs J] [--strategy-steps N|full]
 //!     cargo xtask sweep collect --from DIR [--from DIR]... [same matrix flags] [--out DIR]
 
 use clap::{Args, Parser, Subcommand};
@@ -88,6 +88,10 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out/bench")]
         out: PathBuf,
+        /// A scene override for every run (repeatable), e.g.
+        /// `--set integrator=heun`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
 }
 
@@ -145,6 +149,28 @@ struct SweepArgs {
     /// a 300–1000-particle slice of the matrix), hence the default.
     #[arg(long, global = true, default_value_t = 2)]
     jobs: usize,
+    /// With several neighbour strategies: run the matrix to the end with
+    /// the first one and check every strategy on the first N steps of each
+    /// run (end states compared bit for bit, list-build cost measured), or
+    /// `full` to run every strategy to the end.
+    #[arg(long, global = true, default_value = "2000", value_parser = parse_strategy_steps)]
+    strategy_steps: StrategySteps,
+}
+
+/// `--strategy-steps`: a step count or `full`.
+#[derive(Debug, Clone, Copy)]
+struct StrategySteps(Option<u64>);
+
+fn parse_strategy_steps(s: &str) -> Result<StrategySteps, String> {
+    if s == "full" {
+        return Ok(StrategySteps(None));
+    }
+    match s.parse::<u64>() {
+        Ok(n) if n > 0 => Ok(StrategySteps(Some(n))),
+        _ => Err(format!(
+            "expected a positive step count or `full`, got `{s}`"
+        )),
+    }
 }
 
 fn main() -> ExitCode {
@@ -178,8 +204,11 @@ fn main() -> ExitCode {
             repeats,
             work,
             out,
+            set,
         } => {
-            return bench(scenes, particles, neighbors, threads, repeats, work, out);
+            return bench(
+                scenes, particles, neighbors, threads, repeats, work, out, set,
+            );
         }
     };
     let scene = match sph_run::read_scene_source(args.scene.as_deref()) {
@@ -211,6 +240,7 @@ fn main() -> ExitCode {
             .unwrap_or_else(|| PathBuf::from("out").join("sweep").join(&name)),
         shard,
         jobs: args.jobs,
+        strategy_steps: args.strategy_steps.0,
     };
     let specs = match sweep::plan(&cfg) {
         Ok(s) => s,
@@ -261,6 +291,7 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 }
 
 /// Builds the `sph` binary (release) and runs the bench with it.
+#[allow(clippy::too_many_arguments)]
 fn bench(
     scenes: Vec<String>,
     particles: Vec<usize>,
@@ -269,6 +300,7 @@ fn bench(
     repeats: usize,
     work: f64,
     out: PathBuf,
+    set: Vec<String>,
 ) -> ExitCode {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = std::process::Command::new(cargo)
@@ -292,6 +324,7 @@ fn bench(
         repeats,
         work,
         out,
+        set,
         sph,
     };
     match xtask::bench::run(&cfg) {

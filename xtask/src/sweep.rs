@@ -90,6 +90,12 @@ pub struct SweepConfig {
     pub shard: Option<(usize, usize)>,
     /// Runs at once (threads are shared out among them).
     pub jobs: usize,
+    /// With several strategies: `Some(n)` runs the full matrix with the
+    /// first strategy only and checks the others on the first `n` steps of
+    /// every run (each strategy, the first included, runs those `n` steps
+    /// and their end states are compared bit for bit); `None` runs every
+    /// strategy to the end.
+    pub strategy_steps: Option<u64>,
 }
 
 /// One run of the matrix.
@@ -107,6 +113,10 @@ pub struct RunSpec {
     pub scene: Scene,
     /// Hash of the scene: the run's folder name.
     pub key: String,
+    /// A strategy check: the first `strategy_steps` steps of a run, for
+    /// the identity check and the neighbour-search cost, not for the
+    /// study's figures.
+    pub check: bool,
 }
 
 fn fnv1a(text: &str) -> String {
@@ -164,7 +174,17 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
     for &n in &cfg.particles {
         for &walls in &cfg.walls {
             for &visc in &cfg.viscosity {
-                for &strategy in &cfg.neighbors {
+                // Full runs with every strategy, or with the first only
+                // plus a short check run per strategy.
+                let kinds: Vec<(Strategy, bool)> = match cfg.strategy_steps {
+                    Some(_) if cfg.neighbors.len() > 1 => {
+                        std::iter::once((cfg.neighbors[0], false))
+                            .chain(cfg.neighbors.iter().map(|&st| (st, true)))
+                            .collect()
+                    }
+                    _ => cfg.neighbors.iter().map(|&st| (st, false)).collect(),
+                };
+                for (strategy, check) in kinds {
                     let mut s = base.clone();
                     s.resolution = sph_run::scene::Resolution::Particles(n);
                     s.neighbors = strategy;
@@ -186,8 +206,18 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                             format!("--set {}:{field}: {message}", walls.name())
                         })?;
                     }
+                    // At the finest count the compensated α is the fixed
+                    // one (ν_ref is that run's ν): the same run, made once.
+                    let same_as_fixed = visc == ViscModel::Compensated
+                        && n == finest
+                        && matches!(base.viscosity, ViscositySpec::Artificial { .. });
                     s.viscosity = match (visc, base.viscosity) {
                         (ViscModel::Fixed, v @ ViscositySpec::Artificial { .. }) => v,
+                        (ViscModel::Compensated, v @ ViscositySpec::Artificial { .. })
+                            if same_as_fixed =>
+                        {
+                            v
+                        }
                         (ViscModel::Fixed, _) | (ViscModel::Compensated, _) => {
                             ViscositySpec::ArtificialForNu { nu: nu_ref, beta }
                         }
@@ -205,13 +235,24 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                     if channel && base.reference == Reference::None {
                         s.reference = Reference::Poiseuille;
                     }
+                    if check {
+                        let steps = cfg.strategy_steps.expect("check runs have a length");
+                        s.time.max_steps = Some(steps);
+                        s.time.until_settled = false;
+                        s.output.plots = false;
+                    }
                     s.name = format!(
-                        "{}-{}-{}-{}-{}",
+                        "{}-{}-{}-{}-{}{}",
                         base.name,
                         n,
                         walls.name(),
-                        visc.name(),
-                        strategy.name()
+                        if same_as_fixed {
+                            ViscModel::Fixed.name()
+                        } else {
+                            visc.name()
+                        },
+                        strategy.name(),
+                        if check { "-check" } else { "" }
                     );
                     s.validate("<sweep>").map_err(|e| e.to_string())?;
                     let key = fnv1a(&s.to_ron());
@@ -222,6 +263,7 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                         viscosity: visc,
                         scene: s,
                         key,
+                        check,
                     });
                 }
             }
@@ -284,6 +326,10 @@ pub struct RunResult {
     pub wall_time: f64,
     /// Neighbour-search time per step.
     pub neighbor_time_per_step: f64,
+    /// Neighbour-search time per list build.
+    pub neighbor_time_per_build: f64,
+    /// The end state's digest (`summary.json`'s `state_digest`).
+    pub state_digest: String,
     /// Particle-steps per second.
     pub particle_steps_per_second: f64,
     /// Worker threads the run had.
@@ -358,6 +404,9 @@ pub fn read_result(dir: &Path, scene: &Scene) -> Option<RunResult> {
         particles_outside: v["particles_outside"].as_u64().unwrap_or(0),
         wall_time: f(&v, &["wall_time"]),
         neighbor_time_per_step: f(&v, &["phases", "neighbors"]) / steps.max(1) as f64,
+        neighbor_time_per_build: f(&v, &["phases", "neighbors"])
+            / v["list_builds"].as_u64().unwrap_or(0).max(1) as f64,
+        state_digest: v["state_digest"].as_str().unwrap_or("").to_string(),
         particle_steps_per_second: f(&v, &["particle_steps_per_second"]),
         threads: v["threads"].as_u64().unwrap_or(0),
         profile,
@@ -376,6 +425,14 @@ pub fn run(cfg: &SweepConfig, specs: &[RunSpec]) -> Result<usize, String> {
         .map(|(_, s)| s)
         .filter(|s| read_result(&run_dir(&cfg.out, &s.key), &s.scene).is_none())
         .collect();
+    // A run that two cells of the matrix share (the compensated run at the
+    // finest count is the fixed one) is made once.
+    let mut seen = std::collections::HashSet::new();
+    let mut mine: Vec<&RunSpec> = mine.into_iter().filter(|s| seen.insert(&s.key)).collect();
+    // Longest first (full runs by particle count, then the short checks),
+    // so the last runs in flight are short ones and no core idles long at
+    // the end; which run goes where does not change any result.
+    mine.sort_by_key(|s| (s.check, std::cmp::Reverse(s.particles)));
     let total = mine.len();
     println!(
         "sweep: {} runs in the matrix, {} in this slice still to run",
@@ -464,17 +521,18 @@ pub fn collect(specs: &[RunSpec], from: &[PathBuf], out: &Path) -> Result<usize,
         }
     }
     let mut csv = String::from(
-        "particles_requested,particles,neighbors,walls,viscosity,alpha,nu,steps,end_time,stopped_settled,settling_time,peak_velocity,centre_velocity,implied_nu,wall_slip_velocity,l2_error,max_error,max_density_deviation,particles_outside,key,wall_time,settling_wall_time,neighbor_time_per_step,particle_steps_per_second\n",
+        "particles_requested,particles,neighbors,walls,viscosity,run,alpha,nu,steps,end_time,stopped_settled,settling_time,peak_velocity,centre_velocity,implied_nu,wall_slip_velocity,l2_error,max_error,max_density_deviation,particles_outside,state_digest,key,wall_time,settling_wall_time,neighbor_time_per_step,particle_steps_per_second\n",
     );
     for (s, r) in &rows {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{:e},{:e},{},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{:e},{:e},{:e}",
+            "{},{},{},{},{},{},{:e},{:e},{},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{},{:e},{:e},{:e},{:e}",
             s.particles,
             r.particles,
             s.neighbors.name(),
             s.walls.name(),
             s.viscosity.name(),
+            if s.check { "check" } else { "full" },
             r.alpha,
             r.nu,
             r.steps,
@@ -489,6 +547,7 @@ pub fn collect(specs: &[RunSpec], from: &[PathBuf], out: &Path) -> Result<usize,
             r.max_error,
             r.max_density_deviation,
             r.particles_outside,
+            r.state_digest,
             s.key,
             r.wall_time,
             r.settling_wall_time,
@@ -511,7 +570,12 @@ fn svg(dir: &Path, name: &str, r: Result<String, String>) -> Result<(), String> 
 }
 
 /// Plots and `report.md`.
-fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(), String> {
+fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(), String> {
+    // The study's figures use the full runs; the strategy checks feed the
+    // identity check and the neighbour-search cost.
+    let rows: Vec<(&RunSpec, RunResult)> = all.iter().filter(|r| !r.0.check).cloned().collect();
+    let checks: Vec<(&RunSpec, RunResult)> = all.iter().filter(|r| r.0.check).cloned().collect();
+    let rows = &rows[..];
     let first_strategy = rows.first().map(|r| r.0.neighbors);
     let first_walls = rows.first().map(|r| r.0.walls);
     let pick = |v: ViscModel| -> Vec<&(&RunSpec, RunResult)> {
@@ -542,8 +606,21 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
     let _ = writeln!(md, "# Sweep report\n");
     let _ = writeln!(
         md,
-        "{} runs{}, each on {} thread(s) (wall times below are per run). Every run's outputs are under `runs/<key>/`; `runs.csv` has one row per run.\n",
+        "{} runs{}{}, each on {} thread(s) (wall times below are per run). Every run's outputs are under `runs/<key>/`; `runs.csv` has one row per run.\n",
         rows.len(),
+        if checks.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " to the end with the {} strategy and {} strategy checks (the first {} steps of every run with each strategy)",
+                checks
+                    .iter()
+                    .find(|c| Some(c.0.neighbors) == rows.first().map(|r| r.0.neighbors))
+                    .map_or("first", |c| c.0.neighbors.name()),
+                checks.len(),
+                checks.first().map_or(0, |c| c.1.steps)
+            )
+        },
         if missing > 0 {
             format!(" ({missing} of the matrix missing)")
         } else {
@@ -711,7 +788,7 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
                 md,
                 "![]({name})\n\n{}: every run has `ν = {:.3e} m²/s`; the peaks span {:.4e} to {:.4e} m/s, a spread of {:.1}% of the largest (the fixed-α runs spread by the amount above).\n",
                 if v == ViscModel::Compensated {
-                    "Artificial viscosity with `α = 8ν/(h c)` chosen per resolution"
+                    "Artificial viscosity with `α = 8ν/(h c)` chosen per resolution (at the finest count that α is the scene's own, so that run is the fixed-α run, made once)"
                 } else {
                     "Laminar (Morris) viscosity"
                 },
@@ -814,18 +891,20 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
             md.push('\n');
         }
     }
-    // Neighbour search cost.
-    let mut strategies: Vec<Strategy> = rows.iter().map(|r| r.0.neighbors).collect();
+    // Neighbour search cost: from the strategy checks when there are any
+    // (every strategy ran the same steps), else from the full runs.
+    let timed: &[(&RunSpec, RunResult)] = if checks.is_empty() { rows } else { &checks };
+    let mut strategies: Vec<Strategy> = timed.iter().map(|r| r.0.neighbors).collect();
     strategies.sort_by_key(|s| s.name());
     strategies.dedup();
     let nb: Vec<Series> = strategies
         .iter()
         .map(|st| {
-            let mut pts: Vec<(f64, f64)> = rows
+            let mut pts: Vec<(f64, f64)> = timed
                 .iter()
                 .filter(|r| r.0.neighbors == *st && Some(r.0.walls) == first_walls)
-                .filter(|r| r.0.viscosity == rows[0].0.viscosity)
-                .map(|r| (r.1.particles as f64, r.1.neighbor_time_per_step))
+                .filter(|r| r.0.viscosity == timed[0].0.viscosity)
+                .map(|r| (r.1.particles as f64, r.1.neighbor_time_per_build))
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             (st.name().to_string(), pts)
@@ -835,23 +914,41 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
         out,
         "neighbors.svg",
         chart(
-            "Neighbour-search cost per step",
+            "Neighbour-search cost per list build",
             "particles",
-            "neighbour time per step (s)",
+            "time per build (s)",
             &nb,
             true,
             true,
         ),
     )?;
+    let table: Vec<String> = nb
+        .iter()
+        .map(|(name, pts)| {
+            format!(
+                "{name}: {}",
+                pts.iter()
+                    .map(|(n, t)| format!("{:.0} µs at {n}", 1e6 * t))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
+        .collect();
     let _ = writeln!(
         md,
-        "## Neighbour search\n\n![](neighbors.svg)\n\nTime spent building neighbour lists, per step (lists are rebuilt only when a particle has moved half the Verlet skin), for each strategy.\n"
+        "## Neighbour search\n\n![](neighbors.svg)\n\nTime per neighbour-list build (a list is rebuilt only when a particle has moved half the Verlet skin), for each strategy, {}: {}.\n",
+        if checks.is_empty() {
+            "from the full runs"
+        } else {
+            "from the strategy checks, where every strategy ran the same steps"
+        },
+        table.join("; ")
     );
-    // Identity across strategies.
+    // Identity across strategies: pairs of runs that differ only in it.
     let mut checked = 0;
     let mut differ = Vec::new();
-    for (s, r) in rows {
-        for (t, q) in rows {
+    for (s, r) in timed {
+        for (t, q) in timed {
             if s.particles == t.particles
                 && s.walls == t.walls
                 && s.viscosity == t.viscosity
@@ -859,6 +956,7 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
             {
                 checked += 1;
                 let same = r.profile_bytes == q.profile_bytes
+                    && r.state_digest == q.state_digest
                     && r.steps == q.steps
                     && r.peak_velocity.to_bits() == q.peak_velocity.to_bits()
                     && r.settling_time.to_bits() == q.settling_time.to_bits();
@@ -886,7 +984,17 @@ fn report(rows: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<
     } else if differ.is_empty() {
         let _ = writeln!(
             md,
-            "{checked} pairs of runs differing only in the neighbour strategy were compared: every one has a bit-identical final profile, step count, peak velocity and settling time.\n"
+            "{checked} pairs of runs differing only in the neighbour strategy were compared{}: every one has a bit-identical end state (the digest of every particle's position, velocity and density), final profile, step count, peak velocity and settling time.{}\n",
+            if checks.is_empty() {
+                ""
+            } else {
+                " over the strategy checks"
+            },
+            if checks.is_empty() {
+                ""
+            } else {
+                " The full runs were made with the first strategy only (`--strategy-steps full` runs every strategy to the end)."
+            }
         );
     } else {
         let _ = writeln!(

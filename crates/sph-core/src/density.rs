@@ -29,10 +29,13 @@ pub fn summation_at<K: Kernel>(
     m: &[f64],
     i: usize,
 ) -> f64 {
+    let n = x.len();
+    let m = &m[..n];
     let xi = x[i];
     let mut s = m[i] * kernel.w0();
     for &j in list.neighbors(i) {
         let j = j as usize;
+        assert!(j < n, "neighbour index out of range");
         // Pairs beyond the support (a Verlet skin) add exactly zero.
         s += m[j] * kernel.w(domain.min_image(xi - x[j]).length());
     }
@@ -50,11 +53,15 @@ pub fn continuity_at<K: Kernel>(
     m: &[f64],
     i: usize,
 ) -> f64 {
+    // One length for every field: one bounds check per neighbour.
+    let n = x.len();
+    let (v, m) = (&v[..n], &m[..n]);
     let xi = x[i];
     let vi = v[i];
     let mut s = 0.0;
     for &j in list.neighbors(i) {
         let j = j as usize;
+        assert!(j < n, "neighbour index out of range");
         let rij = domain.min_image(xi - x[j]);
         s += m[j] * (vi - v[j]).dot(kernel.grad(rij, rij.length()));
     }

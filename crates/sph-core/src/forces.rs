@@ -68,36 +68,42 @@ pub fn particle_accel<K: Kernel, V: PairViscosity>(
 ) -> DVec2 {
     let h = kernel.h();
     let eps = 0.01 * h * h;
-    let xi = f.x[i];
-    let vi = f.v[i];
-    let rho_i = f.rho[i];
-    let inv_rho_i = f.inv_rho[i];
-    let pri = f.pr2[i];
-    let c_i = f.c[i];
+    // Every field cut to one length, so that the one check `j < n` below
+    // covers all seven gathers (the compiler drops the other six).
+    let n = f.x.len();
+    let (x, v, m, pr2) = (&f.x[..n], &f.v[..n], &f.m[..n], &f.pr2[..n]);
+    let (rho, inv_rho, c) = (&f.rho[..n], &f.inv_rho[..n], &f.c[..n]);
+    let xi = x[i];
+    let vi = v[i];
+    let rho_i = rho[i];
+    let inv_rho_i = inv_rho[i];
+    let pri = pr2[i];
+    let c_i = c[i];
     let mut acc = DVec2::ZERO;
     for &j in list.neighbors(i) {
         let j = j as usize;
-        let rij = domain.min_image(xi - f.x[j]);
+        assert!(j < n, "neighbour index out of range");
+        let rij = domain.min_image(xi - x[j]);
         let r2 = rij.length_squared();
         let r = r2.sqrt();
         // Finite even for coincident particles, where ∂W/∂r = 0.
         let d = 1.0 / (r * (r2 + eps)).max(f64::MIN_POSITIVE);
         let inv_r = (r2 + eps) * d;
         let fij = kernel.dw_dr(r) * inv_r;
-        let m_j = f.m[j];
-        acc -= (m_j * (pri + f.pr2[j]) * fij) * rij;
+        let m_j = m[j];
+        acc -= (m_j * (pri + pr2[j]) * fij) * rij;
         acc += viscosity.accel(&Pair {
             rij,
             r2,
-            vij: vi - f.v[j],
+            vij: vi - v[j],
             f: fij,
             inv_r2e: r * d,
             rho_i,
-            rho_j: f.rho[j],
+            rho_j: rho[j],
             inv_rho_i,
-            inv_rho_j: f.inv_rho[j],
+            inv_rho_j: inv_rho[j],
             c_i,
-            c_j: f.c[j],
+            c_j: c[j],
             m_j,
             h,
         });
@@ -123,26 +129,32 @@ pub fn particle_rates<K: Kernel, V: PairViscosity>(
 ) -> (f64, DVec2) {
     let h = kernel.h();
     let eps = 0.01 * h * h;
-    let xi = f.x[i];
-    let vi = f.v[i];
-    let rho_i = f.rho[i];
-    let inv_rho_i = f.inv_rho[i];
-    let pri = f.pr2[i];
-    let c_i = f.c[i];
+    // Every field cut to one length, so that the one check `j < n` below
+    // covers all seven gathers (the compiler drops the other six).
+    let n = f.x.len();
+    let (x, v, m, pr2) = (&f.x[..n], &f.v[..n], &f.m[..n], &f.pr2[..n]);
+    let (rho, inv_rho, c) = (&f.rho[..n], &f.inv_rho[..n], &f.c[..n]);
+    let xi = x[i];
+    let vi = v[i];
+    let rho_i = rho[i];
+    let inv_rho_i = inv_rho[i];
+    let pri = pr2[i];
+    let c_i = c[i];
     let mut acc = DVec2::ZERO;
     let mut drho = 0.0;
     for &j in list.neighbors(i) {
         let j = j as usize;
-        let rij = domain.min_image(xi - f.x[j]);
+        assert!(j < n, "neighbour index out of range");
+        let rij = domain.min_image(xi - x[j]);
         let r2 = rij.length_squared();
         let r = r2.sqrt();
         let d = 1.0 / (r * (r2 + eps)).max(f64::MIN_POSITIVE);
         let inv_r = (r2 + eps) * d;
         let fij = kernel.dw_dr(r) * inv_r;
-        let m_j = f.m[j];
-        let vij = vi - f.v[j];
+        let m_j = m[j];
+        let vij = vi - v[j];
         drho += m_j * fij * vij.dot(rij);
-        acc -= (m_j * (pri + f.pr2[j]) * fij) * rij;
+        acc -= (m_j * (pri + pr2[j]) * fij) * rij;
         acc += viscosity.accel(&Pair {
             rij,
             r2,
@@ -150,11 +162,11 @@ pub fn particle_rates<K: Kernel, V: PairViscosity>(
             f: fij,
             inv_r2e: r * d,
             rho_i,
-            rho_j: f.rho[j],
+            rho_j: rho[j],
             inv_rho_i,
-            inv_rho_j: f.inv_rho[j],
+            inv_rho_j: inv_rho[j],
             c_i,
-            c_j: f.c[j],
+            c_j: c[j],
             m_j,
             h,
         });

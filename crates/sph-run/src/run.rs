@@ -167,6 +167,13 @@ pub struct Summary {
     pub state_bytes_per_particle: f64,
     /// Mean neighbours per particle at the end.
     pub mean_neighbors: f64,
+    /// Neighbour-list builds over the run (the initial one included: `stale`
+    /// starts true).
+    pub list_builds: u64,
+    /// FNV-1a hash (hex) of the bits of every particle's position,
+    /// velocity and density at the end, in storage order: two runs with
+    /// the same digest ended in the same state bit for bit.
+    pub state_digest: String,
     /// The time-step limits of the last step.
     pub final_limits: TimeStepLimits,
     /// The limit that bound the last step.
@@ -506,6 +513,8 @@ fn run_loop(
         state_bytes_per_particle: sim.state_bytes() as f64 / sim.derived.particles.max(1) as f64,
         max_penetration_dx: sim.max_penetration,
         mean_neighbors: sim.neighbor_list().mean_neighbors(),
+        list_builds: sim.rebuilds,
+        state_digest: sim.state_digest(),
         final_limits: sim.limits,
         final_binding: sim.limits.binding(),
     };

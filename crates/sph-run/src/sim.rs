@@ -1325,6 +1325,27 @@ impl Simulation {
         }
     }
 
+    /// FNV-1a hash (16 hex digits) of the bits of every particle's
+    /// position, velocity and density, in storage order.
+    pub fn state_digest(&self) -> String {
+        let p = &self.particles;
+        let mut h: u64 = 0xcbf29ce484222325;
+        let mut eat = |x: f64| {
+            for b in x.to_bits().to_le_bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x100000001b3);
+            }
+        };
+        for i in 0..p.len() {
+            eat(p.x[i].x);
+            eat(p.x[i].y);
+            eat(p.v[i].x);
+            eat(p.v[i].y);
+            eat(p.rho[i]);
+        }
+        format!("{h:016x}")
+    }
+
     /// The pressures `p(ρ_i)` of the particles' densities, by the equation
     /// of state (15) (the step keeps only `p/ρ²` at its evaluation density).
     pub fn pressures(&self) -> Vec<f64> {
