@@ -96,14 +96,20 @@ pub fn timeseries_csv(samples: &[Sample]) -> String {
 /// `particles.csv`: `id,x,y,vx,vy,rho,p,m`, one row per fluid particle.
 pub fn particles_csv(sim: &Simulation) -> String {
     let p = &sim.particles;
-    let pressure = sim.pressures();
     let mut s = String::with_capacity(p.len() * 120);
     s.push_str("id,x,y,vx,vy,rho,p,m\n");
-    for (i, pi) in pressure.iter().enumerate() {
+    for i in 0..p.len() {
         let _ = writeln!(
             s,
             "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
-            p.id[i], p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i], pi, p.m[i]
+            p.id[i],
+            p.x[i].x,
+            p.x[i].y,
+            p.v[i].x,
+            p.v[i].y,
+            p.rho[i],
+            sim.pressure(i),
+            p.m[i]
         );
     }
     s

@@ -80,15 +80,14 @@ impl Probes {
         let mut sum_u = vec![0.0; self.bins];
         let mut sum_p = vec![0.0; self.bins];
         let mut count = vec![0usize; self.bins];
-        let pressure = sim.pressures();
-        for (i, pi) in pressure.iter().enumerate() {
+        for i in 0..p.len() {
             let x = p.x[i];
             if !self.in_slab(x.x) || x.y < self.y_lo || x.y > self.y_hi {
                 continue;
             }
             let b = (((x.y - self.y_lo) / width) as usize).min(self.bins - 1);
             sum_u[b] += p.v[i].x;
-            sum_p[b] += pi;
+            sum_p[b] += sim.pressure(i);
             count[b] += 1;
         }
         (0..self.bins)

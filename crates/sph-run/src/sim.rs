@@ -1349,11 +1349,14 @@ impl Simulation {
     /// The pressures `p(ρ_i)` of the particles' densities, by the equation
     /// of state (15) (the step keeps only `p/ρ²` at its evaluation density).
     pub fn pressures(&self) -> Vec<f64> {
-        self.particles
-            .rho
-            .iter()
-            .map(|&r| self.eos.state(r).0)
+        (0..self.particles.len())
+            .map(|i| self.pressure(i))
             .collect()
+    }
+
+    /// Particle `i`'s pressure `p(ρ_i)` (see [`Self::pressures`]).
+    pub fn pressure(&self, i: usize) -> f64 {
+        self.eos.state(self.particles.rho[i]).0
     }
 
     fn first_non_finite(&self) -> StepError {
