@@ -66,58 +66,19 @@ pub fn particle_accel<K: Kernel, V: PairViscosity>(
     f: &Fields<'_>,
     i: usize,
 ) -> DVec2 {
-    let h = kernel.h();
-    let eps = 0.01 * h * h;
-    // Every field cut to one length, so that the one check `j < n` below
-    // covers all seven gathers (the compiler drops the other six).
-    let n = f.x.len();
-    let (x, v, m, pr2) = (&f.x[..n], &f.v[..n], &f.m[..n], &f.pr2[..n]);
-    let (rho, inv_rho, c) = (&f.rho[..n], &f.inv_rho[..n], &f.c[..n]);
-    let xi = x[i];
-    let vi = v[i];
-    let rho_i = rho[i];
-    let inv_rho_i = inv_rho[i];
-    let pri = pr2[i];
-    let c_i = c[i];
-    let mut acc = DVec2::ZERO;
-    for &j in list.neighbors(i) {
-        let j = j as usize;
-        assert!(j < n, "neighbour index out of range");
-        let rij = domain.min_image(xi - x[j]);
-        let r2 = rij.length_squared();
-        let r = r2.sqrt();
-        // Finite even for coincident particles, where ∂W/∂r = 0.
-        let d = 1.0 / (r * (r2 + eps)).max(f64::MIN_POSITIVE);
-        let inv_r = (r2 + eps) * d;
-        let fij = kernel.dw_dr(r) * inv_r;
-        let m_j = m[j];
-        acc -= (m_j * (pri + pr2[j]) * fij) * rij;
-        acc += viscosity.accel(&Pair {
-            rij,
-            r2,
-            vij: vi - v[j],
-            f: fij,
-            inv_r2e: r * d,
-            rho_i,
-            rho_j: rho[j],
-            inv_rho_i,
-            inv_rho_j: inv_rho[j],
-            c_i,
-            c_j: c[j],
-            m_j,
-            h,
-        });
-    }
-    acc
+    // The continuity half of the shared loop is dead here and compiled away.
+    particle_rates(kernel, viscosity, list, domain, f, i).1
 }
 
 /// Both neighbour sums of a continuity-density step for particle `i`, from
 /// one pass over its neighbours: the continuity rate
 /// `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) and the momentum sum of
 /// [`particle_accel`] (13). Each pair's geometry (minimum image, `r`,
-/// `∇W`) is computed once and serves both; the sums are the ones the two
-/// separate functions give, up to rounding (`1/r` is taken as in
-/// [`particle_accel`]).
+/// `∇W`) is computed once and serves both (one square root and one
+/// division per pair, as [`particle_accel`] describes); the momentum sum is
+/// [`particle_accel`]'s bit for bit, the continuity sum
+/// [`crate::density::continuity_at`]'s up to rounding (`1/r` is taken by
+/// multiplication here).
 #[inline(always)]
 pub fn particle_rates<K: Kernel, V: PairViscosity>(
     kernel: &K,
