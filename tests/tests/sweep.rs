@@ -50,6 +50,14 @@ fn shards_plus_collect_equal_one_sweep() {
     );
     // Resumable: everything is there, nothing runs again.
     assert_eq!(sweep::run(&cfg, &specs).unwrap(), 0);
+    // A run made by other code (another source hash) is not taken for
+    // this code's: it runs again.
+    let summary = whole.join("runs").join(&specs[0].key).join("summary.json");
+    let text = std::fs::read_to_string(&summary).unwrap();
+    let stale = text.replace(sph_run::SOURCE_HASH, "0000000000000000");
+    assert_ne!(stale, text);
+    std::fs::write(&summary, stale).unwrap();
+    assert_eq!(sweep::run(&cfg, &specs).unwrap(), 1);
 
     let (a, b, merged) = (root.join("a"), root.join("b"), root.join("merged"));
     for (k, dir) in [(0, &a), (1, &b)] {

@@ -2,8 +2,9 @@
 //! neighbour strategies, wall models and viscosity models.
 //!
 //! Each run is a resolved scene; its output folder is named by a hash of
-//! that scene, so a run whose `summary.json` exists (it is written last)
-//! for the same scene is not run again: an interrupted sweep loses only the
+//! that scene and of the code that runs it ([`sph_run::SOURCE_HASH`]), so a
+//! run whose `summary.json` exists (it is written last) for the same scene
+//! and code is not run again, and a code change re-runs everything: an interrupted sweep loses only the
 //! runs in flight, and `--shard i/n` slices can run anywhere and be merged
 //! by `collect`.
 
@@ -255,7 +256,8 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                         if check { "-check" } else { "" }
                     );
                     s.validate("<sweep>").map_err(|e| e.to_string())?;
-                    let key = fnv1a(&s.to_ron());
+                    // Keyed by the scene and the code that runs it.
+                    let key = fnv1a(&format!("{}\n{}", s.to_ron(), sph_run::SOURCE_HASH));
                     specs.push(RunSpec {
                         particles: n,
                         neighbors: strategy,
@@ -374,7 +376,10 @@ pub fn read_result(dir: &Path, scene: &Scene) -> Option<RunResult> {
     let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
     let v: serde_json::Value = serde_json::from_str(&text).ok()?;
     let s: Scene = serde_json::from_value(v.get("scene")?.clone()).ok()?;
-    if &s != scene || v.get("status")?.as_str()? != "completed" {
+    if &s != scene
+        || v.get("status")?.as_str()? != "completed"
+        || v.get("source_hash")?.as_str()? != sph_run::SOURCE_HASH
+    {
         return None;
     }
     let (profile, profile_bytes) = read_csv2(&dir.join("profile.csv"));

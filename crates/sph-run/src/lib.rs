@@ -19,6 +19,12 @@ pub mod sim;
 pub mod validate;
 
 pub use run::{RunError, RunOptions, Summary, resume, run};
+
+/// A hash of the source of the crates that decide a run's result and of
+/// `Cargo.lock` (see `build.rs`): written into every `summary.json`, and
+/// part of the key under which `cargo xtask sweep` keeps finished runs, so
+/// a code change re-runs them.
+pub const SOURCE_HASH: &str = env!("SPH_SOURCE_HASH");
 pub use scene::{Scene, SceneError};
 pub use sim::Simulation;
 

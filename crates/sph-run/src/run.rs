@@ -167,6 +167,8 @@ pub struct Summary {
     pub state_bytes_per_particle: f64,
     /// Mean neighbours per particle at the end.
     pub mean_neighbors: f64,
+    /// [`crate::SOURCE_HASH`] of the program that made the run.
+    pub source_hash: String,
     /// Neighbour-list builds over the run (the initial one included: `stale`
     /// starts true).
     pub list_builds: u64,
@@ -513,6 +515,7 @@ fn run_loop(
         state_bytes_per_particle: sim.state_bytes() as f64 / sim.derived.particles.max(1) as f64,
         max_penetration_dx: sim.max_penetration,
         mean_neighbors: sim.neighbor_list().mean_neighbors(),
+        source_hash: crate::SOURCE_HASH.to_string(),
         list_builds: sim.rebuilds,
         state_digest: sim.state_digest(),
         final_limits: sim.limits,
