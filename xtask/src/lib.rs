@@ -3,7 +3,7 @@
 //! - [`sweep`]: the paper's study over particle counts, crossed with
 //!   neighbour strategies, wall models and viscosity models; resumable,
 //!   shardable, with a report.
-//! - [`bench`]: throughput, phase times and memory of the step loop.
+//! - [`bench`](mod@bench): throughput, phase times and memory of the step loop.
 //! - [`stress`]: deliberately hard runs and the stable region.
 //! - [`timestep`]: the transient error of each viscous scheme against the
 //!   time step, and its observed order.

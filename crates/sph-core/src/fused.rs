@@ -272,8 +272,8 @@ where
 /// Pass 2, continuity mode under [`crate::integrate::Integrator::Verlet`]:
 /// `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) at the predicted
 /// velocities, plus the wall model's share `wall`, the second density
-/// half-kick `ρ_i += half · dρ_i/dt` (so `ρ^{n+1}` is the Verlet position
-/// update `ρ^n + dt dρ^n/dt + dt²/2 d²ρ/dt²`), then Tait (15)–(16): `c_i`,
+/// half-kick `ρ_i += half · dρ_i/dt` (the density kicked like a position),
+/// then Tait (15)–(16): `c_i`,
 /// `1/ρ_i` and `P_i = p_i/ρ_i²` for the force pass, which needs every
 /// neighbour's new density first.
 #[allow(clippy::too_many_arguments)]

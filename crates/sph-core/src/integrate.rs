@@ -1,4 +1,5 @@
-//! Kick-drift-kick leapfrog (velocity Verlet), symplectic and second order.
+//! Kick-drift-kick leapfrog (velocity Verlet): symplectic in positions and
+//! velocities, second order.
 //!
 //! One step of size `dt`, with `a_n` known:
 //! 1. kick: `v ← v + (dt/2) a_n` (and `ρ ← ρ + (dt/2) (dρ/dt)_n` in
@@ -18,18 +19,23 @@ use sph_neighbors::Domain;
 /// velocity (summation density (8) has only the Verlet form: the density
 /// follows from the positions).
 ///
-/// On the linear acoustic system `dρ/dt = D v`, `dv/dt = B ρ`, with
-/// `z = ω dt` for the fastest acoustic mode:
-/// - [`Integrator::Verlet`] treats `ρ` as a position: `ρ^{n+1} = ρ^n +
-///   dt D v^n + dt²/2 D B ρ^n` exactly as velocity Verlet moves `x`; its
-///   amplification matrix has determinant 1 (no growth, no damping) for
-///   `z < 2`. The force needs every neighbour's new density, so a step makes
-///   two passes over the neighbour pairs (continuity, then forces).
+/// Both are second order. On the undamped linear acoustic system
+/// `dρ/dt = D v`, `dv/dt = B ρ`, with `z = ω dt` for an acoustic mode:
+/// - [`Integrator::Verlet`] kicks and drifts the density like a position
+///   (`ρ^{n+1} = ρ^{n+½} + dt/2 D v*`, the force then taken at `ρ^{n+1}`),
+///   so the force needs every neighbour's new density and a step makes two
+///   passes over the neighbour pairs (continuity, then forces). Its first
+///   half-kick uses the rate of the previous evaluation (at that step's
+///   predicted velocity), not one at `v^n` as textbook velocity Verlet
+///   would, so it is not exactly neutral: the growth factor per step is
+///   1.0005 at `z = 0.25`, 1.009 at 0.5, 1.14 at 1 (computed from the
+///   step's amplification matrix), which the viscosity damps.
 /// - [`Integrator::Heun`] evaluates both rates at the predicted state
-///   `(x^{n+1}, v*, ρ*)`, `ρ* = ρ^n + dt dρ^n/dt` like `v*`, and closes with
-///   the trapezoidal rule: Heun's method on the acoustic system, second
-///   order, one pass over the pairs per step, but with determinant
-///   `1 + z⁴/4` (acoustic modes grow unless the viscosity damps them).
+///   `(x^{n+1}, v*, ρ*)`, `ρ* = ρ^{n+½} + dt/2 dρ^n/dt` like `v*`, and
+///   closes with the trapezoidal rule: Heun's method on the acoustic
+///   system, one pass over the pairs per step, growth factor 1.0011 at
+///   `z = 0.25`, 1.027 at 0.5, 1.52 at 1: two to four times Verlet's
+///   growth rate, so its margin above the step rule is smaller.
 ///   Measured (`cargo xtask stress`): the same density noise as Verlet at
 ///   the step rule, 5–40× more at twice the rule, where the dam break fails.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]

@@ -40,7 +40,7 @@ enum Command {
     Run {
         #[command(flatten)]
         scene: SceneArgs,
-        /// Output folder (default: out/<scene name>/).
+        /// Output folder (default: `out/<scene name>/`).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worker threads (default: all cores).
