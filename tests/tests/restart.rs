@@ -48,7 +48,15 @@ fn resumed_couette_with_moving_wall_particles_is_bit_identical() {
 #[test]
 fn resumed_run_is_bit_identical() {
     // The tube (walls, friction, continuity density) with VTK frames, so
-    // every piece of state a run carries is exercised.
+    // every piece of state a run carries is exercised; under both
+    // continuity integrators (Heun carries its last rate across steps too).
+    for integrator in ["verlet", "heun"] {
+        resumed_tube_is_bit_identical(integrator);
+    }
+}
+
+fn resumed_tube_is_bit_identical(integrator: &str) {
+    let set = format!("integrator={integrator}");
     let scene = case(
         "tube",
         &[
@@ -56,11 +64,12 @@ fn resumed_run_is_bit_identical() {
             "time.end=0.03",
             "time.until_settled=false",
             "output.vtk_interval=0.01",
+            &set,
         ],
     );
-    let whole = temp_dir("whole");
+    let whole = temp_dir(&format!("whole-{integrator}"));
     let a = sph_run::run(&scene, &opts(&whole)).unwrap();
-    let piece = temp_dir("piece");
+    let piece = temp_dir(&format!("piece-{integrator}"));
     let mut o = opts(&piece);
     o.stop_at = Some(0.0123);
     o.checkpoint_every = Some(0.005);
@@ -71,6 +80,7 @@ fn resumed_run_is_bit_identical() {
     assert_eq!(b.status, "completed");
     assert_eq!(a.steps, b.steps);
     assert_eq!(a.end_time.to_bits(), b.end_time.to_bits());
+    assert_eq!(a.state_digest, b.state_digest, "{integrator}");
     for f in [
         "particles.csv",
         "profile.csv",
@@ -81,7 +91,7 @@ fn resumed_run_is_bit_identical() {
     ] {
         let x = std::fs::read(whole.join(f)).unwrap();
         let y = std::fs::read(piece.join(f)).unwrap();
-        assert!(x == y, "{f} differs after resuming");
+        assert!(x == y, "{integrator}: {f} differs after resuming");
     }
     // A damaged checkpoint is refused, not half-used.
     let path = piece.join("checkpoint.bin");
