@@ -1,24 +1,59 @@
 //! The paper's tube end to end: the profile is a parabola, symmetric about
 //! the centreline, and nothing leaks through the walls.
 
+use sph_run::probes::fit_parabola;
 use sph_tests::{case, run};
+
+/// `(y, u_mean)` of each bin of a `profile.csv`.
+fn read_profile(path: &std::path::Path) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(path).expect("profile.csv");
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let mut f = l.split(',').map(|v| v.parse::<f64>().expect("a number"));
+            (f.next().expect("y"), f.next().expect("u"))
+        })
+        .collect()
+}
 
 #[test]
 fn short_tube_run_gives_a_symmetric_parabola() {
-    // 700 particles until the centre velocity settles; the whole periodic
-    // length is the slab. (At 300 particles, 12 rows, the rows stuck to the
-    // walls by friction make the binned profile a parabola plus a thin wall
-    // layer, and the quadratic explains 98.98% of it; from about 500
-    // particles on it explains more than 99%.)
+    // 700 particles (19 rows) until the centre velocity settles; the whole
+    // periodic length is the slab.
     let scene = case("tube", &["resolution.particles=700"]);
     let (s, out) = run(&scene, "tube");
     assert_eq!(s.status, "completed");
     assert!(s.stopped_settled, "the tube settles well before 1.5 s");
     let fit = s.profile_fit.expect("a profile");
-    // The paper's qualitative result: a parabola. A quadratic explains
-    // > 99% of the variance of the binned profile (noise of ~25 particles
-    // a bin leaves about 0.5% unexplained at this resolution).
-    assert!(fit.r_squared > 0.99, "R² = {}", fit.r_squared);
+    // The paper's qualitative result is a parabola, with penalty walls
+    // whose Coulomb friction holds the row next to each wall: the binned
+    // profile is a parabola over the interior bins plus one stuck bin at
+    // each wall, where the liquid slips over the held row. So the two parts
+    // are checked apart. (A quadratic through all the bins, the summary's
+    // fit, explains 98.9–99.4% of the variance from 600 to 1,000
+    // particles: the stuck bins' jump, not noise, is most of the rest.)
+    let bins = read_profile(&out.join("profile.csv"));
+    let peak = bins.iter().map(|b| b.1).fold(0.0, f64::max);
+    for wall_bin in [bins[0], bins[bins.len() - 1]] {
+        // Held: measured 0.13–0.23% of the peak from 600 to 1,000 particles.
+        assert!(
+            wall_bin.1.abs() < 0.01 * peak,
+            "the wall bin at y = {} moves at {} of the peak {peak}",
+            wall_bin.0,
+            wall_bin.1 / peak
+        );
+    }
+    // The interior is a parabola: a quadratic explains > 99% of its
+    // variance (measured 99.43–99.81% from 600 to 1,000 particles; bin
+    // means of ~37 particles fluctuate by 2–3% of the peak, which alone
+    // leaves a few tenths of a percent unexplained).
+    let (_, r2) = fit_parabola(&bins[1..bins.len() - 1]).expect("a fit");
+    assert!(r2 > 0.99, "interior R² = {r2}");
+    assert!(
+        fit.r_squared > 0.98,
+        "a quadratic through every bin explains only {}",
+        fit.r_squared
+    );
     // Symmetric about the centreline: mirrored bins agree to 5% of the peak
     // (bin means of ~25 particles fluctuate by 2–3%) and the vertex sits
     // within 2% of the width from the centre.

@@ -68,6 +68,43 @@ pub fn continuity_at<K: Kernel>(
     s
 }
 
+/// The continuity sum (10) for one particle at the half step of a
+/// kick-drift-kick step: `Σ_j m_j (v_i − v_j)·∇_i W(r_ij)` with the
+/// half-step velocities `v = v^{n+½}` and the half-step separations
+/// `r_ij = x_i − x_j − half (v_i − v_j)` (minimum image), where `x` holds
+/// the positions at the end of the step, `x^{n+1} = x^n + 2 half v^{n+½}`.
+///
+/// Drifting the density with this rate, `ρ^{n+1} = ρ^n + 2 half · dρ/dt`,
+/// is the midpoint rule: the density moves with the positions, both from
+/// the same half-step velocities, which makes the step the textbook
+/// (neutral) velocity Verlet on the linearised acoustic system.
+#[inline(always)]
+pub fn continuity_midpoint_at<K: Kernel>(
+    kernel: &K,
+    list: &NeighborList,
+    domain: &Domain,
+    x: &[DVec2],
+    v: &[DVec2],
+    m: &[f64],
+    half: f64,
+    i: usize,
+) -> f64 {
+    // One length for every field: one bounds check per neighbour.
+    let n = x.len();
+    let (v, m) = (&v[..n], &m[..n]);
+    let xi = x[i];
+    let vi = v[i];
+    let mut s = 0.0;
+    for &j in list.neighbors(i) {
+        let j = j as usize;
+        assert!(j < n, "neighbour index out of range");
+        let vij = vi - v[j];
+        let rij = domain.min_image(xi - x[j] - half * vij);
+        s += m[j] * vij.dot(kernel.grad(rij, rij.length()));
+    }
+    s
+}
+
 /// Continuity equation (10): `dρ_i/dt = Σ_j m_j (v_i − v_j) · ∇_i W_ij`.
 pub fn continuity_rate<K: Kernel>(
     kernel: &K,

@@ -37,7 +37,7 @@
 //! logical ands, so results are bit-identical on any thread count. Every
 //! pass also reports whether what it wrote is finite.
 
-use crate::density::{continuity_at, summation_at};
+use crate::density::{continuity_midpoint_at, summation_at};
 use crate::forces::{Fields, particle_accel, particle_rates};
 use crate::viscosity::PairViscosity;
 use crate::walls::WallTerm;
@@ -270,12 +270,14 @@ where
 }
 
 /// Pass 2, continuity mode under [`crate::integrate::Integrator::Verlet`]:
-/// `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) at the predicted
-/// velocities, plus the wall model's share `wall`, the second density
-/// half-kick `ρ_i += half · dρ_i/dt` (the density kicked like a position),
-/// then Tait (15)–(16): `c_i`,
-/// `1/ρ_i` and `P_i = p_i/ρ_i²` for the force pass, which needs every
-/// neighbour's new density first.
+/// `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (10) at the half step
+/// ([`crate::density::continuity_midpoint_at`]: velocities
+/// `v_half = v^{n+½}`, separations `x^{n+1} − half v^{n+½}`), plus the wall
+/// model's share `wall` at `v_half`, the density drift by the midpoint rule
+/// `ρ_i += 2 half · dρ_i/dt` (the density drifts with the positions, from
+/// the same velocities), then Tait (15)–(16): `c_i`, `1/ρ_i` and
+/// `P_i = p_i/ρ_i²` for the force pass, which needs every neighbour's new
+/// density first.
 #[allow(clippy::too_many_arguments)]
 pub fn continuity_and_pressure<K: Kernel, W: WallTerm>(
     kernel: &K,
@@ -283,7 +285,7 @@ pub fn continuity_and_pressure<K: Kernel, W: WallTerm>(
     list: &NeighborList,
     domain: &Domain,
     x: &[DVec2],
-    v_eval: &[DVec2],
+    v_half: &[DVec2],
     m: &[f64],
     eos: &Tait,
     half: f64,
@@ -303,10 +305,10 @@ pub fn continuity_and_pressure<K: Kernel, W: WallTerm>(
         DensityMaxima::START,
         DensityMaxima::merge,
         |i, dr, r, ci, ir, pri| {
-            let s =
-                continuity_at(kernel, list, domain, x, v_eval, m, i) + wall.continuity(i, v_eval);
+            let s = continuity_midpoint_at(kernel, list, domain, x, v_half, m, half, i)
+                + wall.continuity(i, v_half);
             *dr = s;
-            *r += half * s;
+            *r += 2.0 * half * s;
             pressure_state(eos, inv_rho0, *r, ci, ir, pri)
         },
     )

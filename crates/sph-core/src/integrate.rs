@@ -2,13 +2,14 @@
 //! velocities, second order.
 //!
 //! One step of size `dt`, with `a_n` known:
-//! 1. kick: `v ← v + (dt/2) a_n` (and `ρ ← ρ + (dt/2) (dρ/dt)_n` in
-//!    continuity mode);
-//! 2. drift: `x ← x + dt v`, wrapped into the periodic domain;
+//! 1. kick: `v ← v + (dt/2) a_n`, giving `v^{n+½}`;
+//! 2. drift: `x ← x + dt v`, wrapped into the periodic domain (and, in
+//!    continuity mode under [`Integrator::Verlet`], `ρ ← ρ + dt (dρ/dt)`
+//!    with the rate at the half step, `(x^{n+½}, v^{n+½})`);
 //! 3. predict the end-of-step velocity for the velocity-dependent forces,
 //!    `v* = v + (dt/2) a_n`, which keeps viscous terms second order;
-//! 4. forces at `(x_{n+1}, v*)` give `a_{n+1}`;
-//! 5. kick: `v ← v + (dt/2) a_{n+1}` (and the density likewise).
+//! 4. forces at `(x_{n+1}, v*, ρ_{n+1})` give `a_{n+1}`;
+//! 5. kick: `v ← v + (dt/2) a_{n+1}`.
 
 use crate::par;
 use glam::DVec2;
@@ -21,27 +22,34 @@ use sph_neighbors::Domain;
 ///
 /// Both are second order. On the undamped linear acoustic system
 /// `dρ/dt = D v`, `dv/dt = B ρ`, with `z = ω dt` for an acoustic mode:
-/// - [`Integrator::Verlet`] kicks and drifts the density like a position
-///   (`ρ^{n+1} = ρ^{n+½} + dt/2 D v*`, the force then taken at `ρ^{n+1}`),
-///   so the force needs every neighbour's new density and a step makes two
-///   passes over the neighbour pairs (continuity, then forces). Its first
-///   half-kick uses the rate of the previous evaluation (at that step's
-///   predicted velocity), not one at `v^n` as textbook velocity Verlet
-///   would, so it is not exactly neutral: the growth factor per step is
-///   1.0005 at `z = 0.25`, 1.009 at 0.5, 1.14 at 1 (computed from the
-///   step's amplification matrix), which the viscosity damps.
+/// - [`Integrator::Verlet`] drifts the density with the positions by the
+///   midpoint rule, `ρ^{n+1} = ρ^n + dt D(x^{n+½}, v^{n+½})` (the half-step
+///   separations `x^{n+1} − dt/2 v^{n+½}` are formed pair by pair, so no
+///   extra state is kept), and the force is then taken at `ρ^{n+1}`. On the
+///   acoustic system this is textbook Störmer–Verlet: the amplification
+///   matrix has determinant 1 and the modes are undamped and unamplified
+///   (growth factor exactly 1) for `z < 2`. The force needs every
+///   neighbour's new density, so a step makes two passes over the
+///   neighbour pairs (continuity, then forces).
 /// - [`Integrator::Heun`] evaluates both rates at the predicted state
 ///   `(x^{n+1}, v*, ρ*)`, `ρ* = ρ^{n+½} + dt/2 dρ^n/dt` like `v*`, and
 ///   closes with the trapezoidal rule: Heun's method on the acoustic
 ///   system, one pass over the pairs per step, growth factor 1.0011 at
-///   `z = 0.25`, 1.027 at 0.5, 1.52 at 1: two to four times Verlet's
-///   growth rate, so its margin above the step rule is smaller.
-///   Measured (`cargo xtask stress`): the same density noise as Verlet at
-///   the step rule, 5–40× more at twice the rule, where the dam break fails.
+///   `z = 0.25`, 1.027 at 0.5, 1.52 at 1 (from the step's amplification
+///   matrix), which only the viscosity holds back, so its margin above the
+///   step rule is smaller. Measured (`cargo xtask stress`): the same density
+///   noise as Verlet at the step rule, far more at larger steps.
+///
+/// (Before 2026-12-15 the Verlet form kicked the density like a velocity,
+/// `ρ^{n+½} = ρ^n + dt/2 dρ^{n}/dt` with the previous evaluation's rate at
+/// that step's predicted velocity: growth 1.0005 / 1.009 / 1.14 per step at
+/// `z` = 0.25 / 0.5 / 1, unstable at four times the step rule in the stress
+/// study, where the midpoint form is stable.)
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Integrator {
-    /// Velocity Verlet with the density as a position (two pair passes).
+    /// Velocity Verlet with the density drifted with the positions by the
+    /// midpoint rule (two pair passes).
     #[default]
     Verlet,
     /// Rates at the predicted state, trapezoidal closing kicks (one pair

@@ -707,7 +707,10 @@ impl Simulation {
             &p.a,
             &p.drho,
             &self.x_ref,
-            self.scene.density == DensityMode::Continuity,
+            // Verlet drifts the density in the continuity pass (midpoint
+            // rule); Heun kicks it like the velocity.
+            self.scene.density == DensityMode::Continuity
+                && self.scene.integrator == Integrator::Heun,
             dt,
             &self.domain,
         );
@@ -864,7 +867,7 @@ impl Simulation {
         let dm = {
             let Particles {
                 x,
-                v_eval,
+                v,
                 m,
                 rho,
                 rho_eval,
@@ -874,7 +877,8 @@ impl Simulation {
                 pr2,
                 ..
             } = &mut self.particles;
-            let (x, v_eval, m) = (&*x, &*v_eval, &*m);
+            // `v` is `v^{n+½}` here: the closing kick comes in the force pass.
+            let (x, v_half, m) = (&*x, &*v, &*m);
             match self.scene.density {
                 DensityMode::Continuity if one_pass => {
                     fused::predicted_pressure(rho, drho, &self.eos, half, rho_eval, c, inv_rho, pr2)
@@ -887,7 +891,7 @@ impl Simulation {
                             &self.list,
                             &self.domain,
                             x,
-                            v_eval,
+                            v_half,
                             m,
                             &self.eos,
                             half,
