@@ -79,6 +79,7 @@ pub fn continuity_at<K: Kernel>(
 /// the same half-step velocities, which makes the step the textbook
 /// (neutral) velocity Verlet on the linearised acoustic system.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub fn continuity_midpoint_at<K: Kernel>(
     kernel: &K,
     list: &NeighborList,
