@@ -15,7 +15,9 @@
 //!    per-particle force such as wall contact, and the closing kick.
 //!
 //! With continuity density (10) under [`crate::integrate::Integrator::Verlet`]
-//! the same three passes run, pass 2 being [`continuity_and_pressure`].
+//! the same three passes run, pass 2 being [`continuity_and_pressure`]
+//! (the density drifted by the midpoint rule, from the half-step velocities
+//! and separations).
 //! Under [`crate::integrate::Integrator::Heun`] the density is predicted to
 //! the end of the step like the velocity (`ρ* = ρ^{n+½} + dt/2 dρ^n/dt`,
 //! the counterpart of `v* = v^{n+½} + dt/2 a^n`) and one neighbour pass
@@ -103,7 +105,9 @@ impl ForceMaxima {
 }
 
 /// Pass 1 of a step of size `dt`: `v += dt/2 a`, (`ρ += dt/2 dρ/dt` when
-/// `continuity`), `x = wrap(x + dt v)`, `v_eval = v + dt/2 a`. Returns the
+/// `kick_density`: continuity density under
+/// [`crate::integrate::Integrator::Heun`]; Verlet drifts the density in
+/// [`continuity_and_pressure`] instead), `x = wrap(x + dt v)`, `v_eval = v + dt/2 a`. Returns the
 /// the largest squared minimum-image displacement from `x_ref` (the
 /// positions at the last neighbour-list build), the farthest any particle
 /// lies outside the domain along an open axis (0 when none does), and
@@ -117,7 +121,7 @@ pub fn begin_step(
     a: &[DVec2],
     drho: &[f64],
     x_ref: &[DVec2],
-    continuity: bool,
+    kick_density: bool,
     dt: f64,
     domain: &Domain,
 ) -> (f64, f64, bool) {
@@ -132,7 +136,7 @@ pub fn begin_step(
         |i, x, v, ve, r| {
             let ai = a[i];
             *v += half * ai;
-            if continuity {
+            if kick_density {
                 *r += half * drho[i];
             }
             *x = domain.wrap(*x + dt * *v);

@@ -19,10 +19,11 @@ pub struct Particles {
     pub rho: Vec<f64>,
     /// Density rates `dρ_i/dt` (continuity mode).
     pub drho: Vec<f64>,
-    /// Densities at which the pair sums are evaluated: in continuity mode
-    /// predicted to the end of the step by the integrator, like
-    /// [`Self::v_eval`] (`ρ_i + dt/2 dρ_i/dt` after the first half-kick);
-    /// unused by summation density (kg/m³).
+    /// Densities at which the force pass is evaluated (kg/m³): under
+    /// [`crate::integrate::Integrator::Heun`] predicted to the end of the
+    /// step like [`Self::v_eval`] (`ρ_i + dt/2 dρ_i/dt` after the first
+    /// half-kick); under Verlet and with summation density the end-of-step
+    /// density itself, a copy of [`Self::rho`].
     pub rho_eval: Vec<f64>,
     /// Local sound speeds `c_i = sqrt(dp/dρ)` at the evaluation density
     /// (m/s).
