@@ -31,6 +31,7 @@ pub fn summation_at<K: Kernel>(
 ) -> f64 {
     let n = x.len();
     let m = &m[..n];
+    let domain = domain.image();
     let xi = x[i];
     let mut s = m[i] * kernel.w0();
     for &j in list.neighbors(i) {
@@ -56,6 +57,7 @@ pub fn continuity_at<K: Kernel>(
     // One length for every field: one bounds check per neighbour.
     let n = x.len();
     let (v, m) = (&v[..n], &m[..n]);
+    let domain = domain.image();
     let xi = x[i];
     let vi = v[i];
     let mut s = 0.0;
@@ -93,6 +95,7 @@ pub fn continuity_midpoint_at<K: Kernel>(
     // One length for every field: one bounds check per neighbour.
     let n = x.len();
     let (v, m) = (&v[..n], &m[..n]);
+    let domain = domain.image();
     let xi = x[i];
     let vi = v[i];
     let mut s = 0.0;
@@ -134,6 +137,7 @@ pub fn kernel_sum<K: Kernel>(
 ) {
     let w0 = kernel.w0();
     par::for_each_mut(out, |i, o| {
+        let domain = domain.image();
         let xi = x[i];
         let mut s = m[i] / rho[i] * w0;
         for &j in list.neighbors(i) {

@@ -95,6 +95,7 @@ pub fn particle_rates<K: Kernel, V: PairViscosity>(
     let n = f.x.len();
     let (x, v, m, pr2) = (&f.x[..n], &f.v[..n], &f.m[..n], &f.pr2[..n]);
     let (rho, inv_rho, c) = (&f.rho[..n], &f.inv_rho[..n], &f.c[..n]);
+    let domain = domain.image();
     let xi = x[i];
     let vi = v[i];
     let rho_i = rho[i];

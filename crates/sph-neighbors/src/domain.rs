@@ -28,6 +28,28 @@ impl Domain {
         self.max - self.min
     }
 
+    /// The minimum-image map of this domain as a small value for hot loops
+    /// ([`MinImage::min_image`] gives [`Self::min_image`]'s result bit for
+    /// bit, from two numbers per axis held in registers instead of the
+    /// domain's corners and flags read back per pair).
+    #[inline]
+    pub fn image(&self) -> MinImage {
+        let l = self.lengths();
+        let axis = |periodic: bool, l: f64| {
+            if periodic {
+                (0.5 * l, l)
+            } else {
+                (f64::INFINITY, 0.0)
+            }
+        };
+        let (hx, lx) = axis(self.periodic[0], l.x);
+        let (hy, ly) = axis(self.periodic[1], l.y);
+        MinImage {
+            half: DVec2::new(hx, hy),
+            period: DVec2::new(lx, ly),
+        }
+    }
+
     /// Minimum-image separation: `d` shifted by whole periods along periodic
     /// axes into `[−L/2, L/2]`. Valid for `|d| < 1.5 L`, which holds for the
     /// difference of two wrapped positions.
@@ -81,6 +103,33 @@ impl Domain {
     }
 }
 
+/// [`Domain::min_image`] precomputed for the pair loops: half a period and
+/// the period per axis (`∞` and 0 along an axis that is not periodic, where
+/// the shift never applies).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinImage {
+    half: DVec2,
+    period: DVec2,
+}
+
+impl MinImage {
+    /// Minimum-image separation, as [`Domain::min_image`].
+    #[inline(always)]
+    pub fn min_image(&self, mut d: DVec2) -> DVec2 {
+        if d.x > self.half.x {
+            d.x -= self.period.x;
+        } else if d.x < -self.half.x {
+            d.x += self.period.x;
+        }
+        if d.y > self.half.y {
+            d.y -= self.period.y;
+        } else if d.y < -self.half.y {
+            d.y += self.period.y;
+        }
+        d
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -89,6 +138,15 @@ mod tests {
     fn min_image_and_wrap() {
         let d = Domain::new(DVec2::ZERO, DVec2::new(2.0, 1.0), [true, false]);
         assert_eq!(d.min_image(DVec2::new(1.5, 0.7)), DVec2::new(-0.5, 0.7));
+        let img = d.image();
+        for v in [
+            DVec2::new(1.5, 0.7),
+            DVec2::new(-1.5, -0.7),
+            DVec2::new(0.3, -2.9),
+            DVec2::new(-0.99, 0.0),
+        ] {
+            assert_eq!(img.min_image(v), d.min_image(v));
+        }
         assert_eq!(d.min_image(DVec2::new(-1.5, -0.7)), DVec2::new(0.5, -0.7));
         assert_eq!(d.wrap(DVec2::new(2.0, 5.0)), DVec2::new(0.0, 5.0));
         assert_eq!(d.wrap(DVec2::new(-0.5, 0.0)), DVec2::new(1.5, 0.0));

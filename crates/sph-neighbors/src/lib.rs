@@ -36,7 +36,7 @@ mod par;
 
 pub use brute::BruteForce;
 pub use bvh::BvhSearch;
-pub use domain::Domain;
+pub use domain::{Domain, MinImage};
 pub use grid::UniformGrid;
 pub use list::NeighborList;
 
