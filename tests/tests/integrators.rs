@@ -17,8 +17,11 @@ fn state_at(integrator: &str, wall: &str, f: f64, t_end: f64) -> (Vec<f64>, Vec<
     while sim.time < t_end {
         sim.step(t_end).expect("steps");
     }
+    // By particle id: runs of different step counts may reorder at
+    // different times.
     let p = &sim.particles;
-    (p.rho.clone(), p.v.iter().map(|v| v.y).collect())
+    let v = p.in_id_order(&p.v);
+    (p.in_id_order(&p.rho), v.iter().map(|v| v.y).collect())
 }
 
 fn distance(a: &[f64], b: &[f64]) -> f64 {

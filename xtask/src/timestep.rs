@@ -88,7 +88,9 @@ pub fn study(
     fine.viscous_scheme = ViscousScheme::CrankNicolson;
     fine.timestep.cfl = finest / 8.0;
     let (fine_sim, _) = run_to(&fine, t)?;
-    let v_ref = fine_sim.particles.v.clone();
+    // Particle by particle through their ids: runs of different lengths
+    // reorder their particles at different times.
+    let v_ref = fine_sim.particles.in_id_order(&fine_sim.particles.v);
     let measure = |scheme: ViscousScheme, cfl: f64| -> Result<StudyRow, String> {
         let mut s = scene.clone();
         s.viscous_scheme = scheme;
@@ -97,7 +99,12 @@ pub fn study(
         let p = &sim.particles;
         let n = p.len() as f64;
         let (mut e_ref, mut e_an) = (0.0, 0.0);
-        for ((x, v), v0) in p.x.iter().zip(&p.v).zip(&v_ref) {
+        for ((x, v), v0) in p
+            .in_id_order(&p.x)
+            .iter()
+            .zip(&p.in_id_order(&p.v))
+            .zip(&v_ref)
+        {
             e_ref += ((*v - *v0).length() / scale).powi(2);
             let u = reference.velocity(x.y, sim.time).unwrap_or(f64::NAN);
             e_an += ((v.x - u) / scale).powi(2) + (v.y / scale).powi(2);

@@ -40,6 +40,14 @@ pub struct Particles {
     pub id: Vec<u32>,
 }
 
+/// One particle's fields, for [`Particles::permute`].
+#[derive(Clone, Copy)]
+struct Record {
+    vectors: [DVec2; 4],
+    scalars: [f64; 7],
+    id: u32,
+}
+
 impl Particles {
     /// Particles at `x`, at rest, each of mass `mass` and density `rho0`.
     pub fn at_rest(x: Vec<DVec2>, mass: f64, rho0: f64) -> Self {
@@ -58,6 +66,88 @@ impl Particles {
             m: vec![mass; n],
             id: (0..n as u32).collect(),
         }
+    }
+
+    /// Reorders the particles so that particle `k` afterwards is particle
+    /// `order[k]` before, every array alike (`id` keeps each particle's
+    /// identity). Used to keep neighbours close in memory as the liquid
+    /// mixes; the physics does not change, only the order of the sums (at
+    /// round-off). In place, by following the permutation's cycles, so it
+    /// needs no memory beyond `order`, which it uses up (every entry is
+    /// overwritten). Panics unless `order` is a permutation of `0..len`.
+    pub fn permute(&mut self, order: &mut [u32]) {
+        let n = self.len();
+        assert_eq!(order.len(), n, "one entry per particle");
+        assert!(n < u32::MAX as usize, "too many particles to reorder");
+        const DONE: u32 = u32::MAX;
+        for s in 0..n {
+            if order[s] == DONE {
+                continue;
+            }
+            // Particle s is held aside while the cycle through s moves
+            // each particle into the slot it is sent to.
+            let held = self.get(s);
+            let mut k = s;
+            loop {
+                let src = order[k] as usize;
+                assert!(src < n, "order is not a permutation");
+                order[k] = DONE;
+                if src == s {
+                    self.set(k, held);
+                    break;
+                }
+                let moved = self.get(src);
+                self.set(k, moved);
+                k = src;
+            }
+        }
+    }
+
+    /// One of the particles' fields in id order (`out[id] = field[i]`):
+    /// what compares runs particle by particle, since reordering
+    /// ([`Self::permute`]) moves particles between slots. Panics unless the
+    /// ids are `0..len` and `field` has one entry per particle.
+    pub fn in_id_order<T: Copy + Default>(&self, field: &[T]) -> Vec<T> {
+        assert_eq!(field.len(), self.len(), "one entry per particle");
+        let mut out = vec![T::default(); field.len()];
+        for (i, &id) in self.id.iter().enumerate() {
+            out[id as usize] = field[i];
+        }
+        out
+    }
+
+    /// Every field of particle `i`.
+    #[inline]
+    fn get(&self, i: usize) -> Record {
+        Record {
+            vectors: [self.x[i], self.v[i], self.v_eval[i], self.a[i]],
+            scalars: [
+                self.rho[i],
+                self.drho[i],
+                self.rho_eval[i],
+                self.c[i],
+                self.inv_rho[i],
+                self.pr2[i],
+                self.m[i],
+            ],
+            id: self.id[i],
+        }
+    }
+
+    /// Writes every field of particle `i`.
+    #[inline]
+    fn set(&mut self, i: usize, r: Record) {
+        [self.x[i], self.v[i], self.v_eval[i], self.a[i]] = r.vectors;
+        [
+            self.rho[i],
+            self.drho[i],
+            self.rho_eval[i],
+            self.c[i],
+            self.inv_rho[i],
+            self.pr2[i],
+            self.m[i],
+        ] = r.scalars;
+        self.id[i] = r.id;
     }
 
     /// Number of particles.
@@ -99,5 +189,48 @@ impl Particles {
                 + self.m.capacity())
                 * size_of::<f64>()
             + self.id.capacity() * size_of::<u32>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permute_moves_every_field_with_its_particle() {
+        let x: Vec<DVec2> = (0..5).map(|k| DVec2::new(k as f64, -(k as f64))).collect();
+        let mut p = Particles::at_rest(x, 1.0, 1000.0);
+        for i in 0..5 {
+            let f = i as f64;
+            p.v[i] = DVec2::splat(f + 0.5);
+            p.v_eval[i] = DVec2::splat(f + 0.25);
+            p.a[i] = DVec2::splat(f + 0.125);
+            p.rho[i] = 1000.0 + f;
+            p.drho[i] = f;
+            p.rho_eval[i] = 2000.0 + f;
+            p.c[i] = 10.0 + f;
+            p.inv_rho[i] = 1.0 / (1000.0 + f);
+            p.pr2[i] = 3.0 * f;
+            p.m[i] = 1.0 + f;
+        }
+        let before = p.clone();
+        let order = [3u32, 0, 4, 1, 2];
+        p.permute(&mut order.clone());
+        for (k, &o) in order.iter().enumerate() {
+            let o = o as usize;
+            assert_eq!(p.id[k], before.id[o]);
+            assert_eq!(p.x[k], before.x[o]);
+            assert_eq!(p.v[k], before.v[o]);
+            assert_eq!(p.v_eval[k], before.v_eval[o]);
+            assert_eq!(p.a[k], before.a[o]);
+            assert_eq!(p.rho[k], before.rho[o]);
+            assert_eq!(p.drho[k], before.drho[o]);
+            assert_eq!(p.rho_eval[k], before.rho_eval[o]);
+            assert_eq!(p.c[k], before.c[o]);
+            assert_eq!(p.inv_rho[k], before.inv_rho[o]);
+            assert_eq!(p.pr2[k], before.pr2[o]);
+            assert_eq!(p.m[k], before.m[o]);
+        }
+        assert_eq!(p.in_id_order(&p.x), before.x);
     }
 }

@@ -60,6 +60,14 @@ pub struct Scene {
     /// has moved half the skin, so it always holds every pair closer than
     /// the support. 0 rebuilds every step.
     pub neighbor_skin: f64,
+    /// Every this many steps the particles are reordered by grid cell
+    /// (cells of the list radius, row by row) and the neighbour list is
+    /// rebuilt for the new order, so that neighbours stay close in memory as
+    /// the liquid mixes; 0 never reorders. Runs shorter than this are
+    /// unaffected. Reordering changes only the order of the pair sums
+    /// (results move at round-off), identically with every neighbour
+    /// strategy, skin and thread count.
+    pub reorder_every: u32,
     /// When the run ends.
     pub time: TimeSpec,
     /// Time-step rule coefficients.
@@ -428,6 +436,7 @@ impl Default for Scene {
             wall_model: WallModel::Penalty,
             neighbors: Strategy::Grid,
             neighbor_skin: 0.05,
+            reorder_every: 200,
             time: TimeSpec::default(),
             timestep: TimeStepRule::default(),
             probes: ProbeSpec::default(),

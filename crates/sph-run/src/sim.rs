@@ -843,6 +843,18 @@ impl Simulation {
         half: f64,
     ) -> Result<(), StepError> {
         let t0 = Instant::now();
+        // Every `reorder_every` steps the particles are put in cell order,
+        // with the list rebuilt for the new order. Scheduled by step, not by
+        // list build, so that the skin still cannot change results (a
+        // rebuild by itself changes nothing).
+        let every = u64::from(self.scene.reorder_every);
+        if every > 0 && self.steps > 0 && self.steps.is_multiple_of(every) {
+            // Cells of the kernel support, not the list radius, so that
+            // the order does not depend on the skin either.
+            let mut order = cell_order(&self.particles.x, &self.domain, self.derived.support);
+            self.particles.permute(&mut order);
+            self.stale = true;
+        }
         if self.stale {
             self.rebuild()?;
             self.rebuilds += 1;
@@ -1484,4 +1496,40 @@ impl Simulation {
             })
             .count()
     }
+}
+
+/// The particles in grid-cell order: cells of side `cell` (doubled while
+/// there would be more than four cells per particle; the last cell
+/// of a row or column takes the remainder), row after row from
+/// `domain.min`, particles within a cell in their current order (a counting
+/// sort: linear, and the same for every neighbour strategy). Particles
+/// slightly outside an open side count in the nearest cell.
+fn cell_order(x: &[DVec2], domain: &Domain, cell: f64) -> Vec<u32> {
+    let len = domain.lengths();
+    // Coarser cells where the domain is mostly empty, so that the cell
+    // table stays within a few entries per particle.
+    let mut cell = cell;
+    let cells = |l: f64, cell: f64| ((l / cell).floor() as usize).max(1);
+    while cells(len.x, cell) * cells(len.y, cell) > 4 * x.len() + 1024 {
+        cell *= 2.0;
+    }
+    let (nx, ny) = (cells(len.x, cell), cells(len.y, cell));
+    let index = |p: DVec2| {
+        let c = |d: f64, n: usize| ((d / cell).floor().max(0.0) as usize).min(n - 1);
+        c(p.y - domain.min.y, ny) * nx + c(p.x - domain.min.x, nx)
+    };
+    let mut start = vec![0u32; nx * ny + 1];
+    for p in x {
+        start[index(*p) + 1] += 1;
+    }
+    for k in 1..start.len() {
+        start[k] += start[k - 1];
+    }
+    let mut order = vec![0u32; x.len()];
+    for (i, p) in x.iter().enumerate() {
+        let k = index(*p);
+        order[start[k] as usize] = i as u32;
+        start[k] += 1;
+    }
+    order
 }
