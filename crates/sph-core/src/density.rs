@@ -43,7 +43,9 @@ pub fn summation_at<K: Kernel>(
     s
 }
 
-/// The continuity sum (10) for one particle: `Σ_j m_j (v_i − v_j)·∇_i W_ij`.
+/// The continuity sum (10) for one particle: `Σ_j m_j (v_i − v_j)·∇_i W_ij`
+/// at the current positions ([`continuity_midpoint_at`] with no half-step
+/// shift: the same sum bit for bit for finite velocities).
 #[inline(always)]
 pub fn continuity_at<K: Kernel>(
     kernel: &K,
@@ -54,20 +56,7 @@ pub fn continuity_at<K: Kernel>(
     m: &[f64],
     i: usize,
 ) -> f64 {
-    // One length for every field: one bounds check per neighbour.
-    let n = x.len();
-    let (v, m) = (&v[..n], &m[..n]);
-    let domain = domain.image();
-    let xi = x[i];
-    let vi = v[i];
-    let mut s = 0.0;
-    for &j in list.neighbors(i) {
-        let j = j as usize;
-        assert!(j < n, "neighbour index out of range");
-        let rij = domain.min_image(xi - x[j]);
-        s += m[j] * (vi - v[j]).dot(kernel.grad(rij, rij.length()));
-    }
-    s
+    continuity_midpoint_at(kernel, list, domain, x, v, m, 0.0, i)
 }
 
 /// The continuity sum (10) for one particle at the half step of a
