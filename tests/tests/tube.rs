@@ -90,3 +90,39 @@ fn short_tube_run_gives_a_symmetric_parabola() {
     }
     let _ = std::fs::remove_dir_all(out);
 }
+
+#[test]
+fn bin_count_spread_tells_an_intact_lattice_from_a_disordered_liquid() {
+    // One profile bin per lattice row (the default): early in the start-up
+    // the rows slide as layers and every bin holds one row (24 particles at
+    // 288), so the spread is exactly 0. (The 288-particle tube leaves that
+    // state at about 0.42 s; the sweep's report shows the spread per run.)
+    let scene = case(
+        "tube",
+        &[
+            "resolution.particles=300",
+            "time.end=0.05",
+            "time.until_settled=false",
+            "output.plots=false",
+        ],
+    );
+    let (s, out) = run(&scene, "tube-lattice");
+    assert_eq!(s.bin_count_spread, Some(0.0));
+    // Past the transition the lattice has broken up: at 0.6 s the bins hold
+    // 20–28 particles (measured spread 0.09; every variant tried crossed the
+    // transition by 0.45 s).
+    let late = case(
+        "tube",
+        &[
+            "resolution.particles=300",
+            "time.end=0.6",
+            "time.until_settled=false",
+            "output.plots=false",
+        ],
+    );
+    let (d, out2) = run(&late, "tube-disordered");
+    let spread = d.bin_count_spread.expect("bins");
+    assert!(spread > 0.02, "bin-count spread {spread} at 0.6 s");
+    let _ = std::fs::remove_dir_all(out);
+    let _ = std::fs::remove_dir_all(out2);
+}

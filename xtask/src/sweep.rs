@@ -316,6 +316,8 @@ pub struct RunResult {
     pub implied_nu: f64,
     /// Mean velocity of the wall bins.
     pub wall_slip: f64,
+    /// Spread of the final profile's bin counts (0: the lattice is intact).
+    pub bin_count_spread: f64,
     /// Relative L2 error against the analytic profile.
     pub l2_error: f64,
     /// Relative max error.
@@ -403,6 +405,7 @@ pub fn read_result(dir: &Path, scene: &Scene) -> Option<RunResult> {
         centre_velocity: f(&v, &["final_centre_velocity"]),
         implied_nu: f(&v, &["implied_nu"]),
         wall_slip: f(&v, &["wall_slip_velocity"]),
+        bin_count_spread: f(&v, &["bin_count_spread"]),
         l2_error: f(&v, &["reference_errors", "l2"]),
         max_error: f(&v, &["reference_errors", "max"]),
         max_density_deviation: f(&v, &["max_density_deviation"]),
@@ -526,12 +529,12 @@ pub fn collect(specs: &[RunSpec], from: &[PathBuf], out: &Path) -> Result<usize,
         }
     }
     let mut csv = String::from(
-        "particles_requested,particles,neighbors,walls,viscosity,run,alpha,nu,steps,end_time,stopped_settled,settling_time,peak_velocity,centre_velocity,implied_nu,wall_slip_velocity,l2_error,max_error,max_density_deviation,particles_outside,state_digest,key,wall_time,settling_wall_time,neighbor_time_per_step,particle_steps_per_second\n",
+        "particles_requested,particles,neighbors,walls,viscosity,run,alpha,nu,steps,end_time,stopped_settled,settling_time,peak_velocity,centre_velocity,implied_nu,wall_slip_velocity,l2_error,max_error,max_density_deviation,particles_outside,bin_count_spread,state_digest,key,wall_time,settling_wall_time,neighbor_time_per_step,particle_steps_per_second\n",
     );
     for (s, r) in &rows {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{:e},{:e},{},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{},{:e},{:e},{:e},{:e}",
+            "{},{},{},{},{},{},{:e},{:e},{},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e},{},{},{:e},{:e},{:e},{:e}",
             s.particles,
             r.particles,
             s.neighbors.name(),
@@ -552,6 +555,7 @@ pub fn collect(specs: &[RunSpec], from: &[PathBuf], out: &Path) -> Result<usize,
             r.max_error,
             r.max_density_deviation,
             r.particles_outside,
+            r.bin_count_spread,
             r.state_digest,
             s.key,
             r.wall_time,
@@ -669,7 +673,7 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
         if let (Some(lo), Some(hi)) = (lo, hi) {
             let _ = writeln!(
                 md,
-                "The profile is a parabola at every count, and its peak grows with the particle count, from {:.4e} m/s at {} particles to {:.4e} m/s at {} ({:+.1}%): the paper's observation. With a fixed α the artificial viscosity acts like `ν ≈ α h c / 8`, which falls with `h` as the count grows, and the Poiseuille peak `F L²/(8ν)` rises accordingly (the `implied_nu` column gives the viscosity each peak implies).\n",
+                "The profile is a parabola at every count, and its peak grows with the particle count, from {:.4e} m/s at {} particles to {:.4e} m/s at {} ({:+.1}%): the paper's observation. With a fixed α the artificial viscosity acts like `ν ≈ α h c / 8`, which falls with `h` as the count grows, and the Poiseuille peak `F L²/(8ν)` rises accordingly (the `implied_nu` column gives the viscosity each peak implies). The bin-count spread is the standard deviation over the mean of the final profile's bin counts: 0 means the initial lattice is still intact (rows sliding as layers, a metastable, faster state; the 288-particle tube leaves it at about 0.42 s), a few percent a disordered liquid.\n",
                 lo.1,
                 lo.0,
                 hi.1,
@@ -679,18 +683,19 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
         }
         let _ = writeln!(
             md,
-            "| particles | α | ν = αhc/8 (m²/s) | peak (m/s) | implied ν (m²/s) | wall slip (m/s) | settling (s) | wall time (s) |\n|---|---|---|---|---|---|---|---|"
+            "| particles | α | ν = αhc/8 (m²/s) | peak (m/s) | implied ν (m²/s) | wall slip (m/s) | bin-count spread | settling (s) | wall time (s) |\n|---|---|---|---|---|---|---|---|---|"
         );
         for (_, r) in &fixed {
             let _ = writeln!(
                 md,
-                "| {} | {:.4} | {:.3e} | {:.4e} | {:.3e} | {:.2e} | {:.4} | {:.2} |",
+                "| {} | {:.4} | {:.3e} | {:.4e} | {:.3e} | {:.2e} | {:.3} | {:.4} | {:.2} |",
                 r.particles,
                 r.alpha,
                 r.nu,
                 r.peak_velocity,
                 r.implied_nu,
                 r.wall_slip,
+                r.bin_count_spread,
                 r.settling_time,
                 r.wall_time
             );

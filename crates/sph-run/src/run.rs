@@ -141,6 +141,14 @@ pub struct Summary {
     pub implied_nu: Option<f64>,
     /// Mean axial velocity of the bins next to the walls (m/s).
     pub wall_slip_velocity: Option<f64>,
+    /// Spread of the particle counts of the final profile's bins (standard
+    /// deviation over mean). With the default one bin per lattice row it is
+    /// 0 while the initial lattice is intact (rows sliding over each other
+    /// as layers, a metastable state that feels less artificial viscosity)
+    /// and a few percent once the liquid is disordered: read it before
+    /// taking a "settled" profile for the steady one.
+    #[serde(default)]
+    pub bin_count_spread: Option<f64>,
     /// The parabola fitted to the final profile.
     pub profile_fit: Option<ProfileFit>,
     /// Errors against the analytic reference at the end.
@@ -211,6 +219,21 @@ fn fit(bins: &[Bin]) -> Option<ProfileFit> {
         } else {
             f64::NAN
         },
+    })
+}
+
+/// Standard deviation over mean of the bins' particle counts; `None`
+/// without bins or particles.
+fn count_spread(bins: &[Bin]) -> Option<f64> {
+    let n = bins.len() as f64;
+    let mean = bins.iter().map(|b| b.count as f64).sum::<f64>() / n;
+    (mean > 0.0).then(|| {
+        let var = bins
+            .iter()
+            .map(|b| (b.count as f64 - mean).powi(2))
+            .sum::<f64>()
+            / n;
+        var.sqrt() / mean
     })
 }
 
@@ -503,6 +526,7 @@ fn run_loop(
         implied_nu: (driven && peak > 0.0).then(|| force * channel * channel / (8.0 * peak)),
         wall_slip_velocity: (driven && !wall_bins.is_empty())
             .then(|| wall_bins.iter().sum::<f64>() / wall_bins.len() as f64),
+        bin_count_spread: count_spread(&bins),
         profile_fit,
         reference_errors,
         reference_errors_at: std::mem::take(&mut st.errors_at),
