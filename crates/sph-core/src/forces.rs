@@ -1,9 +1,10 @@
 //! The momentum equation (13): pressure and viscous pair terms.
 
-use crate::viscosity::{Pair, PairViscosity};
+use crate::lanes::{Blocks, Lanes, Portable, min_image};
+use crate::viscosity::{PairLanes, PairViscosity};
 use crate::{Kernel, par};
 use glam::DVec2;
-use sph_neighbors::{Domain, NeighborList};
+use sph_neighbors::{Domain, MinImage, NeighborList};
 
 /// The per-particle fields the momentum equation reads.
 #[derive(Debug, Clone, Copy)]
@@ -56,8 +57,10 @@ pub fn pressure_fields(rho: &[f64], p: &[f64]) -> (Vec<f64>, Vec<f64>) {
 /// `d = 1/(r (r² + 0.01 h²))`, both `1/r = (r² + 0.01h²) d` (for
 /// `∇W = (∂W/∂r / r) r_ij`) and `1/(r² + 0.01 h²) = r d` (for the viscous
 /// terms) follow by multiplication. Pairs beyond the support (a Verlet
-/// skin) contribute exactly zero, since the kernels vanish there.
-#[inline(always)]
+/// skin) contribute exactly zero, since the kernels vanish there. The pairs
+/// are taken four at a time ([`crate::lanes`]), each pair's pressure and
+/// viscous terms added to its lane together.
+#[inline]
 pub fn particle_accel<K: Kernel, V: PairViscosity>(
     kernel: &K,
     viscosity: &V,
@@ -66,8 +69,7 @@ pub fn particle_accel<K: Kernel, V: PairViscosity>(
     f: &Fields<'_>,
     i: usize,
 ) -> DVec2 {
-    // The continuity half of the shared loop is dead here and compiled away.
-    particle_rates(kernel, viscosity, list, domain, f, i).1
+    dispatch_rates::<K, V, false>(kernel, viscosity, list, domain, f, i).1
 }
 
 /// Both neighbour sums of a continuity-density step for particle `i`, from
@@ -79,7 +81,7 @@ pub fn particle_accel<K: Kernel, V: PairViscosity>(
 /// [`particle_accel`]'s bit for bit, the continuity sum
 /// [`crate::density::continuity_at`]'s up to rounding (`1/r` is taken by
 /// multiplication here).
-#[inline(always)]
+#[inline]
 pub fn particle_rates<K: Kernel, V: PairViscosity>(
     kernel: &K,
     viscosity: &V,
@@ -88,52 +90,123 @@ pub fn particle_rates<K: Kernel, V: PairViscosity>(
     f: &Fields<'_>,
     i: usize,
 ) -> (f64, DVec2) {
+    dispatch_rates::<K, V, true>(kernel, viscosity, list, domain, f, i)
+}
+
+/// [`particle_rates`] on the portable lanes whatever the processor: the
+/// reference the AVX2 lanes are checked against (bit for bit).
+pub fn particle_rates_portable<K: Kernel, V: PairViscosity>(
+    kernel: &K,
+    viscosity: &V,
+    list: &NeighborList,
+    domain: &Domain,
+    f: &Fields<'_>,
+    i: usize,
+) -> (f64, DVec2) {
+    rates_lanes::<Portable, K, V, true>(kernel, viscosity, list, domain.image(), f, i)
+}
+
+#[inline(always)]
+fn dispatch_rates<K: Kernel, V: PairViscosity, const DENSITY: bool>(
+    kernel: &K,
+    viscosity: &V,
+    list: &NeighborList,
+    domain: &Domain,
+    f: &Fields<'_>,
+    i: usize,
+) -> (f64, DVec2) {
+    let image = domain.image();
+    #[cfg(target_arch = "x86_64")]
+    if crate::lanes::avx2() {
+        // SAFETY: the processor has AVX2 (checked just above).
+        return unsafe { rates_avx2::<K, V, DENSITY>(kernel, viscosity, list, image, f, i) };
+    }
+    rates_lanes::<Portable, K, V, DENSITY>(kernel, viscosity, list, image, f, i)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn rates_avx2<K: Kernel, V: PairViscosity, const DENSITY: bool>(
+    kernel: &K,
+    viscosity: &V,
+    list: &NeighborList,
+    image: MinImage,
+    f: &Fields<'_>,
+    i: usize,
+) -> (f64, DVec2) {
+    rates_lanes::<crate::lanes::Avx4, K, V, DENSITY>(kernel, viscosity, list, image, f, i)
+}
+
+/// The pair loop of [`particle_rates`] on lanes `L`; the continuity sum
+/// only when `DENSITY`.
+#[inline(always)]
+fn rates_lanes<L: Lanes, K: Kernel, V: PairViscosity, const DENSITY: bool>(
+    kernel: &K,
+    viscosity: &V,
+    list: &NeighborList,
+    image: MinImage,
+    f: &Fields<'_>,
+    i: usize,
+) -> (f64, DVec2) {
     let h = kernel.h();
-    let eps = 0.01 * h * h;
-    // Every field cut to one length, so that the one check `j < n` below
-    // covers all seven gathers (the compiler drops the other six).
+    let eps = L::splat(0.01 * h * h);
+    let (half, period) = (image.half(), image.period());
+    let (xi, vi) = (f.x[i], f.v[i]);
+    let (xix, xiy) = (L::splat(xi.x), L::splat(xi.y));
+    let (vix, viy) = (L::splat(vi.x), L::splat(vi.y));
+    let pri = L::splat(f.pr2[i]);
+    let one = L::splat(1.0);
+    let tiny = L::splat(f64::MIN_POSITIVE);
+    let (mut ax, mut ay, mut dr) = (0.0, 0.0, 0.0);
     let n = f.x.len();
-    let (x, v, m, pr2) = (&f.x[..n], &f.v[..n], &f.m[..n], &f.pr2[..n]);
-    let (rho, inv_rho, c) = (&f.rho[..n], &f.inv_rho[..n], &f.c[..n]);
-    let domain = domain.image();
-    let xi = x[i];
-    let vi = v[i];
-    let rho_i = rho[i];
-    let inv_rho_i = inv_rho[i];
-    let pri = pr2[i];
-    let c_i = c[i];
-    let mut acc = DVec2::ZERO;
-    let mut drho = 0.0;
-    for &j in list.neighbors(i) {
-        let j = j as usize;
-        assert!(j < n, "neighbour index out of range");
-        let rij = domain.min_image(xi - x[j]);
-        let r2 = rij.length_squared();
+    assert!(
+        [
+            f.v.len(),
+            f.rho.len(),
+            f.inv_rho.len(),
+            f.pr2.len(),
+            f.c.len(),
+            f.m.len()
+        ] == [n; 6],
+        "fields of unequal length"
+    );
+    for (j, k) in Blocks::new(list.neighbors(i), n) {
+        let j = &j;
+        // SAFETY: `Blocks::new` checked every index against `n`, the length of
+        // every field.
+        let (xj, yj) = unsafe { L::gather2(f.x, j) };
+        let rx = min_image(xix - xj, half.x, period.x);
+        let ry = min_image(xiy - yj, half.y, period.y);
+        let r2 = rx * rx + ry * ry;
         let r = r2.sqrt();
-        let d = 1.0 / (r * (r2 + eps)).max(f64::MIN_POSITIVE);
-        let inv_r = (r2 + eps) * d;
-        let fij = kernel.dw_dr(r) * inv_r;
-        let m_j = m[j];
-        let vij = vi - v[j];
-        drho += m_j * fij * vij.dot(rij);
-        acc -= (m_j * (pri + pr2[j]) * fij) * rij;
-        acc += viscosity.accel(&Pair {
-            rij,
+        let d = one / (r * (r2 + eps)).max(tiny);
+        let fij = kernel.dw_dr_lanes(r) * ((r2 + eps) * d);
+        let (m_j, (vxj, vyj)) = unsafe { (L::gather(f.m, j), L::gather2(f.v, j)) };
+        let (vx, vy) = (vix - vxj, viy - vyj);
+        if DENSITY {
+            dr = (m_j * fij * (vx * rx + vy * ry)).add_in_order(dr, k);
+        }
+        let p = m_j * (pri + unsafe { L::gather(f.pr2, j) }) * fij;
+        let (qx, qy) = viscosity.accel_lanes(&PairLanes {
+            rx,
+            ry,
             r2,
-            vij,
+            vx,
+            vy,
             f: fij,
             inv_r2e: r * d,
-            rho_i,
-            rho_j: rho[j],
-            inv_rho_i,
-            inv_rho_j: inv_rho[j],
-            c_i,
-            c_j: c[j],
             m_j,
+            rho_i: f.rho[i],
+            inv_rho_i: f.inv_rho[i],
+            c_i: f.c[i],
             h,
+            j,
+            fields: f,
         });
+        ax = (qx - p * rx).add_in_order(ax, k);
+        ay = (qy - p * ry).add_in_order(ay, k);
     }
-    (drho, acc)
+    (dr, DVec2::new(ax, ay))
 }
 
 /// Accelerations from the momentum equation (13) plus a body force `g`:

@@ -6,6 +6,7 @@
 //! their precomputed constants, so the hot loops are monomorphised per
 //! kernel; [`KernelKind`] is the run-time choice a scene makes.
 
+use crate::lanes::Lanes;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -20,6 +21,11 @@ pub trait Kernel: Copy + Send + Sync + std::fmt::Debug {
     fn w(&self, r: f64) -> f64;
     /// `∂W/∂r` (non-positive).
     fn dw_dr(&self, r: f64) -> f64;
+    /// [`Kernel::w`] on four distances at once, the same formula in the
+    /// same operation order (the pair loops' form, see [`crate::lanes`]).
+    fn w_lanes<L: Lanes>(&self, r: L) -> L;
+    /// [`Kernel::dw_dr`] on four distances at once.
+    fn dw_dr_lanes<L: Lanes>(&self, r: L) -> L;
     /// `∇_i W_ij = (∂W/∂r) r_ij / |r_ij|`, zero at `r = 0`.
     #[inline(always)]
     fn grad(&self, rij: DVec2, r: f64) -> DVec2 {
@@ -83,6 +89,22 @@ impl Kernel for CubicSpline {
         let b = (1.0 - q).max(0.0);
         self.sigma * self.inv_h * (3.0 * b * b - 0.75 * a * a)
     }
+    #[inline(always)]
+    fn w_lanes<L: Lanes>(&self, r: L) -> L {
+        let q = r * L::splat(self.inv_h);
+        let z = L::splat(0.0);
+        let a = (L::splat(2.0) - q).max(z);
+        let b = (L::splat(1.0) - q).max(z);
+        L::splat(self.sigma) * (L::splat(0.25) * a * a * a - b * b * b)
+    }
+    #[inline(always)]
+    fn dw_dr_lanes<L: Lanes>(&self, r: L) -> L {
+        let q = r * L::splat(self.inv_h);
+        let z = L::splat(0.0);
+        let a = (L::splat(2.0) - q).max(z);
+        let b = (L::splat(1.0) - q).max(z);
+        L::splat(self.sigma * self.inv_h) * (L::splat(3.0) * b * b - L::splat(0.75) * a * a)
+    }
 }
 
 /// Wendland C2 (Wendland 1995) in 2D: support `2h`,
@@ -126,6 +148,19 @@ impl Kernel for WendlandC2 {
         let q = r * self.inv_h;
         let t = (1.0 - 0.5 * q).max(0.0);
         -5.0 * self.alpha * self.inv_h * q * t * t * t
+    }
+    #[inline(always)]
+    fn w_lanes<L: Lanes>(&self, r: L) -> L {
+        let q = r * L::splat(self.inv_h);
+        let t = (L::splat(1.0) - L::splat(0.5) * q).max(L::splat(0.0));
+        let t2 = t * t;
+        L::splat(self.alpha) * t2 * t2 * (L::splat(2.0) * q + L::splat(1.0))
+    }
+    #[inline(always)]
+    fn dw_dr_lanes<L: Lanes>(&self, r: L) -> L {
+        let q = r * L::splat(self.inv_h);
+        let t = (L::splat(1.0) - L::splat(0.5) * q).max(L::splat(0.0));
+        L::splat(-5.0 * self.alpha * self.inv_h) * q * t * t * t
     }
 }
 
@@ -176,6 +211,38 @@ impl Kernel for QuinticSpline {
         let (a, b, c) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
         self.sigma * self.inv_h * (-5.0 * pow4(a) + 30.0 * pow4(b) - 75.0 * pow4(c))
     }
+    #[inline(always)]
+    fn w_lanes<L: Lanes>(&self, r: L) -> L {
+        let q = r * L::splat(self.inv_h);
+        let z = L::splat(0.0);
+        let (a, b, c) = (
+            (L::splat(3.0) - q).max(z),
+            (L::splat(2.0) - q).max(z),
+            (L::splat(1.0) - q).max(z),
+        );
+        L::splat(self.sigma)
+            * (pow4_lanes(a) * a - L::splat(6.0) * pow4_lanes(b) * b
+                + L::splat(15.0) * pow4_lanes(c) * c)
+    }
+    #[inline(always)]
+    fn dw_dr_lanes<L: Lanes>(&self, r: L) -> L {
+        let q = r * L::splat(self.inv_h);
+        let z = L::splat(0.0);
+        let (a, b, c) = (
+            (L::splat(3.0) - q).max(z),
+            (L::splat(2.0) - q).max(z),
+            (L::splat(1.0) - q).max(z),
+        );
+        L::splat(self.sigma * self.inv_h)
+            * (L::splat(-5.0) * pow4_lanes(a) + L::splat(30.0) * pow4_lanes(b)
+                - L::splat(75.0) * pow4_lanes(c))
+    }
+}
+
+#[inline(always)]
+fn pow4_lanes<L: Lanes>(x: L) -> L {
+    let x2 = x * x;
+    x2 * x2
 }
 
 /// The kernel a scene chooses.

@@ -3,6 +3,8 @@
 //! - [`kernel`]: smoothing kernels `W(r, h)` behind one trait: the cubic
 //!   B-spline of Monaghan & Lattanzio (1985, the paper's), Wendland C2 and
 //!   the quintic spline.
+//! - [`lanes`]: the pair loops' four-pairs-at-a-time arithmetic, portable
+//!   or AVX2 (chosen at run time), bit-identical either way.
 //! - [`particles`]: the particle state as a struct of arrays.
 //! - [`density`]: density by summation (8) and its rate by the continuity
 //!   equation (10).
@@ -37,6 +39,7 @@ pub mod fused;
 pub mod implicit;
 pub mod integrate;
 pub mod kernel;
+pub mod lanes;
 mod par;
 pub mod particles;
 pub mod timestep;

@@ -113,6 +113,18 @@ pub struct MinImage {
 }
 
 impl MinImage {
+    /// Half the period per axis (`∞` along an axis that is not periodic).
+    #[inline(always)]
+    pub fn half(&self) -> DVec2 {
+        self.half
+    }
+
+    /// The period per axis (0 along an axis that is not periodic).
+    #[inline(always)]
+    pub fn period(&self) -> DVec2 {
+        self.period
+    }
+
     /// Minimum-image separation, as [`Domain::min_image`].
     #[inline(always)]
     pub fn min_image(&self, mut d: DVec2) -> DVec2 {

@@ -1,0 +1,439 @@
+//! Four neighbour pairs at a time.
+//!
+//! The pair loops (density (8), continuity (10), momentum (13)) walk each
+//! particle's neighbour row in blocks of four pairs. A block's arithmetic is
+//! written once, over a [`Lanes`] value of four `f64`s, and runs either on
+//! [`Portable`] (plain arrays, any machine) or, where the processor has
+//! AVX2, on `Avx4` (one 256-bit register, x86-64 only, chosen at run
+//! time by [`avx2`]). Both perform the same IEEE operations in the same
+//! order on every lane (no fused multiply-add, `max`/`min`/`select` defined
+//! by the same comparisons), so the two give bit-identical results: a
+//! scene's result does not depend on whether the machine has AVX2, nor on
+//! the thread count.
+//!
+//! Only the pair terms are computed four at a time: each block's terms are
+//! then added to the particle's sum one by one, in list order
+//! ([`Lanes::add_in_order`]). A neighbour sum is therefore the sequential
+//! sum over the row, as a scalar loop would form it, and pairs beyond the
+//! support (a Verlet skin), whose terms are exact zeros, change nothing:
+//! results do not depend on the skin either.
+
+use glam::DVec2;
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// Four `f64` lanes and the operations the pair terms need.
+///
+/// Every operation is lane-wise and exactly rounded as in IEEE 754;
+/// [`Lanes::max`], [`Lanes::min`] and [`Lanes::select_gt`] are defined by
+/// one `>` / `<` comparison, so NaNs and signed zeros behave alike in every
+/// implementation.
+pub trait Lanes:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// The same value in every lane.
+    fn splat(x: f64) -> Self;
+    /// Lane-wise square root.
+    fn sqrt(self) -> Self;
+    /// Lane-wise `if self > o { self } else { o }`.
+    fn max(self, o: Self) -> Self;
+    /// Lane-wise `if self < o { self } else { o }`.
+    fn min(self, o: Self) -> Self;
+    /// Lane-wise `if a > b { x } else { y }`.
+    fn select_gt(a: Self, b: Self, x: Self, y: Self) -> Self;
+    /// `f[j[k]]` in lane `k`.
+    ///
+    /// # Safety
+    /// Every `j[k] < f.len()` ([`blocks`] checks a row once for this).
+    unsafe fn gather(f: &[f64], j: &[usize; 4]) -> Self;
+    /// The `x` and `y` components of `f[j[k]]` in lane `k`.
+    ///
+    /// # Safety
+    /// Every `j[k] < f.len()`.
+    unsafe fn gather2(f: &[DVec2], j: &[usize; 4]) -> (Self, Self);
+    /// The four lanes, in order.
+    fn to_array(self) -> [f64; 4];
+    /// `acc` plus the first `n` lanes (all four when `n ≥ 4`), one after
+    /// the other: `(((acc + l₀) + l₁) + l₂) + l₃`.
+    #[inline(always)]
+    fn add_in_order(self, acc: f64, n: usize) -> f64 {
+        let a = self.to_array();
+        if n >= 4 {
+            (((acc + a[0]) + a[1]) + a[2]) + a[3]
+        } else {
+            a[..n].iter().fold(acc, |s, &x| s + x)
+        }
+    }
+}
+
+/// Four lanes as a plain array: runs anywhere, and defines the results
+/// that `Avx4` reproduces bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Portable(pub [f64; 4]);
+
+macro_rules! portable_binop {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for Portable {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                let (a, b) = (self.0, o.0);
+                Portable([a[0] $op b[0], a[1] $op b[1], a[2] $op b[2], a[3] $op b[3]])
+            }
+        }
+    };
+}
+portable_binop!(Add, add, +);
+portable_binop!(Sub, sub, -);
+portable_binop!(Mul, mul, *);
+portable_binop!(Div, div, /);
+
+impl Neg for Portable {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Portable(self.0.map(|a| -a))
+    }
+}
+
+impl Lanes for Portable {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Portable([x; 4])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Portable(self.0.map(f64::sqrt))
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        Self::select_gt(self, o, self, o)
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        Self::select_gt(o, self, self, o)
+    }
+    #[inline(always)]
+    fn select_gt(a: Self, b: Self, x: Self, y: Self) -> Self {
+        Portable(std::array::from_fn(|k| {
+            if a.0[k] > b.0[k] { x.0[k] } else { y.0[k] }
+        }))
+    }
+    #[inline(always)]
+    unsafe fn gather(f: &[f64], j: &[usize; 4]) -> Self {
+        debug_assert!(j.iter().all(|&j| j < f.len()));
+        // SAFETY: the caller guarantees every index is in bounds.
+        Portable(j.map(|j| unsafe { *f.get_unchecked(j) }))
+    }
+    #[inline(always)]
+    unsafe fn gather2(f: &[DVec2], j: &[usize; 4]) -> (Self, Self) {
+        debug_assert!(j.iter().all(|&j| j < f.len()));
+        // SAFETY: the caller guarantees every index is in bounds.
+        let p = j.map(|j| unsafe { *f.get_unchecked(j) });
+        (Portable(p.map(|p| p.x)), Portable(p.map(|p| p.y)))
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        self.0
+    }
+}
+
+/// Whether this processor runs the AVX2 lanes (checked once, cached by the
+/// standard library). Setting the environment variable `SPH_PORTABLE=1`
+/// forces the portable lanes (for benchmarks of the difference; results
+/// are the same either way).
+#[inline]
+pub fn avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::sync::OnceLock;
+        static USE: OnceLock<bool> = OnceLock::new();
+        *USE.get_or_init(|| {
+            std::env::var_os("SPH_PORTABLE").is_none_or(|v| v.is_empty() || v == "0")
+                && std::is_x86_feature_detected!("avx2")
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) use avx::Avx4;
+
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use super::Lanes;
+    use glam::DVec2;
+    use std::arch::x86_64::*;
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    /// Four lanes in one AVX register. Only to be used inside functions
+    /// compiled with `#[target_feature(enable = "avx2")]` and called after
+    /// [`super::avx2`] returned true.
+    #[derive(Debug, Clone, Copy)]
+    pub(crate) struct Avx4(__m256d);
+
+    macro_rules! avx_binop {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl $tr for Avx4 {
+                type Output = Self;
+                #[inline(always)]
+                fn $f(self, o: Self) -> Self {
+                    // SAFETY: Avx4 values exist only on AVX2 machines.
+                    Avx4(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    avx_binop!(Add, add, _mm256_add_pd);
+    avx_binop!(Sub, sub, _mm256_sub_pd);
+    avx_binop!(Mul, mul, _mm256_mul_pd);
+    avx_binop!(Div, div, _mm256_div_pd);
+
+    impl Neg for Avx4 {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            // Flip the sign bit, as scalar negation does (also for 0 and NaN).
+            Avx4(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+        }
+    }
+
+    impl Lanes for Avx4 {
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Avx4(unsafe { _mm256_set1_pd(x) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Avx4(unsafe { _mm256_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            // MAXPD is defined as `if a > b { a } else { b }`, lane-wise.
+            Avx4(unsafe { _mm256_max_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            // MINPD is defined as `if a < b { a } else { b }`, lane-wise.
+            Avx4(unsafe { _mm256_min_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn select_gt(a: Self, b: Self, x: Self, y: Self) -> Self {
+            // Ordered, non-signalling `a > b`: false when either is NaN,
+            // like the scalar comparison.
+            unsafe {
+                let m = _mm256_cmp_pd::<_CMP_GT_OQ>(a.0, b.0);
+                Avx4(_mm256_blendv_pd(y.0, x.0, m))
+            }
+        }
+        #[inline(always)]
+        unsafe fn gather(f: &[f64], j: &[usize; 4]) -> Self {
+            debug_assert!(j.iter().all(|&j| j < f.len()));
+            // SAFETY: the caller guarantees every index is in bounds.
+            unsafe {
+                let p = f.as_ptr();
+                Avx4(_mm256_set_pd(
+                    *p.add(j[3]),
+                    *p.add(j[2]),
+                    *p.add(j[1]),
+                    *p.add(j[0]),
+                ))
+            }
+        }
+        #[inline(always)]
+        unsafe fn gather2(f: &[DVec2], j: &[usize; 4]) -> (Self, Self) {
+            debug_assert!(j.iter().all(|&j| j < f.len()));
+            // SAFETY: the caller guarantees every index is in bounds;
+            // DVec2 is two packed f64s.
+            unsafe {
+                let p = f.as_ptr().cast::<f64>();
+                let a = _mm_loadu_pd(p.add(2 * j[0]));
+                let b = _mm_loadu_pd(p.add(2 * j[1]));
+                let c = _mm_loadu_pd(p.add(2 * j[2]));
+                let d = _mm_loadu_pd(p.add(2 * j[3]));
+                let ab = _mm256_set_m128d(b, a); // x0 y0 x1 y1
+                let cd = _mm256_set_m128d(d, c); // x2 y2 x3 y3
+                // unpacklo within 128-bit halves: (x0, x2, x1, x3)...
+                let lo = _mm256_permute2f128_pd::<0x20>(ab, cd); // x0 y0 x2 y2
+                let hi = _mm256_permute2f128_pd::<0x31>(ab, cd); // x1 y1 x3 y3
+                let xs = _mm256_unpacklo_pd(lo, hi); // x0 x1 x2 x3
+                let ys = _mm256_unpackhi_pd(lo, hi); // y0 y1 y2 y3
+                (Avx4(xs), Avx4(ys))
+            }
+        }
+        #[inline(always)]
+        fn to_array(self) -> [f64; 4] {
+            let mut a = [0.0; 4];
+            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
+            a
+        }
+    }
+}
+
+/// A neighbour row cut into blocks of four indices: full blocks, then the
+/// last short one padded with its last index (whose lanes are computed and
+/// not added), each with the number of real pairs in it. [`Blocks::new`] checks once that every index is below
+/// `n`, so that a block may gather from fields of length `n` unchecked.
+#[derive(Debug, Clone)]
+pub struct Blocks<'a> {
+    row: &'a [u32],
+}
+
+impl<'a> Blocks<'a> {
+    /// The blocks of `row`, whose indices must all be below `n` (checked).
+    #[inline(always)]
+    pub fn new(row: &'a [u32], n: usize) -> Self {
+        // A max fold (vectorised, no early exit) rather than `all`.
+        let top = row.iter().fold(0u32, |a, &j| a.max(j));
+        assert!(
+            row.is_empty() || (top as usize) < n,
+            "neighbour index out of range"
+        );
+        Self { row }
+    }
+}
+
+impl Iterator for Blocks<'_> {
+    type Item = ([usize; 4], usize);
+    #[inline(always)]
+    fn next(&mut self) -> Option<Self::Item> {
+        let r = self.row;
+        if r.len() >= 4 {
+            self.row = &r[4..];
+            Some((
+                [r[0] as usize, r[1] as usize, r[2] as usize, r[3] as usize],
+                4,
+            ))
+        } else if let Some(&last) = r.last() {
+            let mut j = [last as usize; 4];
+            for (k, &x) in r.iter().enumerate() {
+                j[k] = x as usize;
+            }
+            self.row = &[];
+            Some((j, r.len()))
+        } else {
+            None
+        }
+    }
+}
+
+/// Lane-wise minimum image (as [`sph_neighbors::MinImage::min_image`]):
+/// `d − L` where `d > L/2`, `d + L` where `d < −L/2`, else `d`, per axis
+/// with half-period `half` and period `period` (∞ and 0 on open axes).
+#[inline(always)]
+pub fn min_image<L: Lanes>(d: L, half: f64, period: f64) -> L {
+    let (h, p) = (L::splat(half), L::splat(period));
+    L::select_gt(d, h, d - p, L::select_gt(-h, d, d + p, d))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn specials() -> Vec<f64> {
+        vec![
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e-310,
+            3.0,
+        ]
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx_lanes_match_portable_lanes_bit_for_bit() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 here: nothing to compare");
+            return;
+        }
+        let s = specials();
+        let idx: Vec<[usize; 4]> = (0..s.len())
+            .flat_map(|a| (0..s.len()).map(move |b| [a, b, (a + b) % 9, (a * b) % 9]))
+            .collect();
+        let v2: Vec<DVec2> = s.iter().map(|&x| DVec2::new(x, -x * 0.5)).collect();
+        let bits = |a: [f64; 4]| a.map(f64::to_bits);
+        for ja in &idx {
+            for jb in idx.iter().step_by(7) {
+                // SAFETY: every index is below 9 = s.len().
+                let (pa, qa) = unsafe { (Portable::gather(&s, ja), Portable::gather(&s, jb)) };
+                let (xa, xb) = unsafe { (Avx4::gather(&s, ja), Avx4::gather(&s, jb)) };
+                let check = |p: Portable, x: Avx4, what: &str| {
+                    assert_eq!(
+                        bits(p.to_array()),
+                        bits(x.to_array()),
+                        "{what} {ja:?} {jb:?}"
+                    );
+                };
+                check(pa + qa, xa + xb, "+");
+                check(pa - qa, xa - xb, "-");
+                check(pa * qa, xa * xb, "*");
+                check(pa / qa, xa / xb, "/");
+                check(-pa, -xa, "neg");
+                check(pa.sqrt(), xa.sqrt(), "sqrt");
+                check(pa.max(qa), xa.max(xb), "max");
+                check(pa.min(qa), xa.min(xb), "min");
+                check(
+                    Portable::select_gt(pa, qa, qa, pa),
+                    Avx4::select_gt(xa, xb, xb, xa),
+                    "select",
+                );
+                check(
+                    min_image(pa, 1.5, 3.0),
+                    min_image(xa, 1.5, 3.0),
+                    "min_image",
+                );
+                for n in 0..=4 {
+                    let (p, x) = (pa.add_in_order(0.5, n), xa.add_in_order(0.5, n));
+                    assert_eq!(p.to_bits(), x.to_bits());
+                }
+                let (px, py) = unsafe { Portable::gather2(&v2, ja) };
+                let (ax, ay) = unsafe { Avx4::gather2(&v2, ja) };
+                check(px, ax, "gather2 x");
+                check(py, ay, "gather2 y");
+            }
+        }
+    }
+
+    #[test]
+    fn blocks_cover_a_row_in_order_with_a_padded_tail() {
+        for len in 0..11u32 {
+            let row: Vec<u32> = (0..len).map(|k| 10 + k).collect();
+            let mut seen = Vec::new();
+            for (j, n) in Blocks::new(&row, 100) {
+                assert!((1..=4).contains(&n));
+                seen.extend(j[..n].iter().map(|&j| j as u32));
+                // Padding repeats the last real index.
+                assert!(j[n..].iter().all(|&p| p == j[n - 1]));
+            }
+            assert_eq!(seen, row);
+        }
+    }
+
+    #[test]
+    fn min_image_lanes_match_the_domain() {
+        let d = sph_neighbors::Domain {
+            min: DVec2::ZERO,
+            max: DVec2::new(2.0, 3.0),
+            periodic: [true, false],
+        };
+        let xs = [-1.9, -1.0, -0.3, 0.0, 0.7, 1.0, 1.2, 1.9];
+        let l = Portable([xs[0], xs[1], xs[2], xs[3]]);
+        let got = min_image(l, 1.0, 2.0).to_array();
+        for k in 0..4 {
+            let want = d.min_image(DVec2::new(xs[k], 0.0)).x;
+            assert_eq!(got[k].to_bits(), want.to_bits(), "{}", xs[k]);
+        }
+    }
+}
