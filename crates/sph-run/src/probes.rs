@@ -141,17 +141,22 @@ pub const SMOOTHING_HALF_WIDTH: usize = 4;
 
 /// Settling (MODEL.md §6): the first sample after which the centre velocity
 /// stays within `band · |u_final|` of its final value. The final value is
-/// the mean over the last tenth of the samples, and the signal is judged
-/// through a centred moving average of `2·SMOOTHING_HALF_WIDTH + 1` samples.
-/// Returns `(simulated, wall)` seconds; `None` when there is no flow to
-/// settle or too few samples.
+/// the extrapolated one where [`extrapolate`] is confident (a clean
+/// exponential approach still under way when the run stopped), else the
+/// mean over the last tenth of the samples; the signal is judged through a
+/// centred moving average of `2·SMOOTHING_HALF_WIDTH + 1` samples. Returns
+/// `(simulated, wall)` seconds; `None` when there is no flow to settle or
+/// too few samples.
 pub fn settling(samples: &[Sample], band: f64) -> Option<(f64, f64)> {
     if samples.len() < 3 || samples.iter().any(|s| !s.u_centre.is_finite()) {
         return None;
     }
     let n = samples.len();
     let tail = (n / 10).max(1);
-    let u_final = samples[n - tail..].iter().map(|s| s.u_centre).sum::<f64>() / tail as f64;
+    let u_final = match extrapolate(samples, band) {
+        Some(e) => e.u_final,
+        None => samples[n - tail..].iter().map(|s| s.u_centre).sum::<f64>() / tail as f64,
+    };
     if u_final == 0.0 {
         return None;
     }
@@ -169,14 +174,96 @@ pub fn settling(samples: &[Sample], band: f64) -> Option<(f64, f64)> {
     Some((s.t, s.wall))
 }
 
-/// Whether a run may stop for "until settled": over the last third of the
-/// elapsed time, the mean centre velocity of its second half differs from
-/// that of its first half by less than a tenth of the band. For an
-/// exponential approach `u∞ (1 − e^{−t/τ})` the halves differ by about
-/// `u∞ e^{−t/τ} (e^{t/(6τ)} − 1)`, so once the test passes the remaining
-/// distance to the final value is well inside the band (tested on the
-/// analytic Poiseuille transient); averaging over halves makes the test
-/// robust to particle noise.
+/// The final value of a centre velocity still approaching it, by the
+/// geometric extrapolation of three window means.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extrapolation {
+    /// The extrapolated final value `m₃ + R`.
+    pub u_final: f64,
+    /// `R`, the approach still to come after the last window's mean.
+    pub remaining: f64,
+}
+
+/// Extrapolates the final centre velocity from the second half of the
+/// elapsed time, cut into three equal windows with means `m₁, m₂, m₃`. For
+/// an exponential approach `u∞ − A e^{−t/τ}` the differences
+/// `d₁ = m₂ − m₁`, `d₂ = m₃ − m₂` are in the ratio `r = e^{−w/τ}` (window
+/// length `w`), and the approach still to come after `m₃` is
+/// `R = d₂ r / (1 − r)` (Aitken's Δ²). Confident, and returned, only when
+/// the approach is clean: both differences of one sign, `d₁` at least five
+/// times its noise, `r < 0.7` (past the start-up), and the noise of the
+/// extrapolated value (propagated from the sample-to-sample scatter,
+/// doubled for correlation) under a twentieth of the band, so that the
+/// final value is known about as well as the strict test knows it. `None` otherwise (no flow, too few samples,
+/// noise, oscillation, a flow that is not converging, or one already
+/// settled so far that the differences are noise).
+pub fn extrapolate(samples: &[Sample], band: f64) -> Option<Extrapolation> {
+    let last = samples.last()?;
+    let t0 = 0.5 * last.t;
+    let w = (last.t - t0) / 3.0;
+    let u: Vec<(f64, f64)> = samples
+        .iter()
+        .filter(|s| s.t >= t0)
+        .map(|s| (s.t, s.u_centre))
+        .collect();
+    if u.len() < 30 || u.iter().any(|p| !p.1.is_finite()) {
+        return None;
+    }
+    let mean_in = |a: f64, b: f64| -> Option<(f64, usize)> {
+        let v: Vec<f64> = u
+            .iter()
+            .filter(|p| p.0 >= a && (p.0 < b || b >= last.t))
+            .map(|p| p.1)
+            .collect();
+        (v.len() >= 10).then(|| (v.iter().sum::<f64>() / v.len() as f64, v.len()))
+    };
+    let (m1, n1) = mean_in(t0, t0 + w)?;
+    let (m2, n2) = mean_in(t0 + w, t0 + 2.0 * w)?;
+    let (m3, n3) = mean_in(t0 + 2.0 * w, last.t)?;
+    if m3 == 0.0 {
+        return None;
+    }
+    // Sample scatter from first differences (a slow trend hardly enters).
+    let diffs: f64 = u.windows(2).map(|p| (p[1].1 - p[0].1).powi(2)).sum::<f64>();
+    let sigma = (diffs / (u.len() - 1) as f64 / 2.0).sqrt();
+    let n_min = n1.min(n2).min(n3) as f64;
+    // Noise of a window mean (doubled for correlation), of a difference,
+    // of the ratio, and of the extrapolated value by propagation.
+    let sigma_m = 2.0 * sigma / n_min.sqrt();
+    let sigma_d = std::f64::consts::SQRT_2 * sigma_m;
+    let (d1, d2) = (m2 - m1, m3 - m2);
+    let r = d2 / d1;
+    if !(d1 != 0.0 && d2 != 0.0 && d1.abs() > 5.0 * sigma_d && r > 0.0 && r < 0.7) {
+        return None;
+    }
+    let g = r / (1.0 - r);
+    let sigma_r = r * ((sigma_d / d1).powi(2) + (sigma_d / d2).powi(2)).sqrt();
+    let sigma_u =
+        (sigma_m.powi(2) + (g * sigma_d).powi(2) + (d2 * sigma_r / (1.0 - r).powi(2)).powi(2))
+            .sqrt();
+    if sigma_u >= 0.05 * band * m3.abs() {
+        return None;
+    }
+    let remaining = d2 * r / (1.0 - r);
+    Some(Extrapolation {
+        u_final: m3 + remaining,
+        remaining,
+    })
+}
+
+/// Whether a run may stop for "until settled". Either of:
+/// - over the last third of the elapsed time, the mean centre velocity of
+///   its second half differs from that of its first half by less than a
+///   tenth of the band. For an exponential approach `u∞ (1 − e^{−t/τ})` the
+///   halves differ by about `u∞ e^{−t/τ} (e^{t/(6τ)} − 1)`, so once the test
+///   passes the remaining distance to the final value is well inside the
+///   band (about `9 τ`, 2.3 times the 2% settling time);
+/// - [`extrapolate`] is confident and the approach still to come is under
+///   half the band: the velocity is inside the band and its final value is
+///   known from the extrapolation (about `5 τ` for a clean exponential).
+///
+/// Averaging over windows makes both robust to particle noise (tested on
+/// the analytic Poiseuille transient, with and without noise).
 pub fn settled_now(samples: &[Sample], band: f64) -> bool {
     if samples.len() < 60 {
         return false;
@@ -194,7 +281,10 @@ pub fn settled_now(samples: &[Sample], band: f64) -> bool {
     let half = window.len() / 2;
     let m1 = window[..half].iter().sum::<f64>() / half as f64;
     let m2 = window[half..].iter().sum::<f64>() / (window.len() - half) as f64;
-    m2 != 0.0 && (m2 - m1).abs() < 0.1 * band * m2.abs()
+    if m2 != 0.0 && (m2 - m1).abs() < 0.1 * band * m2.abs() {
+        return true;
+    }
+    extrapolate(samples, band).is_some_and(|e| e.remaining.abs() < 0.5 * band * e.u_final.abs())
 }
 
 /// Least-squares parabola `u ≈ c0 + c1 y + c2 y²` through the points, and
@@ -248,6 +338,98 @@ mod tests {
             kinetic_energy: 0.0,
             max_density_deviation: 0.0,
         }
+    }
+
+    /// Where the stop test first passes on `u(t)` sampled every `dt`, with
+    /// noise of relative size `noise` from a fixed sequence; and the settling
+    /// time judged on the samples up to there.
+    fn stop_and_settle(u: impl Fn(f64) -> f64, dt: f64, noise: f64) -> (f64, f64, f64) {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut samples = Vec::new();
+        for k in 0..20_000 {
+            let t = k as f64 * dt;
+            samples.push(s(t, u(t) * (1.0 + noise * rnd())));
+            if settled_now(&samples, 0.02) {
+                let (ts, _) = settling(&samples, 0.02).unwrap();
+                return (t, ts, u(t));
+            }
+        }
+        panic!("never settled");
+    }
+
+    #[test]
+    fn the_extrapolated_stop_comes_sooner_and_keeps_the_settling_time() {
+        // u = 1 − e^{−t/τ}, sampled 400 times per 10 τ: the 2% settling
+        // time is τ ln 50 ≈ 3.91 τ.
+        let tau = 0.1;
+        let expect = tau * 50f64.ln();
+        // Noise uniform within ±noise/2 (standard deviation noise/√12; the
+        // tube's centre velocity scatters by 0.05–0.2% at 1,000–3,000
+        // particles, 0.6–1% at 300). With little noise the extrapolation
+        // stops near 5 τ; with much it waits for the strict test.
+        for (noise, latest, error) in [
+            (0.0, 5.5, 0.01),
+            (0.003, 6.0, 0.01),
+            (0.01, 9.0, 0.02),
+            (0.03, 9.5, 0.06),
+        ] {
+            let (stop, ts, u) = stop_and_settle(|t| 1.0 - (-t / tau).exp(), tau / 40.0, noise);
+            eprintln!(
+                "noise {noise}: stop at {:.2} tau, settling {:.3} tau",
+                stop / tau,
+                ts / tau
+            );
+            // Stopped inside the band, before the strict test's ~9 τ, with
+            // the settling time within `error` (one sample is 0.6%; with the
+            // most noise the smoothed signal itself crosses the band late).
+            assert!((u - 1.0).abs() < 0.02, "stopped at u = {u}");
+            assert!(
+                stop < latest * tau,
+                "noise {noise}: stop at {} tau",
+                stop / tau
+            );
+            assert!(
+                (ts / expect - 1.0).abs() < error,
+                "noise {noise}: {ts} vs {expect}"
+            );
+        }
+        // The strict test alone (no extrapolation) would stop near 9 τ.
+        let p = sph_core::analytic::Poiseuille {
+            width: 1e-3,
+            force: 1e-4,
+            nu: 1e-6,
+        };
+        let t_s = p.settling_time(0.02);
+        let (stop, ts, u) = stop_and_settle(|t| p.transient(0.5e-3, t), t_s / 100.0, 0.003);
+        eprintln!(
+            "Poiseuille: stop at {:.2} t_s, settling {:.4} t_s",
+            stop / t_s,
+            ts / t_s
+        );
+        assert!((u / p.peak() - 1.0).abs() < 0.02);
+        assert!(stop < 1.5 * t_s, "stop at {} t_s", stop / t_s);
+        assert!((ts / t_s - 1.0).abs() < 0.02, "{ts} vs {t_s}");
+    }
+
+    #[test]
+    fn no_extrapolation_from_noise_or_an_oscillation() {
+        let flat: Vec<Sample> = (0..200)
+            .map(|k| s(k as f64, 1.0 + 1e-3 * ((k * 7919) % 13) as f64))
+            .collect();
+        assert_eq!(extrapolate(&flat, 0.02), None);
+        let ringing: Vec<Sample> = (0..200)
+            .map(|k| {
+                let t = k as f64 * 0.05;
+                s(t, 1.0 + 0.2 * (-t / 3.0).exp() * (2.0 * t).cos())
+            })
+            .collect();
+        assert!(extrapolate(&ringing, 0.02).is_none_or(|e| e.remaining.abs() < 0.01));
     }
 
     #[test]
