@@ -57,6 +57,18 @@ pub trait Lanes:
     unsafe fn gather2(f: &[DVec2], j: &[usize; 4]) -> (Self, Self);
     /// The four lanes, in order.
     fn to_array(self) -> [f64; 4];
+    /// Lane-wise `d − p` where `d > h`, `d + p` where `d < −h`, else `d`
+    /// (the minimum image along one axis, half-period `h`, period `p`).
+    #[inline(always)]
+    fn min_image(self, h: f64, p: f64) -> Self {
+        let (hh, pp) = (Self::splat(h), Self::splat(p));
+        Self::select_gt(
+            self,
+            hh,
+            self - pp,
+            Self::select_gt(-hh, self, self + pp, self),
+        )
+    }
     /// `acc` plus the first `n` lanes (all four when `n ≥ 4`), one after
     /// the other: `(((acc + l₀) + l₁) + l₂) + l₃`.
     #[inline(always)]
@@ -139,6 +151,20 @@ impl Lanes for Portable {
     #[inline(always)]
     fn to_array(self) -> [f64; 4] {
         self.0
+    }
+    #[inline(always)]
+    fn min_image(self, h: f64, p: f64) -> Self {
+        // Branches, well predicted in a scalar loop: the same values as
+        // the selects.
+        Portable(self.0.map(|d| {
+            if d > h {
+                d - p
+            } else if d < -h {
+                d + p
+            } else {
+                d
+            }
+        }))
     }
 }
 
@@ -327,10 +353,14 @@ impl Iterator for Blocks<'_> {
 /// Lane-wise minimum image (as [`sph_neighbors::MinImage::min_image`]):
 /// `d − L` where `d > L/2`, `d + L` where `d < −L/2`, else `d`, per axis
 /// with half-period `half` and period `period` (∞ and 0 on open axes).
+/// Along an open axis (`period == 0`) that is `d` itself, without the
+/// comparisons.
 #[inline(always)]
 pub fn min_image<L: Lanes>(d: L, half: f64, period: f64) -> L {
-    let (h, p) = (L::splat(half), L::splat(period));
-    L::select_gt(d, h, d - p, L::select_gt(-h, d, d + p, d))
+    if period == 0.0 {
+        return d;
+    }
+    L::min_image(d, half, period)
 }
 
 #[cfg(test)]

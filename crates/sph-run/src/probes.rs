@@ -252,19 +252,28 @@ pub fn extrapolate(samples: &[Sample], band: f64) -> Option<Extrapolation> {
 }
 
 /// Whether a run may stop for "until settled". Either of:
-/// - over the last third of the elapsed time, the mean centre velocity of
-///   its second half differs from that of its first half by less than a
-///   tenth of the band. For an exponential approach `u∞ (1 − e^{−t/τ})` the
-///   halves differ by about `u∞ e^{−t/τ} (e^{t/(6τ)} − 1)`, so once the test
-///   passes the remaining distance to the final value is well inside the
-///   band (about `9 τ`, 2.3 times the 2% settling time);
+/// - over the last third of the elapsed time, cut in three equal parts,
+///   the mean centre velocities of consecutive parts differ by less than a
+///   tenth of the band. For an exponential approach the differences fall
+///   as `e^{−t/τ}`, so once the test passes the remaining distance to the
+///   final value is well inside the band (about `8 τ`, twice the 2%
+///   settling time). Two differences, not one between halves: a fall
+///   after a rise (the 288-particle tube's lattice breaking up at 0.42 s)
+///   can balance two half-means on its crest, and did once, but not three
+///   consecutive means;
 /// - [`extrapolate`] is confident and the approach still to come is under
 ///   half the band: the velocity is inside the band and its final value is
 ///   known from the extrapolation (about `5 τ` for a clean exponential).
 ///
 /// Averaging over windows makes both robust to particle noise (tested on
-/// the analytic Poiseuille transient, with and without noise).
+/// the analytic Poiseuille transient, with and without noise). And in
+/// either case the smoothed signal must by now be inside the band of the
+/// final value ([`settling`] finds a settling time).
 pub fn settled_now(samples: &[Sample], band: f64) -> bool {
+    settle_test(samples, band) && settling(samples, band).is_some()
+}
+
+fn settle_test(samples: &[Sample], band: f64) -> bool {
     if samples.len() < 60 {
         return false;
     }
@@ -275,13 +284,16 @@ pub fn settled_now(samples: &[Sample], band: f64) -> bool {
         .filter(|s| s.t >= t_from)
         .map(|s| s.u_centre)
         .collect();
-    if window.len() < 20 || window.iter().any(|u| !u.is_finite()) {
+    if window.len() < 30 || window.iter().any(|u| !u.is_finite()) {
         return false;
     }
-    let half = window.len() / 2;
-    let m1 = window[..half].iter().sum::<f64>() / half as f64;
-    let m2 = window[half..].iter().sum::<f64>() / (window.len() - half) as f64;
-    if m2 != 0.0 && (m2 - m1).abs() < 0.1 * band * m2.abs() {
+    let third = window.len() / 3;
+    let mean = |w: &[f64]| w.iter().sum::<f64>() / w.len() as f64;
+    let m1 = mean(&window[..third]);
+    let m2 = mean(&window[third..2 * third]);
+    let m3 = mean(&window[2 * third..]);
+    let tol = 0.1 * band * m3.abs();
+    if m3 != 0.0 && (m2 - m1).abs() < tol && (m3 - m2).abs() < tol {
         return true;
     }
     extrapolate(samples, band).is_some_and(|e| e.remaining.abs() < 0.5 * band * e.u_final.abs())
@@ -415,6 +427,28 @@ mod tests {
         assert!((u / p.peak() - 1.0).abs() < 0.02);
         assert!(stop < 1.5 * t_s, "stop at {} t_s", stop / t_s);
         assert!((ts / t_s - 1.0).abs() < 0.02, "{ts} vs {t_s}");
+    }
+
+    #[test]
+    fn no_stop_on_a_fall_after_a_rise() {
+        // The 288-particle tube once stopped so (under a test on the two
+        // halves of the last third): a slow approach with 0.6% particle
+        // noise (too noisy to extrapolate), not yet settled, then a last
+        // sample 4% down, its lattice breaking up, which pulled the second
+        // half-mean level with the first. No fall may stop the run.
+        let u = |k: usize| {
+            let t = k as f64;
+            let wiggle = if k.is_multiple_of(2) { 0.003 } else { -0.003 };
+            0.70 + 0.08 * (1.0 - (-t / 40.0).exp()) + wiggle
+        };
+        let samples: Vec<Sample> = (0..=116).map(|k| s(k as f64, u(k))).collect();
+        assert!(!settled_now(&samples, 0.02), "not settled before the fall");
+        for k in 0..650 {
+            let v = 0.70 + 1e-4 * k as f64;
+            let mut with = samples.clone();
+            with.push(s(117.0, v));
+            assert!(!settled_now(&with, 0.02), "stopped on the fall to {v}");
+        }
     }
 
     #[test]
