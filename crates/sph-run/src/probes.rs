@@ -145,8 +145,9 @@ pub const SMOOTHING_HALF_WIDTH: usize = 4;
 /// exponential approach still under way when the run stopped), else the
 /// mean over the last tenth of the samples; the signal is judged through a
 /// centred moving average of `2·SMOOTHING_HALF_WIDTH + 1` samples. Returns
-/// `(simulated, wall)` seconds; `None` when there is no flow to settle or
-/// too few samples.
+/// `(simulated, wall)` seconds; `None` when there is no flow to settle, too
+/// few samples, or no settling before the last tenth (the 288-particle
+/// tube's centre velocity fluctuates by ±3%, more than a 2% band).
 pub fn settling(samples: &[Sample], band: f64) -> Option<(f64, f64)> {
     if samples.len() < 3 || samples.iter().any(|s| !s.u_centre.is_finite()) {
         return None;
@@ -169,6 +170,12 @@ pub fn settling(samples: &[Sample], band: f64) -> Option<(f64, f64)> {
         if (mean - u_final).abs() > tol {
             first_in = i + 1;
         }
+    }
+    // A crossing inside the last tenth, the samples that define the final
+    // value, is no settling: the signal never stayed in the band before
+    // its final stretch (a flow that fluctuates by more than the band).
+    if first_in >= n - tail {
+        return None;
     }
     let s = samples.get(first_in)?;
     Some((s.t, s.wall))
@@ -449,6 +456,29 @@ mod tests {
             with.push(s(117.0, v));
             assert!(!settled_now(&with, 0.02), "stopped on the fall to {v}");
         }
+    }
+
+    #[test]
+    fn a_signal_that_fluctuates_more_than_the_band_never_settles() {
+        // A fluctuation about 1 of ±3–4% after smoothing, on time scales of
+        // 0.1–0.3 s (as the 288-particle tube's centre velocity after its
+        // lattice breaks up): no stop, and no settling time.
+        let samples: Vec<Sample> = (0..=400)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                let tau = std::f64::consts::TAU;
+                let wobble = 0.03 * (tau * t / 0.13).sin() + 0.03 * (tau * t / 0.31 + 1.0).sin();
+                s(t, (1.0 - (-t / 0.1).exp()) * (1.0 + wobble))
+            })
+            .collect();
+        let stop = (60..samples.len()).find(|&n| settled_now(&samples[..n], 0.02));
+        assert_eq!(
+            stop,
+            None,
+            "{:?}",
+            stop.map(|n| settling(&samples[..n], 0.02))
+        );
+        assert_eq!(settling(&samples, 0.02), None);
     }
 
     #[test]
