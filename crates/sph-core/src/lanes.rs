@@ -48,7 +48,7 @@ pub trait Lanes:
     /// `f[j[k]]` in lane `k`.
     ///
     /// # Safety
-    /// Every `j[k] < f.len()` ([`blocks`] checks a row once for this).
+    /// Every `j[k] < f.len()` ([`Blocks::new`] checks a row once for this).
     unsafe fn gather(f: &[f64], j: &[usize; 4]) -> Self;
     /// The `x` and `y` components of `f[j[k]]` in lane `k`.
     ///
