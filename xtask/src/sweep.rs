@@ -740,7 +740,7 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
         let rising = |v: &[f64]| v.windows(2).all(|w| w[1] > w[0]);
         let _ = writeln!(
             md,
-            "## Settling and compute time (figure 4)\n\n![](fig4_settling.svg)\n\n![](fig4_compute.svg)\n\nWith a fixed α the viscous time `L²/ν` grows with the count (`ν ∝ h`), so the paper expects settling to take longer at higher counts. Measured settling times (simulated s, by count): {}; they {} with the count. Settling is judged on the noisy centre velocity (a few percent of particle noise at these counts), so single runs scatter. Wall times (s): {}; they {} with the count (the step shrinks with `h` and each step costs in proportion to the count; log-log axes).\n",
+            "## Settling and compute time (figure 4)\n\n![](fig4_settling.svg)\n\n![](fig4_compute.svg)\n\nWith a fixed α the viscous time `L²/ν` grows with the count (`ν ∝ h`), so the paper expects settling to take longer at higher counts. Measured settling times (simulated s, by count): {}; they {} with the count. Settling is judged on the noisy centre velocity (a few percent of particle noise at these counts), so single runs scatter{}. Wall times (s): {}; they {} with the count (the step shrinks with `h` and each step costs in proportion to the count; log-log axes).\n",
             settle
                 .iter()
                 .map(|t| format!("{t:.3}"))
@@ -750,6 +750,11 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
                 "rise monotonically"
             } else {
                 "do not rise monotonically"
+            },
+            if settle.iter().any(|t| t.is_nan()) {
+                "; NaN marks a run whose centre velocity was never inside the band before the last tenth of its samples (it fluctuates by more than the band, or had not settled when the run ended)"
+            } else {
+                ""
             },
             walls
                 .iter()
