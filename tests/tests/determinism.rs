@@ -4,13 +4,22 @@
 use sph_run::Simulation;
 use sph_tests::case;
 
-fn state(scene: &sph_run::Scene, steps: usize) -> Vec<(u64, u64, u64, u64, u64)> {
+/// Every particle's position, velocity and density, bit for bit.
+type State = Vec<(u64, u64, u64, u64, u64)>;
+
+fn state(scene: &sph_run::Scene, steps: usize) -> State {
+    state_and_builds(scene, steps).0
+}
+
+/// The end state bit for bit, and the neighbour-list builds it took.
+fn state_and_builds(scene: &sph_run::Scene, steps: usize) -> (State, u64) {
     let mut sim = Simulation::new(scene).expect("builds");
     for _ in 0..steps {
         sim.step(f64::INFINITY).expect("steps");
     }
     let p = &sim.particles;
-    (0..p.len())
+    let builds = sim.rebuilds;
+    let state = (0..p.len())
         .map(|i| {
             (
                 p.x[i].x.to_bits(),
@@ -20,7 +29,8 @@ fn state(scene: &sph_run::Scene, steps: usize) -> Vec<(u64, u64, u64, u64, u64)>
                 p.rho[i].to_bits(),
             )
         })
-        .collect()
+        .collect();
+    (state, builds)
 }
 
 #[test]
@@ -150,14 +160,35 @@ fn the_verlet_skin_does_not_change_explicit_results() {
             &["resolution.particles=300", &format!("wall_model={wall}")],
         );
         let mut reference = None;
-        for skin in [0.0, 0.05, 0.1, 0.3] {
+        let mut builds = Vec::new();
+        // Fixed skins, then the adaptive skin starting from two of them.
+        for (skin, adaptive) in [
+            (0.0, false),
+            (0.05, false),
+            (0.1, false),
+            (0.3, false),
+            (0.05, true),
+            (0.3, true),
+        ] {
             let mut s = base.clone();
             s.neighbor_skin = skin;
-            let got = state(&s, 400);
+            s.adaptive_skin = adaptive;
+            let (got, b) = state_and_builds(&s, 400);
+            builds.push(b);
             match &reference {
                 None => reference = Some(got),
-                Some(r) => assert!(got == *r, "{wall}: skin {skin} differs from skin 0"),
+                Some(r) => assert!(
+                    got == *r,
+                    "{wall}: skin {skin} (adaptive: {adaptive}) differs from skin 0"
+                ),
             }
         }
+        // The adaptive skin did choose its own lists: it built a different
+        // number of them than the fixed skin it started from.
+        assert_eq!(builds[0], 401, "{wall}: skin 0 rebuilds every step");
+        assert!(
+            builds[4] != builds[1] && builds[5] != builds[3],
+            "{wall}: adaptive skin built as often as the fixed one: {builds:?}"
+        );
     }
 }

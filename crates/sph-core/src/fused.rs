@@ -104,14 +104,81 @@ impl ForceMaxima {
     };
 }
 
+/// How far the particles have moved since the last neighbour-list build
+/// (minimum-image displacements `d_i = x_i − x_ref,i`), as the Verlet-list
+/// rebuild test needs it.
+///
+/// A pair absent from a list built with radius `R + s` was at least
+/// `R + s` apart; it can have come within the support `R` only if
+/// `|d_i − c| + |d_j − c| > s` for **every** common shift `c` (the list
+/// stores indices, not separations, so a common translation changes
+/// nothing). The test therefore takes the better of `c = 0` (the largest
+/// displacement, [`Self::max2`]) and `c` = the centre of the displacements'
+/// bounding box (half its diagonal, [`Self::spread2`]): a channel flow that
+/// carries every particle downstream rebuilds as seldom as its shear, not
+/// its speed, demands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Displacement {
+    /// `max_i |d_i|²`.
+    pub max2: f64,
+    /// Componentwise minimum of the `d_i`.
+    pub lo: DVec2,
+    /// Componentwise maximum of the `d_i`.
+    pub hi: DVec2,
+}
+
+impl Displacement {
+    /// No displacement seen yet (the identity of [`Self::merge`]).
+    pub const NONE: Self = Self {
+        max2: 0.0,
+        lo: DVec2::splat(f64::INFINITY),
+        hi: DVec2::splat(f64::NEG_INFINITY),
+    };
+
+    /// One displacement.
+    #[inline]
+    pub fn of(d: DVec2) -> Self {
+        Self {
+            max2: d.length_squared(),
+            lo: d,
+            hi: d,
+        }
+    }
+
+    /// Both sets of displacements together (exact: only maxima and minima).
+    #[inline]
+    pub fn merge(a: Self, b: Self) -> Self {
+        Self {
+            max2: a.max2.max(b.max2),
+            lo: a.lo.min(b.lo),
+            hi: a.hi.max(b.hi),
+        }
+    }
+
+    /// `(|hi − lo| / 2)²`: the largest `|d_i − c|²` can be with `c` the
+    /// box's centre (0 when nothing moved or nothing was seen).
+    pub fn spread2(&self) -> f64 {
+        if self.lo.x > self.hi.x {
+            return 0.0;
+        }
+        (0.5 * (self.hi - self.lo)).length_squared()
+    }
+
+    /// Whether a list built with a skin `skin` may miss a pair now: the
+    /// particles can have closed a gap of `skin` under both common shifts.
+    pub fn exceeds_half(&self, skin: f64) -> bool {
+        self.max2.min(self.spread2()) >= 0.25 * skin * skin
+    }
+}
+
 /// Pass 1 of a step of size `dt`: `v += dt/2 a`, (`ρ += dt/2 dρ/dt` when
 /// `kick_density`: continuity density under
 /// [`crate::integrate::Integrator::Heun`]; Verlet drifts the density in
 /// [`continuity_and_pressure`] instead), `x = wrap(x + dt v)`, `v_eval = v + dt/2 a`. Returns the
-/// the largest squared minimum-image displacement from `x_ref` (the
-/// positions at the last neighbour-list build), the farthest any particle
-/// lies outside the domain along an open axis (0 when none does), and
-/// whether every position is finite.
+/// minimum-image displacements from `x_ref` (the positions at the last
+/// neighbour-list build, [`Displacement`]), the farthest any particle lies
+/// outside the domain along an open axis (0 when none does), and whether
+/// every position is finite.
 #[allow(clippy::too_many_arguments)]
 pub fn begin_step(
     x: &mut [DVec2],
@@ -124,15 +191,15 @@ pub fn begin_step(
     kick_density: bool,
     dt: f64,
     domain: &Domain,
-) -> (f64, f64, bool) {
+) -> (Displacement, f64, bool) {
     let half = 0.5 * dt;
     par::zip4_reduce(
         x,
         v,
         v_eval,
         rho,
-        (0.0f64, 0.0f64, true),
-        |p, q| (p.0.max(q.0), p.1.max(q.1), p.2 && q.2),
+        (Displacement::NONE, 0.0f64, true),
+        |p, q| (Displacement::merge(p.0, q.0), p.1.max(q.1), p.2 && q.2),
         |i, x, v, ve, r| {
             let ai = a[i];
             *v += half * ai;
@@ -141,7 +208,7 @@ pub fn begin_step(
             }
             *x = domain.wrap(*x + dt * *v);
             *ve = *v + half * ai;
-            let d2 = domain.min_image(*x - x_ref[i]).length_squared();
+            let d = domain.min_image(*x - x_ref[i]);
             let mut out: f64 = 0.0;
             for axis in 0..2 {
                 if !domain.periodic[axis] {
@@ -150,7 +217,7 @@ pub fn begin_step(
                         .max(x[axis] - domain.max[axis]);
                 }
             }
-            (d2, out, x.is_finite())
+            (Displacement::of(d), out, x.is_finite())
         },
     )
 }
@@ -388,4 +455,100 @@ where
             finite: total.is_finite() && vi.is_finite(),
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Displacement;
+    use glam::DVec2;
+    use sph_neighbors::{Domain, NeighborList, NeighborSearch, UniformGrid};
+
+    #[test]
+    fn a_common_translation_has_no_spread() {
+        let d = [DVec2::new(0.3, -0.1); 5]
+            .into_iter()
+            .map(Displacement::of)
+            .fold(Displacement::NONE, Displacement::merge);
+        assert_eq!(d.spread2(), 0.0);
+        assert!((d.max2 - 0.1).abs() < 1e-15);
+        assert!(!d.exceeds_half(0.01));
+        assert_eq!(Displacement::NONE.spread2(), 0.0);
+    }
+
+    #[test]
+    fn a_list_not_stale_by_either_bound_holds_every_pair() {
+        // Random lattice, a list with a skin, then displacements made of a
+        // large common drift plus a shear and noise kept (by scaling) just
+        // inside the test: every pair now within the support must be in
+        // the old list.
+        let domain = Domain::new(DVec2::ZERO, DVec2::new(1.0, 0.5), [true, false]);
+        let mut s = 11u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (nx, ny) = (60, 30);
+        let dx = 1.0 / nx as f64;
+        let mut x = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                x.push(DVec2::new(
+                    (i as f64 + 0.5 + 0.3 * (rnd() - 0.5)) * dx,
+                    (j as f64 + 0.5 + 0.3 * (rnd() - 0.5)) * dx,
+                ));
+            }
+        }
+        let (r, skin) = (2.6 * dx, 0.1 * 2.6 * dx);
+        let mut old = NeighborList::default();
+        let mut grid = UniformGrid::default();
+        grid.build(&x, r + skin, &domain, &mut old).unwrap();
+        for trial in 0..20 {
+            let drift = DVec2::new(5.0 * skin * rnd(), 0.0);
+            let raw: Vec<DVec2> = x
+                .iter()
+                .map(|p| {
+                    let shear = DVec2::new(p.y * skin, 0.0);
+                    let noise = DVec2::new(rnd() - 0.5, rnd() - 0.5) * skin;
+                    shear + noise
+                })
+                .collect();
+            let box_of = |k: f64| {
+                raw.iter()
+                    .map(|d| Displacement::of(drift + k * *d))
+                    .fold(Displacement::NONE, Displacement::merge)
+            };
+            // The largest scaling of the shear and noise the test accepts.
+            let (mut lo, mut hi) = (0.0, 4.0);
+            for _ in 0..60 {
+                let m = 0.5 * (lo + hi);
+                if box_of(m).exceeds_half(skin) {
+                    hi = m;
+                } else {
+                    lo = m;
+                }
+            }
+            assert!(!box_of(lo).exceeds_half(skin));
+            assert!(
+                box_of(lo).max2 >= 0.25 * skin * skin,
+                "drift alone trips the plain bound"
+            );
+            let moved: Vec<DVec2> = x
+                .iter()
+                .zip(&raw)
+                .map(|(p, d)| domain.wrap(*p + drift + lo * *d))
+                .collect();
+            let mut now = NeighborList::default();
+            grid.build(&moved, r, &domain, &mut now).unwrap();
+            for i in 0..x.len() {
+                for j in now.neighbors(i) {
+                    assert!(
+                        old.neighbors(i).binary_search(j).is_ok(),
+                        "trial {trial}: pair ({i}, {j}) missing from the old list"
+                    );
+                }
+            }
+        }
+    }
 }

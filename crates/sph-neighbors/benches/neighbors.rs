@@ -32,6 +32,26 @@ fn lattice(n: usize) -> (Vec<DVec2>, Domain, f64) {
     (x, domain, 2.6 * dx)
 }
 
+/// The build alone, as the step loop pays it at every rebuild.
+fn build_only(c: &mut Criterion) {
+    let mut group = c.benchmark_group("build_only");
+    group.sample_size(20);
+    for n in [3_000usize, 100_000] {
+        let (x, domain, radius) = lattice(n);
+        for strategy in [Strategy::Grid, Strategy::Bvh] {
+            let mut search = strategy.make();
+            let mut list = NeighborList::default();
+            group.bench_with_input(BenchmarkId::new(strategy.name(), n), &n, |b, _| {
+                b.iter(|| {
+                    search.build(&x, radius, &domain, &mut list).unwrap();
+                    std::hint::black_box(list.total_pairs())
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("neighbor_build");
     group.sample_size(10);
@@ -61,5 +81,5 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, build_only, bench);
 criterion_main!(benches);

@@ -23,14 +23,15 @@ impl NeighborSearch for BruteForce {
         out: &mut NeighborList,
     ) -> Result<(), NeighborError> {
         validate(positions, radius, domain)?;
-        let n = positions.len() as u32;
+        let all: Vec<u32> = (0..positions.len() as u32).collect();
         par::build_rows(
             positions,
             radius,
             domain,
             out,
             &mut self.scratch,
-            |_, buf| buf.extend(0..n),
+            true,
+            |_, row| row.offer(&all[..]),
         );
         Ok(())
     }

@@ -54,7 +54,9 @@ impl NeighborSearch for BvhSearch {
             domain,
             out,
             &mut self.scratch,
-            |i, buf| {
+            // A point near a seam may match two shifted queries.
+            false,
+            |i, row| {
                 let p = positions[i];
                 // Shifts to query along each axis: the box itself, plus one
                 // periodic image when the box crosses the seam.
@@ -74,13 +76,15 @@ impl NeighborSearch for BvhSearch {
                 };
                 let (sx, kx) = shifts(0);
                 let (sy, ky) = shifts(1);
-                for &dy in &sy[..ky] {
-                    for &dx in &sx[..kx] {
-                        let c = p + DVec2::new(dx, dy);
-                        let query = Aabb::new(c - DVec2::splat(reach), c + DVec2::splat(reach));
-                        buf.extend(bvh.intersect_aabb(&query));
+                row.offer_collected(|buf| {
+                    for &dy in &sy[..ky] {
+                        for &dx in &sx[..kx] {
+                            let c = p + DVec2::new(dx, dy);
+                            let query = Aabb::new(c - DVec2::splat(reach), c + DVec2::splat(reach));
+                            buf.extend(bvh.intersect_aabb(&query));
+                        }
                     }
-                }
+                });
             },
         );
         Ok(())

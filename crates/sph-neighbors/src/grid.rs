@@ -162,7 +162,10 @@ impl NeighborSearch for UniformGrid {
             domain,
             out,
             &mut self.scratch,
-            |i, buf| {
+            // Each particle is in one cell and the stencil's cells are
+            // distinct, so no candidate is offered twice.
+            true,
+            |i, row| {
                 let c = layout.coords(positions[i]);
                 let (sx, nx) = layout.stencil(0, c[0]);
                 let (sy, ny) = layout.stencil(1, c[1]);
@@ -171,7 +174,7 @@ impl NeighborSearch for UniformGrid {
                         let cell = layout.index([cx, cy]);
                         let a = cell_start[cell] as usize;
                         let b = cell_start[cell + 1] as usize;
-                        buf.extend_from_slice(&sorted[a..b]);
+                        row.offer(&sorted[a..b]);
                     }
                 }
             },

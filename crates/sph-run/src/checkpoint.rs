@@ -54,6 +54,12 @@ struct Header {
     steps: u64,
     stale: bool,
     rebuilds: u64,
+    /// The list's radius (the adaptive skin chooses it per build).
+    #[serde(default)]
+    list_radius: Option<f64>,
+    /// Step count at the last list build.
+    #[serde(default)]
+    steps_at_build: u64,
     extremes: Extremes,
     max_density_deviation: f64,
     max_penetration: f64,
@@ -75,6 +81,8 @@ pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()
         steps: sim.steps,
         stale: sim.stale,
         rebuilds: sim.rebuilds,
+        list_radius: Some(sim.list_radius),
+        steps_at_build: sim.steps_at_build,
         extremes: sim.extremes,
         max_density_deviation: sim.max_density_deviation,
         max_penetration: sim.max_penetration,
@@ -230,6 +238,16 @@ pub fn load(dir: &Path) -> Result<(Simulation, LoopState), ResumeError> {
         d.place(&offsets, &sim.domain);
     }
     sim.stale = h.stale;
+    sim.steps_at_build = h.steps_at_build;
+    if let Some(r) = h.list_radius {
+        if !(r.is_finite() && r >= sim.derived.support) {
+            return Err(ResumeError::Format(format!(
+                "list radius {r} is below the kernel support {}",
+                sim.derived.support
+            )));
+        }
+        sim.list_radius = r;
+    }
     // The list as it was: built from the positions of its last build.
     sim.rebuild_as_before()?;
     Ok((sim, h.run))

@@ -58,8 +58,14 @@ pub struct Scene {
     /// Verlet skin, a fraction of the kernel support: the neighbour list is
     /// built for `support · (1 + skin)` and rebuilt only once some particle
     /// has moved half the skin, so it always holds every pair closer than
-    /// the support. 0 rebuilds every step.
+    /// the support. 0 rebuilds every step (and turns `adaptive_skin` off).
+    /// With `adaptive_skin` this is the first list's skin.
     pub neighbor_skin: f64,
+    /// Choose each list's skin from how fast the particles moved apart
+    /// since the last build, to make list builds plus pair passes cheapest
+    /// (a fast channel flow wants a wider skin than a liquid at rest).
+    /// Explicit results do not depend on it; off when `neighbor_skin` is 0.
+    pub adaptive_skin: bool,
     /// Every this many steps the particles are reordered by grid cell
     /// (cells of the list radius, row by row) and the neighbour list is
     /// rebuilt for the new order, so that neighbours stay close in memory as
@@ -436,6 +442,7 @@ impl Default for Scene {
             wall_model: WallModel::Penalty,
             neighbors: Strategy::Grid,
             neighbor_skin: 0.05,
+            adaptive_skin: true,
             reorder_every: 200,
             time: TimeSpec::default(),
             timestep: TimeStepRule::default(),

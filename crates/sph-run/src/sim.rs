@@ -308,6 +308,11 @@ pub struct Simulation {
     pub(crate) list_radius: f64,
     /// Whether some particle has moved half the skin since the last build.
     pub(crate) stale: bool,
+    /// Step count at the last list build.
+    pub(crate) steps_at_build: u64,
+    /// How far the particles had moved since the last build at the last
+    /// step (the smaller of the two bounds of `fused::Displacement`, m).
+    moved_last: f64,
     body: DVec2,
     contact_period: Option<f64>,
 }
@@ -648,6 +653,8 @@ impl Simulation {
             x_ref: Vec::new(),
             list_radius,
             stale: true,
+            steps_at_build: 0,
+            moved_last: 0.0,
             body,
             contact_period,
         };
@@ -699,7 +706,7 @@ impl Simulation {
         let half = 0.5 * dt;
         let t0 = Instant::now();
         let p = &mut self.particles;
-        let (moved2, outside, finite) = fused::begin_step(
+        let (moved, outside, finite) = fused::begin_step(
             &mut p.x,
             &mut p.v,
             &mut p.v_eval,
@@ -721,17 +728,20 @@ impl Simulation {
         for w in &mut self.walls {
             w.advance(dt);
         }
-        let mut moved2 = moved2;
-        if let Some(d) = &mut self.dummies
-            && self.wall_velocity.iter().any(|v| *v != DVec2::ZERO)
-        {
-            let offsets: Vec<DVec2> = self.walls.iter().map(|w| w.offset).collect();
-            d.place(&offsets, &self.domain);
-            for (o, r) in offsets.iter().zip(&self.wall_ref_offsets) {
-                moved2 = moved2.max((*o - *r).length_squared());
+        let mut moved = moved;
+        if let Some(d) = &mut self.dummies {
+            if self.wall_velocity.iter().any(|v| *v != DVec2::ZERO) {
+                let offsets: Vec<DVec2> = self.walls.iter().map(|w| w.offset).collect();
+                d.place(&offsets, &self.domain);
+            }
+            // Wall particles are in the list too, moving with their wall
+            // (or not at all): their displacements join the fluid's.
+            for (w, r) in self.walls.iter().zip(&self.wall_ref_offsets) {
+                moved = fused::Displacement::merge(moved, fused::Displacement::of(w.offset - *r));
             }
         }
-        self.stale = moved2 >= 0.25 * skin * skin;
+        self.stale = moved.exceeds_half(skin);
+        self.moved_last = moved.max2.min(moved.spread2()).sqrt();
         self.phases.integration += secs(t0.elapsed());
         self.evaluate(half)?;
         self.time += dt;
@@ -856,8 +866,15 @@ impl Simulation {
             self.stale = true;
         }
         if self.stale {
+            if self.scene.adaptive_skin
+                && self.scene.neighbor_skin > 0.0
+                && self.steps > self.steps_at_build
+            {
+                self.list_radius = self.derived.support * (1.0 + self.adapted_skin());
+            }
             self.rebuild()?;
             self.rebuilds += 1;
+            self.steps_at_build = self.steps;
         }
         let t1 = Instant::now();
         self.phases.neighbors += secs(t1 - t0);
@@ -1187,6 +1204,51 @@ impl Simulation {
 
     /// Builds the neighbour list of the current positions (model 3: over
     /// the fluid and the wall particles together, then split).
+    /// The skin for the next list (a fraction of the support `R`), chosen
+    /// to make the neighbour work per step least: a skin `s` costs pair
+    /// passes in proportion to the pairs within `R (1 + s)`, `(1 + s)²`, and
+    /// a build every `k = s R / (2 g)` steps, `g` being how fast the
+    /// particles moved apart since the last build. With a build worth `β`
+    /// pair passes' work (`β ≈ 4 / passes per step`, measured: a build of
+    /// the 3,000-particle tube costs about two of its Verlet steps' pair
+    /// passes), the minimum of `P [(1 + s)² + 2 β g / (s R)]` solves
+    /// `s² (1 + s) = β g / R`. Only how often the list is built and how
+    /// many zero terms it holds depend on this; explicit results do not
+    /// (tested). Between 0.01 and 0.5 (or what the shortest periodic
+    /// length allows), never above the scene's skin when nothing moves.
+    fn adapted_skin(&self) -> f64 {
+        let support = self.derived.support;
+        let initial = self.scene.neighbor_skin;
+        let one_pass = self.scene.density == DensityMode::Continuity
+            && self.scene.integrator == Integrator::Heun;
+        let beta = if one_pass { 4.0 } else { 2.0 };
+        let steps = (self.steps - self.steps_at_build) as f64;
+        let target = beta * self.moved_last / steps / support;
+        let lengths = self.domain.lengths();
+        let mut hi: f64 = 0.5;
+        for axis in 0..2 {
+            if self.domain.periodic[axis] {
+                hi = hi.min(0.5 * lengths[axis] / support - 1.0);
+            }
+        }
+        let lo = initial.min(0.01);
+        let hi = hi.max(initial);
+        if !(target.is_finite() && target > 0.0) {
+            return lo;
+        }
+        // s² (1 + s) is increasing: bisection, deterministic.
+        let (mut a, mut b) = (lo, hi);
+        for _ in 0..50 {
+            let m = 0.5 * (a + b);
+            if m * m * (1.0 + m) < target {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        0.5 * (a + b)
+    }
+
     fn rebuild(&mut self) -> Result<(), StepError> {
         match &mut self.dummies {
             None => self.search.build(
