@@ -688,7 +688,7 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
         for (_, r) in &fixed {
             let _ = writeln!(
                 md,
-                "| {} | {:.4} | {:.3e} | {:.4e} | {:.3e} | {:.2e} | {:.3} | {:.4} | {:.2} |",
+                "| {} | {:.4} | {:.3e} | {:.4e} | {:.3e} | {:.2e} | {:.3} | {} | {:.2} |",
                 r.particles,
                 r.alpha,
                 r.nu,
@@ -696,7 +696,7 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
                 r.implied_nu,
                 r.wall_slip,
                 r.bin_count_spread,
-                r.settling_time,
+                settling_cell(r.settling_time, 4),
                 r.wall_time
             );
         }
@@ -743,7 +743,7 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
             "## Settling and compute time (figure 4)\n\n![](fig4_settling.svg)\n\n![](fig4_compute.svg)\n\nWith a fixed α the viscous time `L²/ν` grows with the count (`ν ∝ h`), so the paper expects settling to take longer at higher counts. Measured settling times (simulated s, by count): {}; they {} with the count. Settling is judged on the noisy centre velocity (a few percent of particle noise at these counts), so single runs scatter{}. Wall times (s): {}; they {} with the count (the step shrinks with `h` and each step costs in proportion to the count; log-log axes).\n",
             settle
                 .iter()
-                .map(|t| format!("{t:.3}"))
+                .map(|t| settling_cell(*t, 3))
                 .collect::<Vec<_>>()
                 .join(", "),
             if rising(&settle) {
@@ -752,7 +752,7 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
                 "do not rise monotonically"
             },
             if settle.iter().any(|t| t.is_nan()) {
-                "; NaN marks a run whose centre velocity was never inside the band before the last tenth of its samples (it fluctuates by more than the band, or had not settled when the run ended)"
+                "; \"not settled\" marks a run whose centre velocity was never inside the settle band before the last tenth of its samples (it fluctuates by more than the band, or had not settled when the run ended; `runs.csv` has NaN there)"
             } else {
                 ""
             },
@@ -1024,6 +1024,16 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
         );
     }
     write(out, "report.md", &md)
+}
+
+/// A settling time for the report's tables: `digits` decimals, or "not
+/// settled" for a run whose signal never stayed in the band (NaN).
+fn settling_cell(t: f64, digits: usize) -> String {
+    if t.is_nan() {
+        "not settled".into()
+    } else {
+        format!("{t:.digits$}")
+    }
 }
 
 #[cfg(test)]

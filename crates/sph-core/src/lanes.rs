@@ -174,19 +174,7 @@ impl Lanes for Portable {
 /// are the same either way).
 #[inline]
 pub fn avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::sync::OnceLock;
-        static USE: OnceLock<bool> = OnceLock::new();
-        *USE.get_or_init(|| {
-            std::env::var_os("SPH_PORTABLE").is_none_or(|v| v.is_empty() || v == "0")
-                && std::is_x86_feature_detected!("avx2")
-        })
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    sph_neighbors::simd::avx2()
 }
 
 #[cfg(target_arch = "x86_64")]

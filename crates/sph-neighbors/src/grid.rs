@@ -170,11 +170,22 @@ impl NeighborSearch for UniformGrid {
                 let (sx, nx) = layout.stencil(0, c[0]);
                 let (sy, ny) = layout.stencil(1, c[1]);
                 for &cy in &sy[..ny] {
+                    // Cells side by side in a grid row are consecutive in
+                    // `sorted`: offer each run of them as one slice.
+                    let mut run: Option<(usize, usize)> = None;
                     for &cx in &sx[..nx] {
                         let cell = layout.index([cx, cy]);
-                        let a = cell_start[cell] as usize;
-                        let b = cell_start[cell + 1] as usize;
-                        row.offer(&sorted[a..b]);
+                        run = match run {
+                            Some((a, b)) if b == cell => Some((a, cell + 1)),
+                            Some((a, b)) => {
+                                row.offer(&sorted[cell_start[a] as usize..cell_start[b] as usize]);
+                                Some((cell, cell + 1))
+                            }
+                            None => Some((cell, cell + 1)),
+                        };
+                    }
+                    if let Some((a, b)) = run {
+                        row.offer(&sorted[cell_start[a] as usize..cell_start[b] as usize]);
                     }
                 }
             },

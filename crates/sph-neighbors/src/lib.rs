@@ -33,6 +33,7 @@ mod domain;
 mod grid;
 mod list;
 mod par;
+pub mod simd;
 
 pub use brute::BruteForce;
 pub use bvh::BvhSearch;
