@@ -1228,7 +1228,9 @@ impl Simulation {
         let mut hi: f64 = 0.5;
         for axis in 0..2 {
             if self.domain.periodic[axis] {
-                hi = hi.min(0.5 * lengths[axis] / support - 1.0);
+                // A margin below half the period, which the search refuses
+                // to reach (rounding of `support (1 + s)`).
+                hi = hi.min(0.499 * lengths[axis] / support - 1.0);
             }
         }
         let lo = initial.min(0.01);
@@ -1594,4 +1596,53 @@ fn cell_order(x: &[DVec2], domain: &Domain, cell: f64) -> Vec<u32> {
         start[k] += 1;
     }
     order
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scene::Scene;
+
+    fn tube(overrides: &[&str]) -> super::Simulation {
+        let text = crate::cases::get("tube").expect("built-in case");
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        super::Simulation::new(&Scene::load(text, "tube", &o).expect("valid scene"))
+            .expect("builds")
+    }
+
+    #[test]
+    fn the_adaptive_skin_solves_its_cost_model_within_its_bounds() {
+        let mut sim = tube(&["resolution.particles=300"]);
+        let r = sim.derived.support;
+        sim.steps = 10;
+        sim.steps_at_build = 0;
+        // Nothing moved: the smallest skin.
+        sim.moved_last = 0.0;
+        assert_eq!(sim.adapted_skin(), 0.01);
+        // s² (1 + s) = β g / R, β = 2 for Verlet: pick g for s = 0.1.
+        let want: f64 = 0.1;
+        sim.moved_last = want * want * (1.0 + want) / 2.0 * r * 10.0;
+        assert!((sim.adapted_skin() - want).abs() < 1e-12);
+        // Very fast: capped at 0.5 of the support.
+        sim.moved_last = 100.0 * r;
+        assert!((sim.adapted_skin() - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_adaptive_skin_stays_short_of_half_a_short_period() {
+        // Six lattice columns along the periodic axis: the list radius may
+        // grow to just under half the period (the search refuses more).
+        let mut sim = tube(&[
+            "domain.max=(0.006, 0.01)",
+            "fluid.0.max=(0.006, 0.01)",
+            "resolution.spacing=0.001",
+        ]);
+        let r = sim.derived.support;
+        sim.steps = 10;
+        sim.moved_last = 100.0 * r;
+        let s = sim.adapted_skin();
+        assert!(s < 0.5, "capped by the period, not at 0.5: {s}");
+        assert!(r * (1.0 + s) < 0.5 * 0.006);
+        sim.list_radius = r * (1.0 + s);
+        sim.rebuild().expect("the search accepts the widest skin");
+    }
 }
