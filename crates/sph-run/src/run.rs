@@ -289,7 +289,66 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
 fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
     output::prepare_dir(&opts.out).map_err(io(&opts.out))?;
     let sim = Simulation::new(scene)?;
-    run_loop(sim, None, opts)
+    with_workers_awake(|| run_loop(sim, None, opts))
+}
+
+/// Runs `f` (on a worker of rayon's pool) while the pool's other workers
+/// wait for work awake, looking for it without going to sleep.
+///
+/// A step is three or four parallel passes with a little serial work
+/// between them; at a few thousand particles each pass lasts tens of
+/// microseconds, and a worker that fell asleep between two passes costs a
+/// wake-up (a context switch) per pass: measured, the 990-particle tube ran
+/// only 1.09× faster on two threads than on one, with 23% of the samples
+/// in the kernel's scheduler. Only where every thread has a core of its
+/// own; an idle waiter also yields to the operating system, so other
+/// processes still get their turn. Results do not depend on it (the passes
+/// are the same; only who runs them changes).
+fn with_workers_awake<R>(f: impl FnOnce() -> R) -> R {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let others = rayon::current_num_threads().saturating_sub(1);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if others == 0 || others + 1 > cores || rayon::current_thread_index().is_none() {
+        return f();
+    }
+    let stop = AtomicBool::new(false);
+    let started = AtomicUsize::new(0);
+    /// Tells the waiters to stop when dropped, so a panic in `f` cannot
+    /// leave the scope waiting for them forever.
+    struct Stop<'a>(&'a AtomicBool);
+    impl Drop for Stop<'_> {
+        fn drop(&mut self) {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+    let mut out = None;
+    rayon::in_place_scope(|s| {
+        let guard = Stop(&stop);
+        for _ in 0..others {
+            s.spawn(|_| {
+                started.fetch_add(1, Ordering::AcqRel);
+                while !stop.load(Ordering::Acquire) {
+                    if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                        std::thread::yield_now();
+                    }
+                }
+            });
+        }
+        // Wait (a bounded time, running nothing ourselves: this thread
+        // must not start a waiter) for the waiters to be taken up. If some
+        // worker is busy elsewhere (another run in this process), go on
+        // without holding any of them.
+        let t0 = Instant::now();
+        while started.load(Ordering::Acquire) < others && t0.elapsed().as_millis() < 20 {
+            std::hint::spin_loop();
+        }
+        if started.load(Ordering::Acquire) < others {
+            stop.store(true, Ordering::Release);
+        }
+        out = Some(f());
+        drop(guard);
+    });
+    out.expect("the scope ran the closure")
 }
 
 /// Continues the run whose `checkpoint.bin` is in `opts.out`, writing its
@@ -301,7 +360,7 @@ pub fn resume(opts: &RunOptions) -> Result<Summary, RunError> {
             path: opts.out.join("checkpoint.bin"),
             message: e.to_string(),
         })?;
-        run_loop(sim, Some(state), opts)
+        with_workers_awake(|| run_loop(sim, Some(state), opts))
     };
     if rayon::current_thread_index().is_some() {
         go()
