@@ -164,10 +164,16 @@ impl Displacement {
         (0.5 * (self.hi - self.lo)).length_squared()
     }
 
+    /// The better of the two bounds on `|d_i − c|`: how far any particle
+    /// may have moved towards any other, at most, is twice this.
+    pub fn bound(&self) -> f64 {
+        self.max2.min(self.spread2()).sqrt()
+    }
+
     /// Whether a list built with a skin `skin` may miss a pair now: the
     /// particles can have closed a gap of `skin` under both common shifts.
     pub fn exceeds_half(&self, skin: f64) -> bool {
-        self.max2.min(self.spread2()) >= 0.25 * skin * skin
+        self.bound() >= 0.5 * skin
     }
 }
 

@@ -306,7 +306,9 @@ pub struct Simulation {
     pub(crate) x_ref: Vec<DVec2>,
     /// Radius the list is built with: support plus skin.
     pub(crate) list_radius: f64,
-    /// Whether some particle has moved half the skin since the last build.
+    /// Whether the particles may have closed half the skin since the last
+    /// build (`fused::Displacement::bound`), or the list must be rebuilt
+    /// for a reordering.
     pub(crate) stale: bool,
     /// Step count at the last list build.
     pub(crate) steps_at_build: u64,
@@ -705,6 +707,7 @@ impl Simulation {
         }
         let half = 0.5 * dt;
         let t0 = Instant::now();
+        let kick_density = self.one_pass();
         let p = &mut self.particles;
         let (moved, outside, finite) = fused::begin_step(
             &mut p.x,
@@ -716,8 +719,7 @@ impl Simulation {
             &self.x_ref,
             // Verlet drifts the density in the continuity pass (midpoint
             // rule); Heun kicks it like the velocity.
-            self.scene.density == DensityMode::Continuity
-                && self.scene.integrator == Integrator::Heun,
+            kick_density,
             dt,
             &self.domain,
         );
@@ -741,7 +743,7 @@ impl Simulation {
             }
         }
         self.stale = moved.exceeds_half(skin);
-        self.moved_last = moved.max2.min(moved.spread2()).sqrt();
+        self.moved_last = moved.bound();
         self.phases.integration += secs(t0.elapsed());
         self.evaluate(half)?;
         self.time += dt;
@@ -891,8 +893,7 @@ impl Simulation {
         let model = self.active_model();
         // One pair pass (Heun) or two (Verlet, summation): see
         // `sph_core::fused`.
-        let one_pass = self.scene.density == DensityMode::Continuity
-            && self.scene.integrator == Integrator::Heun;
+        let one_pass = self.one_pass();
         let dm = {
             let Particles {
                 x,
@@ -1202,8 +1203,13 @@ impl Simulation {
         }
     }
 
-    /// Builds the neighbour list of the current positions (model 3: over
-    /// the fluid and the wall particles together, then split).
+    /// Whether a step makes one pass over the pairs (continuity density
+    /// under Heun: both rates at once) rather than two (see
+    /// `sph_core::fused`).
+    fn one_pass(&self) -> bool {
+        self.scene.density == DensityMode::Continuity && self.scene.integrator == Integrator::Heun
+    }
+
     /// The skin for the next list (a fraction of the support `R`), chosen
     /// to make the neighbour work per step least: a skin `s` costs pair
     /// passes in proportion to the pairs within `R (1 + s)`, `(1 + s)²`, and
@@ -1219,9 +1225,7 @@ impl Simulation {
     fn adapted_skin(&self) -> f64 {
         let support = self.derived.support;
         let initial = self.scene.neighbor_skin;
-        let one_pass = self.scene.density == DensityMode::Continuity
-            && self.scene.integrator == Integrator::Heun;
-        let beta = if one_pass { 4.0 } else { 2.0 };
+        let beta = if self.one_pass() { 4.0 } else { 2.0 };
         let steps = (self.steps - self.steps_at_build) as f64;
         let target = beta * self.moved_last / steps / support;
         let lengths = self.domain.lengths();
@@ -1251,6 +1255,8 @@ impl Simulation {
         0.5 * (a + b)
     }
 
+    /// Builds the neighbour list of the current positions (model 3: over
+    /// the fluid and the wall particles together, then split).
     fn rebuild(&mut self) -> Result<(), StepError> {
         match &mut self.dummies {
             None => self.search.build(
