@@ -1,6 +1,6 @@
 //! Density by summation (8) and its rate by the continuity equation (10).
 
-use crate::lanes::{Blocks, Lanes, Portable, min_image};
+use crate::lanes::{Lanes, Portable, RowSum, RowSumBase, min_image, row_sum, sum_of};
 use crate::{Kernel, par};
 use glam::DVec2;
 use sph_neighbors::{Domain, MinImage, NeighborList};
@@ -31,13 +31,7 @@ pub fn summation_at<K: Kernel>(
     m: &[f64],
     i: usize,
 ) -> f64 {
-    let image = domain.image();
-    #[cfg(target_arch = "x86_64")]
-    if crate::lanes::avx2() {
-        // SAFETY: the processor has AVX2 (checked just above).
-        return unsafe { summation_avx2(kernel, list, image, x, m, i) };
-    }
-    summation_lanes::<Portable, K>(kernel, list, image, x, m, i)
+    sum_of(&Summation::new(kernel, domain.image(), x, m), list, i)
 }
 
 /// [`summation_at`] on the portable lanes whatever the processor: the
@@ -50,45 +44,59 @@ pub fn summation_at_portable<K: Kernel>(
     m: &[f64],
     i: usize,
 ) -> f64 {
-    summation_lanes::<Portable, K>(kernel, list, domain.image(), x, m, i)
+    row_sum::<Portable, _>(&Summation::new(kernel, domain.image(), x, m), list, i)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn summation_avx2<K: Kernel>(
-    kernel: &K,
-    list: &NeighborList,
-    image: MinImage,
-    x: &[DVec2],
-    m: &[f64],
-    i: usize,
-) -> f64 {
-    summation_lanes::<crate::lanes::Avx4, K>(kernel, list, image, x, m, i)
+/// The summation (8) as a neighbour sum ([`crate::lanes::RowSum`]).
+pub(crate) struct Summation<'a, K> {
+    kernel: &'a K,
+    half: DVec2,
+    period: DVec2,
+    x: &'a [DVec2],
+    m: &'a [f64],
 }
 
-#[inline(always)]
-fn summation_lanes<L: Lanes, K: Kernel>(
-    kernel: &K,
-    list: &NeighborList,
-    image: MinImage,
-    x: &[DVec2],
-    m: &[f64],
-    i: usize,
-) -> f64 {
-    let n = x.len();
-    assert_eq!(m.len(), n, "fields of unequal length");
-    let (half, period) = (image.half(), image.period());
-    let (xix, xiy) = (L::splat(x[i].x), L::splat(x[i].y));
-    let mut s = m[i] * kernel.w0();
-    for (j, k) in Blocks::new(list.neighbors(i), n) {
-        // SAFETY: `Blocks::new` checked every index against `n`.
-        let ((xj, yj), m_j) = unsafe { (L::gather2(x, &j), L::gather(m, &j)) };
-        let rx = min_image(xix - xj, half.x, period.x);
-        let ry = min_image(xiy - yj, half.y, period.y);
-        // Pairs beyond the support (a Verlet skin) add exactly zero.
-        s = (m_j * kernel.w_lanes((rx * rx + ry * ry).sqrt())).add_in_order(s, k);
+impl<'a, K: Kernel> Summation<'a, K> {
+    /// The sum over positions `x` and masses `m` (of equal length).
+    pub(crate) fn new(kernel: &'a K, image: MinImage, x: &'a [DVec2], m: &'a [f64]) -> Self {
+        assert_eq!(m.len(), x.len(), "fields of unequal length");
+        Self {
+            kernel,
+            half: image.half(),
+            period: image.period(),
+            x,
+            m,
+        }
     }
-    s
+}
+
+impl<K: Kernel> RowSumBase for Summation<'_, K> {
+    type Acc = f64;
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.x.len()
+    }
+    #[inline(always)]
+    fn start(&self, i: usize) -> f64 {
+        self.m[i] * self.kernel.w0()
+    }
+}
+
+impl<L: Lanes, K: Kernel> RowSum<L> for Summation<'_, K> {
+    type Own = (L, L);
+    #[inline(always)]
+    fn own(&self, i: usize) -> (L, L) {
+        (L::splat(self.x[i].x), L::splat(self.x[i].y))
+    }
+    #[inline(always)]
+    unsafe fn block(&self, own: &(L, L), j: &[usize; 4], k: usize, s: f64) -> f64 {
+        // SAFETY: the caller checked `j` against the fields' length.
+        let ((xj, yj), m_j) = unsafe { (L::gather2(self.x, j), L::gather(self.m, j)) };
+        let rx = min_image(own.0 - xj, self.half.x, self.period.x);
+        let ry = min_image(own.1 - yj, self.half.y, self.period.y);
+        // Pairs beyond the support (a Verlet skin) add exactly zero.
+        (m_j * self.kernel.w_lanes((rx * rx + ry * ry).sqrt())).add_in_order(s, k)
+    }
 }
 
 /// The continuity sum (10) for one particle: `Σ_j m_j (v_i − v_j)·∇_i W_ij`
@@ -130,13 +138,8 @@ pub fn continuity_midpoint_at<K: Kernel>(
     half: f64,
     i: usize,
 ) -> f64 {
-    let image = domain.image();
-    #[cfg(target_arch = "x86_64")]
-    if crate::lanes::avx2() {
-        // SAFETY: the processor has AVX2 (checked just above).
-        return unsafe { continuity_avx2(kernel, list, image, x, v, m, half, i) };
-    }
-    continuity_lanes::<Portable, K>(kernel, list, image, x, v, m, half, i)
+    let sum = ContinuityMidpoint::new(kernel, domain.image(), x, v, m, half);
+    sum_of(&sum, list, i)
 }
 
 /// [`continuity_midpoint_at`] on the portable lanes whatever the
@@ -152,57 +155,90 @@ pub fn continuity_midpoint_at_portable<K: Kernel>(
     half: f64,
     i: usize,
 ) -> f64 {
-    continuity_lanes::<Portable, K>(kernel, list, domain.image(), x, v, m, half, i)
+    let sum = ContinuityMidpoint::new(kernel, domain.image(), x, v, m, half);
+    row_sum::<Portable, _>(&sum, list, i)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-fn continuity_avx2<K: Kernel>(
-    kernel: &K,
-    list: &NeighborList,
-    image: MinImage,
-    x: &[DVec2],
-    v: &[DVec2],
-    m: &[f64],
+/// The continuity sum (10) at the half step as a neighbour sum
+/// ([`crate::lanes::RowSum`]; [`continuity_midpoint_at`] says what it
+/// sums).
+pub(crate) struct ContinuityMidpoint<'a, K> {
+    kernel: &'a K,
+    half_period: DVec2,
+    period: DVec2,
+    x: &'a [DVec2],
+    v: &'a [DVec2],
+    m: &'a [f64],
     half: f64,
-    i: usize,
-) -> f64 {
-    continuity_lanes::<crate::lanes::Avx4, K>(kernel, list, image, x, v, m, half, i)
 }
 
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn continuity_lanes<L: Lanes, K: Kernel>(
-    kernel: &K,
-    list: &NeighborList,
-    image: MinImage,
-    x: &[DVec2],
-    v: &[DVec2],
-    m: &[f64],
-    half: f64,
-    i: usize,
-) -> f64 {
-    let n = x.len();
-    assert!(v.len() == n && m.len() == n, "fields of unequal length");
-    let (hp, period) = (image.half(), image.period());
-    let (xix, xiy) = (L::splat(x[i].x), L::splat(x[i].y));
-    let (vix, viy) = (L::splat(v[i].x), L::splat(v[i].y));
-    let (dt2, zero) = (L::splat(half), L::splat(0.0));
-    let mut s = 0.0;
-    for (j, k) in Blocks::new(list.neighbors(i), n) {
-        // SAFETY: `Blocks::new` checked every index against `n`.
-        let ((xj, yj), (vxj, vyj), m_j) =
-            unsafe { (L::gather2(x, &j), L::gather2(v, &j), L::gather(m, &j)) };
+impl<'a, K: Kernel> ContinuityMidpoint<'a, K> {
+    /// The sum over positions `x` (at the end of the step), velocities `v`
+    /// (at the half step) and masses `m`, all of one length.
+    pub(crate) fn new(
+        kernel: &'a K,
+        image: MinImage,
+        x: &'a [DVec2],
+        v: &'a [DVec2],
+        m: &'a [f64],
+        half: f64,
+    ) -> Self {
+        assert!(
+            v.len() == x.len() && m.len() == x.len(),
+            "fields of unequal length"
+        );
+        Self {
+            kernel,
+            half_period: image.half(),
+            period: image.period(),
+            x,
+            v,
+            m,
+            half,
+        }
+    }
+}
+
+impl<K: Kernel> RowSumBase for ContinuityMidpoint<'_, K> {
+    type Acc = f64;
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.x.len()
+    }
+    #[inline(always)]
+    fn start(&self, _: usize) -> f64 {
+        0.0
+    }
+}
+
+impl<L: Lanes, K: Kernel> RowSum<L> for ContinuityMidpoint<'_, K> {
+    type Own = [L; 4];
+    #[inline(always)]
+    fn own(&self, i: usize) -> [L; 4] {
+        let (x, v) = (self.x[i], self.v[i]);
+        [L::splat(x.x), L::splat(x.y), L::splat(v.x), L::splat(v.y)]
+    }
+    #[inline(always)]
+    unsafe fn block(&self, own: &[L; 4], j: &[usize; 4], k: usize, s: f64) -> f64 {
+        let [xix, xiy, vix, viy] = *own;
+        let (dt2, zero) = (L::splat(self.half), L::splat(0.0));
+        let (hp, period) = (self.half_period, self.period);
+        // SAFETY: the caller checked `j` against the fields' length.
+        let ((xj, yj), (vxj, vyj), m_j) = unsafe {
+            (
+                L::gather2(self.x, j),
+                L::gather2(self.v, j),
+                L::gather(self.m, j),
+            )
+        };
         let (vx, vy) = (vix - vxj, viy - vyj);
         let rx = min_image(xix - xj - dt2 * vx, hp.x, period.x);
         let ry = min_image(xiy - yj - dt2 * vy, hp.y, period.y);
         let r = (rx * rx + ry * ry).sqrt();
         // ∇W = r_ij (∂W/∂r)/r, zero at r = 0.
-        let g = L::select_gt(r, zero, kernel.dw_dr_lanes(r) / r, zero);
-        s = (m_j * (vx * (rx * g) + vy * (ry * g))).add_in_order(s, k);
+        let g = L::select_gt(r, zero, self.kernel.dw_dr_lanes(r) / r, zero);
+        (m_j * (vx * (rx * g) + vy * (ry * g))).add_in_order(s, k)
     }
-    s
 }
 
 /// Continuity equation (10): `dρ_i/dt = Σ_j m_j (v_i − v_j) · ∇_i W_ij`.

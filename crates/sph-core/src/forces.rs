@@ -1,6 +1,6 @@
 //! The momentum equation (13): pressure and viscous pair terms.
 
-use crate::lanes::{Blocks, Lanes, Portable, min_image};
+use crate::lanes::{Lanes, Portable, RowSum, RowSumBase, min_image, row_sum, sum_of};
 use crate::viscosity::{PairLanes, PairViscosity};
 use crate::{Kernel, par};
 use glam::DVec2;
@@ -69,7 +69,9 @@ pub fn particle_accel<K: Kernel, V: PairViscosity>(
     f: &Fields<'_>,
     i: usize,
 ) -> DVec2 {
-    dispatch_rates::<K, V, false>(kernel, viscosity, list, domain, f, i).1
+    let sum = Rates::<K, V, false>::new(kernel, viscosity, domain.image(), f);
+    let (_, ax, ay) = sum_of(&sum, list, i);
+    DVec2::new(ax, ay)
 }
 
 /// Both neighbour sums of a continuity-density step for particle `i`, from
@@ -90,7 +92,9 @@ pub fn particle_rates<K: Kernel, V: PairViscosity>(
     f: &Fields<'_>,
     i: usize,
 ) -> (f64, DVec2) {
-    dispatch_rates::<K, V, true>(kernel, viscosity, list, domain, f, i)
+    let sum = Rates::<K, V, true>::new(kernel, viscosity, domain.image(), f);
+    let (dr, ax, ay) = sum_of(&sum, list, i);
+    (dr, DVec2::new(ax, ay))
 }
 
 /// [`particle_rates`] on the portable lanes whatever the processor: the
@@ -103,91 +107,120 @@ pub fn particle_rates_portable<K: Kernel, V: PairViscosity>(
     f: &Fields<'_>,
     i: usize,
 ) -> (f64, DVec2) {
-    rates_lanes::<Portable, K, V, true>(kernel, viscosity, list, domain.image(), f, i)
+    let sum = Rates::<K, V, true>::new(kernel, viscosity, domain.image(), f);
+    let (dr, ax, ay) = row_sum::<Portable, _>(&sum, list, i);
+    (dr, DVec2::new(ax, ay))
 }
 
-#[inline(always)]
-fn dispatch_rates<K: Kernel, V: PairViscosity, const DENSITY: bool>(
-    kernel: &K,
-    viscosity: &V,
-    list: &NeighborList,
-    domain: &Domain,
-    f: &Fields<'_>,
-    i: usize,
-) -> (f64, DVec2) {
-    let image = domain.image();
-    #[cfg(target_arch = "x86_64")]
-    if crate::lanes::avx2() {
-        // SAFETY: the processor has AVX2 (checked just above).
-        return unsafe { rates_avx2::<K, V, DENSITY>(kernel, viscosity, list, image, f, i) };
+/// The neighbour sums of [`particle_rates`] (the continuity sum only when
+/// `DENSITY`) as a neighbour sum ([`crate::lanes::RowSum`]): `(dρ/dt, a_x,
+/// a_y)`.
+pub(crate) struct Rates<'a, K, V, const DENSITY: bool> {
+    kernel: &'a K,
+    viscosity: &'a V,
+    half: DVec2,
+    period: DVec2,
+    f: &'a Fields<'a>,
+}
+
+impl<'a, K: Kernel, V: PairViscosity, const DENSITY: bool> Rates<'a, K, V, DENSITY> {
+    /// The sums over the fields `f` (checked to be of one length).
+    pub(crate) fn new(kernel: &'a K, viscosity: &'a V, image: MinImage, f: &'a Fields<'a>) -> Self {
+        let n = f.x.len();
+        assert!(
+            [
+                f.v.len(),
+                f.rho.len(),
+                f.inv_rho.len(),
+                f.pr2.len(),
+                f.c.len(),
+                f.m.len()
+            ] == [n; 6],
+            "fields of unequal length"
+        );
+        Self {
+            kernel,
+            viscosity,
+            half: image.half(),
+            period: image.period(),
+            f,
+        }
     }
-    rates_lanes::<Portable, K, V, DENSITY>(kernel, viscosity, list, image, f, i)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn rates_avx2<K: Kernel, V: PairViscosity, const DENSITY: bool>(
-    kernel: &K,
-    viscosity: &V,
-    list: &NeighborList,
-    image: MinImage,
-    f: &Fields<'_>,
-    i: usize,
-) -> (f64, DVec2) {
-    rates_lanes::<crate::lanes::Avx4, K, V, DENSITY>(kernel, viscosity, list, image, f, i)
+/// What the pair loop of [`Rates`] needs of particle `i` itself.
+#[derive(Clone, Copy)]
+pub(crate) struct RatesOwn<L> {
+    x: L,
+    y: L,
+    vx: L,
+    vy: L,
+    pr2: L,
+    rho: f64,
+    inv_rho: f64,
+    c: f64,
 }
 
-/// The pair loop of [`particle_rates`] on lanes `L`; the continuity sum
-/// only when `DENSITY`.
-#[inline(always)]
-fn rates_lanes<L: Lanes, K: Kernel, V: PairViscosity, const DENSITY: bool>(
-    kernel: &K,
-    viscosity: &V,
-    list: &NeighborList,
-    image: MinImage,
-    f: &Fields<'_>,
-    i: usize,
-) -> (f64, DVec2) {
-    let h = kernel.h();
-    let eps = L::splat(0.01 * h * h);
-    let (half, period) = (image.half(), image.period());
-    let (xi, vi) = (f.x[i], f.v[i]);
-    let (xix, xiy) = (L::splat(xi.x), L::splat(xi.y));
-    let (vix, viy) = (L::splat(vi.x), L::splat(vi.y));
-    let pri = L::splat(f.pr2[i]);
-    let one = L::splat(1.0);
-    let tiny = L::splat(f64::MIN_POSITIVE);
-    let (mut ax, mut ay, mut dr) = (0.0, 0.0, 0.0);
-    let n = f.x.len();
-    assert!(
-        [
-            f.v.len(),
-            f.rho.len(),
-            f.inv_rho.len(),
-            f.pr2.len(),
-            f.c.len(),
-            f.m.len()
-        ] == [n; 6],
-        "fields of unequal length"
-    );
-    for (j, k) in Blocks::new(list.neighbors(i), n) {
-        let j = &j;
-        // SAFETY: `Blocks::new` checked every index against `n`, the length of
-        // every field.
+impl<K: Kernel, V: PairViscosity, const DENSITY: bool> RowSumBase for Rates<'_, K, V, DENSITY> {
+    type Acc = (f64, f64, f64);
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.f.x.len()
+    }
+    #[inline(always)]
+    fn start(&self, _: usize) -> Self::Acc {
+        (0.0, 0.0, 0.0)
+    }
+}
+
+impl<L: Lanes, K: Kernel, V: PairViscosity, const DENSITY: bool> RowSum<L>
+    for Rates<'_, K, V, DENSITY>
+{
+    type Own = RatesOwn<L>;
+    #[inline(always)]
+    fn own(&self, i: usize) -> RatesOwn<L> {
+        let f = self.f;
+        RatesOwn {
+            x: L::splat(f.x[i].x),
+            y: L::splat(f.x[i].y),
+            vx: L::splat(f.v[i].x),
+            vy: L::splat(f.v[i].y),
+            pr2: L::splat(f.pr2[i]),
+            rho: f.rho[i],
+            inv_rho: f.inv_rho[i],
+            c: f.c[i],
+        }
+    }
+    #[inline(always)]
+    unsafe fn block(
+        &self,
+        own: &RatesOwn<L>,
+        j: &[usize; 4],
+        k: usize,
+        (dr, ax, ay): Self::Acc,
+    ) -> Self::Acc {
+        let (f, h) = (self.f, self.kernel.h());
+        let eps = L::splat(0.01 * h * h);
+        let one = L::splat(1.0);
+        let tiny = L::splat(f64::MIN_POSITIVE);
+        // SAFETY: the caller checked every index of `j` against the
+        // length of every field.
         let (xj, yj) = unsafe { L::gather2(f.x, j) };
-        let rx = min_image(xix - xj, half.x, period.x);
-        let ry = min_image(xiy - yj, half.y, period.y);
+        let rx = min_image(own.x - xj, self.half.x, self.period.x);
+        let ry = min_image(own.y - yj, self.half.y, self.period.y);
         let r2 = rx * rx + ry * ry;
         let r = r2.sqrt();
         let d = one / (r * (r2 + eps)).max(tiny);
-        let fij = kernel.dw_dr_lanes(r) * ((r2 + eps) * d);
+        let fij = self.kernel.dw_dr_lanes(r) * ((r2 + eps) * d);
         let (m_j, (vxj, vyj)) = unsafe { (L::gather(f.m, j), L::gather2(f.v, j)) };
-        let (vx, vy) = (vix - vxj, viy - vyj);
-        if DENSITY {
-            dr = (m_j * fij * (vx * rx + vy * ry)).add_in_order(dr, k);
-        }
-        let p = m_j * (pri + unsafe { L::gather(f.pr2, j) }) * fij;
-        let (qx, qy) = viscosity.accel_lanes(&PairLanes {
+        let (vx, vy) = (own.vx - vxj, own.vy - vyj);
+        let dr = if DENSITY {
+            (m_j * fij * (vx * rx + vy * ry)).add_in_order(dr, k)
+        } else {
+            dr
+        };
+        let p = m_j * (own.pr2 + unsafe { L::gather(f.pr2, j) }) * fij;
+        let (qx, qy) = self.viscosity.accel_lanes(&PairLanes {
             rx,
             ry,
             r2,
@@ -196,17 +229,19 @@ fn rates_lanes<L: Lanes, K: Kernel, V: PairViscosity, const DENSITY: bool>(
             f: fij,
             inv_r2e: r * d,
             m_j,
-            rho_i: f.rho[i],
-            inv_rho_i: f.inv_rho[i],
-            c_i: f.c[i],
+            rho_i: own.rho,
+            inv_rho_i: own.inv_rho,
+            c_i: own.c,
             h,
             j,
             fields: f,
         });
-        ax = (qx - p * rx).add_in_order(ax, k);
-        ay = (qy - p * ry).add_in_order(ay, k);
+        (
+            dr,
+            (qx - p * rx).add_in_order(ax, k),
+            (qy - p * ry).add_in_order(ay, k),
+        )
     }
-    (dr, DVec2::new(ax, ay))
 }
 
 /// Accelerations from the momentum equation (13) plus a body force `g`:

@@ -39,8 +39,9 @@
 //! logical ands, so results are bit-identical on any thread count. Every
 //! pass also reports whether what it wrote is finite.
 
-use crate::density::{continuity_midpoint_at, summation_at};
-use crate::forces::{Fields, particle_accel, particle_rates};
+use crate::density::{ContinuityMidpoint, Summation};
+use crate::forces::{Fields, Rates};
+use crate::lanes::{sum_of, sums2_of};
 use crate::viscosity::PairViscosity;
 use crate::walls::WallTerm;
 use crate::{Kernel, Tait, par};
@@ -317,15 +318,18 @@ where
     E: Fn(usize) -> (DVec2, f64) + Sync + Send,
 {
     let inv_rho0 = 1.0 / rho0;
-    par::zip4_reduce(
+    let sum = Rates::<K, V, true>::new(kernel, viscosity, domain.image(), &f);
+    par::rows_reduce4(
         drho,
         rho,
         a,
         v,
+        |i0, i1| sums2_of(&sum, list, i0, i1),
+        |i| sum_of(&sum, list, i),
         (ForceMaxima::START, 0.0f64),
         |p, q| (ForceMaxima::merge(p.0, q.0), p.1.max(q.1)),
-        |i, dr, r, ai, vi| {
-            let (s, acc) = particle_rates(kernel, viscosity, list, domain, &f, i);
+        |i, (s, ax, ay), dr, r, ai, vi| {
+            let acc = DVec2::new(ax, ay);
             let s = s + wall.continuity(i, f.v);
             let (e, emax) = extra(i);
             let total = acc + body_force + e + wall.accel(i, &f, None);
@@ -373,17 +377,19 @@ pub fn continuity_and_pressure<K: Kernel, W: WallTerm>(
     pr2: &mut [f64],
 ) -> DensityMaxima {
     let inv_rho0 = 1.0 / eos.rho0;
-    par::zip5_reduce(
+    let sum = ContinuityMidpoint::new(kernel, domain.image(), x, v_half, m, half);
+    par::rows_reduce5(
         drho,
         rho,
         c,
         inv_rho,
         pr2,
+        |i0, i1| sums2_of(&sum, list, i0, i1),
+        |i| sum_of(&sum, list, i),
         DensityMaxima::START,
         DensityMaxima::merge,
-        |i, dr, r, ci, ir, pri| {
-            let s = continuity_midpoint_at(kernel, list, domain, x, v_half, m, half, i)
-                + wall.continuity(i, v_half);
+        |i, s, dr, r, ci, ir, pri| {
+            let s = s + wall.continuity(i, v_half);
             *dr = s;
             *r += 2.0 * half * s;
             pressure_state(eos, inv_rho0, *r, ci, ir, pri)
@@ -409,15 +415,18 @@ pub fn summation_and_pressure<K: Kernel, W: WallTerm>(
     pr2: &mut [f64],
 ) -> DensityMaxima {
     let inv_rho0 = 1.0 / eos.rho0;
-    par::zip4_reduce(
+    let sum = Summation::new(kernel, domain.image(), x, m);
+    par::rows_reduce4(
         rho,
         c,
         inv_rho,
         pr2,
+        |i0, i1| sums2_of(&sum, list, i0, i1),
+        |i| sum_of(&sum, list, i),
         DensityMaxima::START,
         DensityMaxima::merge,
-        |i, r, ci, ir, pri| {
-            let s = summation_at(kernel, list, domain, x, m, i) + wall.density(i);
+        |i, s, r, ci, ir, pri| {
+            let s = s + wall.density(i);
             *r = s;
             pressure_state(eos, inv_rho0, s, ci, ir, pri)
         },
@@ -448,19 +457,28 @@ where
     V: PairViscosity,
     E: Fn(usize) -> (DVec2, f64) + Sync + Send,
 {
-    par::zip2_reduce(a, v, ForceMaxima::START, ForceMaxima::merge, |i, ai, vi| {
-        let acc = particle_accel(kernel, viscosity, list, domain, &f, i);
-        let (e, emax) = extra(i);
-        let total = acc + body_force + e;
-        *ai = total;
-        *vi += half * total;
-        ForceMaxima {
-            v_max: vi.length(),
-            a_max: total.length(),
-            extra_max: emax,
-            finite: total.is_finite() && vi.is_finite(),
-        }
-    })
+    let sum = Rates::<K, V, false>::new(kernel, viscosity, domain.image(), &f);
+    par::rows_reduce2(
+        a,
+        v,
+        |i0, i1| sums2_of(&sum, list, i0, i1),
+        |i| sum_of(&sum, list, i),
+        ForceMaxima::START,
+        ForceMaxima::merge,
+        |i, (_, ax, ay), ai, vi| {
+            let acc = DVec2::new(ax, ay);
+            let (e, emax) = extra(i);
+            let total = acc + body_force + e;
+            *ai = total;
+            *vi += half * total;
+            ForceMaxima {
+                v_max: vi.length(),
+                a_max: total.length(),
+                extra_max: emax,
+                finite: total.is_finite() && vi.is_finite(),
+            }
+        },
+    )
 }
 
 #[cfg(test)]
@@ -556,5 +574,113 @@ mod tests {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod row_pair_tests {
+    use crate::density::{ContinuityMidpoint, Summation};
+    use crate::forces::{Fields, Rates};
+    use crate::lanes::{AnyLanes, Portable, row_sum, row_sums2, sum_of, sums2_of};
+    use crate::{Artificial, CubicSpline, Kernel, Laminar};
+    use glam::DVec2;
+    use sph_neighbors::{Domain, NeighborList, NeighborSearch, UniformGrid};
+
+    /// Every pair of particles `(i, k)`, also far apart and in either
+    /// order, summed two at a time gives each one's sum alone, bit for
+    /// bit: on the portable lanes, and dispatched (AVX2 where there is).
+    fn check<S: AnyLanes>(sum: &S, list: &NeighborList, n: usize, what: &str)
+    where
+        S::Acc: PartialEq + std::fmt::Debug,
+    {
+        for i in 0..n {
+            for k in [(i + 1) % n, (i + 7) % n, (i + n / 2) % n, i] {
+                let (a, b) = sums2_of(sum, list, i, k);
+                assert_eq!(a, sum_of(sum, list, i), "{what} {i} with {k}");
+                assert_eq!(b, sum_of(sum, list, k), "{what} {k} with {i}");
+                let (a, b) = row_sums2::<Portable, S>(sum, list, i, k);
+                assert_eq!(
+                    a,
+                    row_sum::<Portable, S>(sum, list, i),
+                    "{what} portable {i}"
+                );
+                assert_eq!(
+                    b,
+                    row_sum::<Portable, S>(sum, list, k),
+                    "{what} portable {k}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn two_rows_side_by_side_give_each_row_its_own_sum() {
+        // A jittered lattice with a free surface and one periodic axis: row
+        // lengths from a handful (corners) to the full support plus skin.
+        let domain = Domain::new(DVec2::ZERO, DVec2::new(1.0, 0.6), [true, false]);
+        let (nx, ny) = (24, 14);
+        let dx = 1.0 / nx as f64;
+        let mut x = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                let w = (i * 7 + j * 13) as f64;
+                x.push(DVec2::new(
+                    (i as f64 + 0.5 + 0.3 * w.sin()) * dx,
+                    (j as f64 + 0.5 + 0.3 * (1.7 * w).cos()) * dx,
+                ));
+            }
+        }
+        let n = x.len();
+        let v: Vec<DVec2> = x.iter().map(|p| DVec2::new(p.y.sin(), 0.3 * p.x)).collect();
+        let m: Vec<f64> = (0..n).map(|k| dx * dx * (1000.0 + k as f64)).collect();
+        let rho: Vec<f64> = (0..n).map(|k| 1000.0 + (k % 5) as f64).collect();
+        let inv_rho: Vec<f64> = rho.iter().map(|r| 1.0 / r).collect();
+        let pr2: Vec<f64> = (0..n).map(|k| (k % 3) as f64 * 1e-3).collect();
+        let c = vec![20.0; n];
+        let kernel = CubicSpline::new(1.3 * dx);
+        let mut list = NeighborList::default();
+        UniformGrid::default()
+            .build(&x, 1.1 * kernel.support(), &domain, &mut list)
+            .unwrap();
+        let lens: Vec<usize> = (0..n).map(|i| list.neighbors(i).len()).collect();
+        assert!(
+            lens.iter().min() < lens.iter().max(),
+            "rows of one length only"
+        );
+        let image = domain.image();
+        let f = Fields {
+            x: &x,
+            v: &v,
+            rho: &rho,
+            inv_rho: &inv_rho,
+            pr2: &pr2,
+            c: &c,
+            m: &m,
+        };
+        let s = Summation::new(&kernel, image, &x, &m);
+        check(&s, &list, n, "summation");
+        check(
+            &ContinuityMidpoint::new(&kernel, image, &x, &v, &m, 1e-3),
+            &list,
+            n,
+            "continuity",
+        );
+        let av = Artificial {
+            alpha: 0.1,
+            beta: 0.2,
+        };
+        check(
+            &Rates::<_, _, true>::new(&kernel, &av, image, &f),
+            &list,
+            n,
+            "rates",
+        );
+        let lam = Laminar { nu: 1e-3 };
+        check(
+            &Rates::<_, _, false>::new(&kernel, &lam, image, &f),
+            &list,
+            n,
+            "forces",
+        );
     }
 }

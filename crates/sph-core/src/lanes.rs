@@ -19,6 +19,7 @@
 //! results do not depend on the skin either.
 
 use glam::DVec2;
+use sph_neighbors::NeighborList;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// Four `f64` lanes and the operations the pair terms need.
@@ -349,6 +350,155 @@ pub fn min_image<L: Lanes>(d: L, half: f64, period: f64) -> L {
         return d;
     }
     L::min_image(d, half, period)
+}
+
+/// A neighbour sum taken a block of four pairs at a time: the part of a
+/// pair loop that does not depend on the lanes (what is summed, and where
+/// the sum starts).
+pub(crate) trait RowSumBase {
+    /// The sums of one particle (one or several `f64`s).
+    type Acc: Copy;
+    /// The length of every field the neighbours' values are gathered from
+    /// (each row is checked against it once).
+    fn len(&self) -> usize;
+    /// The sums before the first neighbour (zero, or a self term).
+    fn start(&self, i: usize) -> Self::Acc;
+}
+
+/// The lane-dependent part of a neighbour sum: what the loop needs of
+/// particle `i` itself, and one block's pairs added to the sums in list
+/// order ([`Lanes::add_in_order`]).
+pub(crate) trait RowSum<L: Lanes>: RowSumBase {
+    /// Particle `i`'s own values, splat across the lanes.
+    type Own;
+    /// Particle `i`'s own values.
+    fn own(&self, i: usize) -> Self::Own;
+    /// `acc` plus the terms of the first `k` pairs of block `j`.
+    ///
+    /// # Safety
+    /// Every index of `j` is below [`RowSumBase::len`].
+    unsafe fn block(&self, own: &Self::Own, j: &[usize; 4], k: usize, acc: Self::Acc) -> Self::Acc;
+}
+
+/// A neighbour sum that runs on every lane type this build has.
+#[cfg(target_arch = "x86_64")]
+pub(crate) trait AnyLanes: RowSum<Portable> + RowSum<Avx4> {}
+#[cfg(target_arch = "x86_64")]
+impl<T: RowSum<Portable> + RowSum<Avx4>> AnyLanes for T {}
+/// A neighbour sum that runs on every lane type this build has.
+#[cfg(not(target_arch = "x86_64"))]
+pub(crate) trait AnyLanes: RowSum<Portable> {}
+#[cfg(not(target_arch = "x86_64"))]
+impl<T: RowSum<Portable>> AnyLanes for T {}
+
+/// Particle `i`'s sums over its row of `list`, block after block.
+#[inline(always)]
+pub(crate) fn row_sum<L: Lanes, S: RowSum<L>>(s: &S, list: &NeighborList, i: usize) -> S::Acc {
+    let own = s.own(i);
+    let mut acc = s.start(i);
+    for (j, k) in Blocks::new(list.neighbors(i), s.len()) {
+        // SAFETY: `Blocks::new` checked every index against `s.len()`.
+        acc = unsafe { s.block(&own, &j, k, acc) };
+    }
+    acc
+}
+
+/// The sums of particles `i0` and `i1`, their rows walked side by side,
+/// one block of each in turn, then the rest of the longer row.
+///
+/// Each particle's sum is formed by exactly the operations of
+/// [`row_sum`], in the same order (bit for bit the same result); what
+/// changes is only that two independent sums are in flight at once. A
+/// row's pair terms end in a chain of dependent additions and its loop in
+/// a branch whose outcome varies with the row's length; with one row at a
+/// time the processor waits at every row's end for that chain (square
+/// root, division, additions) before the next row's loads can overlap it.
+/// Two rows keep the arithmetic units busy through those waits (the
+/// 3,003-particle tube's continuity pass: 122 → 90 ns per particle).
+#[inline(always)]
+pub(crate) fn row_sums2<L: Lanes, S: RowSum<L>>(
+    s: &S,
+    list: &NeighborList,
+    i0: usize,
+    i1: usize,
+) -> (S::Acc, S::Acc) {
+    let (o0, o1) = (s.own(i0), s.own(i1));
+    let (mut a0, mut a1) = (s.start(i0), s.start(i1));
+    let n = s.len();
+    let (mut b0, mut b1) = (
+        Blocks::new(list.neighbors(i0), n),
+        Blocks::new(list.neighbors(i1), n),
+    );
+    // SAFETY (every `block` call): `Blocks::new` checked both rows against
+    // `s.len()`.
+    loop {
+        match (b0.next(), b1.next()) {
+            (Some((j0, k0)), Some((j1, k1))) => unsafe {
+                a0 = s.block(&o0, &j0, k0, a0);
+                a1 = s.block(&o1, &j1, k1, a1);
+            },
+            (Some((j0, k0)), None) => {
+                a0 = unsafe { s.block(&o0, &j0, k0, a0) };
+                for (j0, k0) in b0 {
+                    a0 = unsafe { s.block(&o0, &j0, k0, a0) };
+                }
+                break;
+            }
+            (None, Some((j1, k1))) => {
+                a1 = unsafe { s.block(&o1, &j1, k1, a1) };
+                for (j1, k1) in b1 {
+                    a1 = unsafe { s.block(&o1, &j1, k1, a1) };
+                }
+                break;
+            }
+            (None, None) => break,
+        }
+    }
+    (a0, a1)
+}
+
+/// [`row_sum`] on the fastest lanes this processor has.
+#[inline]
+pub(crate) fn sum_of<S: AnyLanes>(s: &S, list: &NeighborList, i: usize) -> S::Acc {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: the processor has AVX2 (checked just above).
+        return unsafe { sum_avx2(s, list, i) };
+    }
+    row_sum::<Portable, S>(s, list, i)
+}
+
+/// [`row_sums2`] on the fastest lanes this processor has.
+#[inline]
+pub(crate) fn sums2_of<S: AnyLanes>(
+    s: &S,
+    list: &NeighborList,
+    i0: usize,
+    i1: usize,
+) -> (S::Acc, S::Acc) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: the processor has AVX2 (checked just above).
+        return unsafe { sums2_avx2(s, list, i0, i1) };
+    }
+    row_sums2::<Portable, S>(s, list, i0, i1)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn sum_avx2<S: RowSum<Avx4>>(s: &S, list: &NeighborList, i: usize) -> S::Acc {
+    row_sum::<Avx4, S>(s, list, i)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn sums2_avx2<S: RowSum<Avx4>>(
+    s: &S,
+    list: &NeighborList,
+    i0: usize,
+    i1: usize,
+) -> (S::Acc, S::Acc) {
+    row_sums2::<Avx4, S>(s, list, i0, i1)
 }
 
 #[cfg(test)]

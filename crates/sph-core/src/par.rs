@@ -49,37 +49,10 @@ pub(crate) fn for_each_mut2<A: Send, B: Send>(
         .for_each(|(i, (x, y))| f(i, x, y));
 }
 
-/// `f(i, &mut a[i], &mut b[i])` for every `i`, reducing the results with
-/// `op` (which must be associative and commutative for the answer not to
-/// depend on the thread count: maxima and logical ands are).
-#[inline]
-pub(crate) fn zip2_reduce<A: Send, B: Send, R: Copy + Send + Sync>(
-    a: &mut [A],
-    b: &mut [B],
-    id: R,
-    op: impl Fn(R, R) -> R + Sync + Send,
-    f: impl Fn(usize, &mut A, &mut B) -> R + Sync + Send,
-) -> R {
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        (a, b)
-            .into_par_iter()
-            .with_min_len(256)
-            .enumerate()
-            .map(|(i, (a, b))| f(i, a, b))
-            .reduce(|| id, &op)
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        a.iter_mut()
-            .zip(b.iter_mut())
-            .enumerate()
-            .fold(id, |acc, (i, (a, b))| op(acc, f(i, a, b)))
-    }
-}
-
-/// As [`zip2_reduce`] over four slices.
+/// `f(i, &mut a[i], &mut b[i], &mut c[i], &mut d[i])` for every `i`,
+/// reducing the results with `op` (which must be associative and
+/// commutative for the answer not to depend on the thread count: maxima
+/// and logical ands are).
 #[inline]
 pub(crate) fn zip4_reduce<A: Send, B: Send, C: Send, D: Send, R: Copy + Send + Sync>(
     a: &mut [A],
@@ -111,39 +84,102 @@ pub(crate) fn zip4_reduce<A: Send, B: Send, C: Send, D: Send, R: Copy + Send + S
     }
 }
 
-/// As [`zip2_reduce`] over five slices.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn zip5_reduce<A: Send, B: Send, C: Send, D: Send, E: Send, R: Copy + Send + Sync>(
-    a: &mut [A],
-    b: &mut [B],
-    c: &mut [C],
-    d: &mut [D],
-    e: &mut [E],
-    id: R,
-    op: impl Fn(R, R) -> R + Sync + Send,
-    f: impl Fn(usize, &mut A, &mut B, &mut C, &mut D, &mut E) -> R + Sync + Send,
-) -> R {
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        (a, b, c, d, e)
-            .into_par_iter()
-            .with_min_len(256)
+/// The chunk length of the row-pair passes: a multiple of two, so that
+/// every chunk but the last holds whole pairs of particles.
+const ROW_CHUNK: usize = 256;
+
+macro_rules! rows_reduce {
+    ($(#[$doc:meta])* $name:ident; $($s:ident: $t:ident),+) => {
+        $(#[$doc])*
+        #[inline]
+        #[allow(clippy::too_many_arguments)]
+        pub(crate) fn $name<X: Copy, $($t: Send,)+ R: Copy + Send + Sync>(
+            $($s: &mut [$t],)+
+            sums2: impl Fn(usize, usize) -> (X, X) + Sync + Send,
+            sum: impl Fn(usize) -> X + Sync + Send,
+            id: R,
+            op: impl Fn(R, R) -> R + Sync + Send,
+            f: impl Fn(usize, X, $(&mut $t,)+) -> R + Sync + Send,
+        ) -> R {
+            let lens = [$($s.len(),)+];
+            assert!(lens.iter().all(|&l| l == lens[0]), "slices of unequal length");
+            let chunk = |c: usize, $($s: &mut [$t],)+| -> R {
+                let base = c * ROW_CHUNK;
+                let len = [$($s.len(),)+][0];
+                let mut acc = id;
+                let mut k = 0;
+                while k + 1 < len {
+                    let (x0, x1) = sums2(base + k, base + k + 1);
+                    acc = op(acc, f(base + k, x0, $(&mut $s[k],)+));
+                    acc = op(acc, f(base + k + 1, x1, $(&mut $s[k + 1],)+));
+                    k += 2;
+                }
+                if k < len {
+                    acc = op(acc, f(base + k, sum(base + k), $(&mut $s[k],)+));
+                }
+                acc
+            };
+            #[cfg(feature = "parallel")]
+            {
+                use rayon::prelude::*;
+                ($($s.par_chunks_mut(ROW_CHUNK),)+)
+                    .into_par_iter()
+                    .enumerate()
+                    .map(|(c, ($($s,)+))| chunk(c, $($s,)+))
+                    .reduce(|| id, &op)
+            }
+            #[cfg(not(feature = "parallel"))]
+            {
+                rows_reduce!(@seq chunk, id, op; $($s),+)
+            }
+        }
+    };
+    (@seq $chunk:ident, $id:ident, $op:ident; $a:ident) => {
+        $a.chunks_mut(ROW_CHUNK)
             .enumerate()
-            .map(|(i, (a, b, c, d, e))| f(i, a, b, c, d, e))
-            .reduce(|| id, &op)
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        a.iter_mut()
-            .zip(b.iter_mut())
-            .zip(c.iter_mut())
-            .zip(d.iter_mut())
-            .zip(e.iter_mut())
+            .fold($id, |acc, (c, $a)| $op(acc, $chunk(c, $a)))
+    };
+    (@seq $chunk:ident, $id:ident, $op:ident; $a:ident, $b:ident) => {
+        $a.chunks_mut(ROW_CHUNK)
+            .zip($b.chunks_mut(ROW_CHUNK))
             .enumerate()
-            .fold(id, |acc, (i, ((((a, b), c), d), e))| {
-                op(acc, f(i, a, b, c, d, e))
+            .fold($id, |acc, (c, ($a, $b))| $op(acc, $chunk(c, $a, $b)))
+    };
+    (@seq $chunk:ident, $id:ident, $op:ident; $a:ident, $b:ident, $c:ident, $d:ident) => {
+        $a.chunks_mut(ROW_CHUNK)
+            .zip($b.chunks_mut(ROW_CHUNK))
+            .zip($c.chunks_mut(ROW_CHUNK))
+            .zip($d.chunks_mut(ROW_CHUNK))
+            .enumerate()
+            .fold($id, |acc, (k, ((($a, $b), $c), $d))| $op(acc, $chunk(k, $a, $b, $c, $d)))
+    };
+    (@seq $chunk:ident, $id:ident, $op:ident; $a:ident, $b:ident, $c:ident, $d:ident, $e:ident) => {
+        $a.chunks_mut(ROW_CHUNK)
+            .zip($b.chunks_mut(ROW_CHUNK))
+            .zip($c.chunks_mut(ROW_CHUNK))
+            .zip($d.chunks_mut(ROW_CHUNK))
+            .zip($e.chunks_mut(ROW_CHUNK))
+            .enumerate()
+            .fold($id, |acc, (k, (((($a, $b), $c), $d), $e))| {
+                $op(acc, $chunk(k, $a, $b, $c, $d, $e))
             })
-    }
+    };
 }
+
+rows_reduce!(
+    /// `f(i, sum_i, &mut a[i], &mut b[i])` for every `i`, reduced with `op`
+    /// (associative and commutative), where `sum_i` is particle `i`'s
+    /// neighbour sum: `sums2(i, i + 1)` gives two at once (rows walked side
+    /// by side, [`crate::lanes::row_sums2`]), `sum(i)` one (the odd one out
+    /// at the end). Chunks of whole pairs go to the pool; every sum, and
+    /// therefore every result, is the same whichever way they are cut.
+    rows_reduce2; a: A, b: B
+);
+rows_reduce!(
+    /// As [`rows_reduce2`] over four slices.
+    rows_reduce4; a: A, b: B, c: C, d: D
+);
+rows_reduce!(
+    /// As [`rows_reduce2`] over five slices.
+    rows_reduce5; a: A, b: B, c: C, d: D, e: E
+);
