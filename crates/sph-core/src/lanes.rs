@@ -17,6 +17,13 @@
 //! sum over the row, as a scalar loop would form it, and pairs beyond the
 //! support (a Verlet skin), whose terms are exact zeros, change nothing:
 //! results do not depend on the skin either.
+//!
+//! A pair loop is written once as a `RowSum`: what it needs of particle
+//! `i` itself, where its sums start, and one block's terms added to them.
+//! The passes then walk two particles' rows side by side (`row_sums2`),
+//! one block of each in turn: each particle's sums are formed by exactly
+//! the operations of one row alone (`row_sum`), but two independent chains
+//! are in flight at once, which hides most of the wait at each row's end.
 
 use glam::DVec2;
 use sph_neighbors::NeighborList;
@@ -414,7 +421,9 @@ pub(crate) fn row_sum<L: Lanes, S: RowSum<L>>(s: &S, list: &NeighborList, i: usi
 /// time the processor waits at every row's end for that chain (square
 /// root, division, additions) before the next row's loads can overlap it.
 /// Two rows keep the arithmetic units busy through those waits (the
-/// 3,003-particle tube's continuity pass: 122 → 90 ns per particle).
+/// 3,003-particle tube: continuity pass 123 → 92–101, force pass 150 → 131–140
+/// ns per particle-step). Three rows measured the same as two, four
+/// slower (sixteen AVX2 registers: four rows' own values spill).
 #[inline(always)]
 pub(crate) fn row_sums2<L: Lanes, S: RowSum<L>>(
     s: &S,
