@@ -276,6 +276,28 @@ pub struct Simulation {
     near: Vec<u32>,
     /// The particles near a wall, by slot.
     near_list: Vec<u32>,
+    /// The particles that were within reach of a wall (contact radius, and
+    /// a support under model 2) plus one support when `wall_near_slack`
+    /// was set, in ascending order: between full contact passes only
+    /// these can touch a wall (`Simulation::contact`).
+    wall_near: Vec<u32>,
+    /// A bound on how far the particles and walls had moved since the
+    /// last list build when `wall_near` was taken; `None` when it must be
+    /// taken again (after a list build, or on a scene it does not serve).
+    wall_near_slack: Option<f64>,
+    /// Scratch of the near-wall pass: each candidate's contact
+    /// acceleration and whether it is within a support of a wall.
+    wall_near_out: Vec<(DVec2, bool)>,
+    /// Scratch: which particles are near-wall candidates.
+    wall_flag: Vec<bool>,
+    /// Project every particle onto every wall at every step (for tests of
+    /// the near-wall pass, which must give the same results).
+    pub(crate) contact_every_particle: bool,
+    /// Contact passes that took only the near-wall candidates.
+    pub(crate) near_wall_passes: u64,
+    /// The largest distance a particle had moved since the last list
+    /// build at the last step (m).
+    moved_abs: f64,
     /// The wall particles (model 3 only).
     pub dummies: Option<DummyParticles>,
     /// Fluid then wall positions, for the combined neighbour build (model 3).
@@ -640,6 +662,13 @@ impl Simulation {
             frames: Vec::new(),
             near: Vec::new(),
             near_list: Vec::new(),
+            wall_near: Vec::new(),
+            wall_near_slack: None,
+            wall_near_out: Vec::new(),
+            wall_flag: Vec::new(),
+            contact_every_particle: false,
+            near_wall_passes: 0,
+            moved_abs: 0.0,
             dummies,
             x_all: Vec::new(),
             list_all: NeighborList::default(),
@@ -744,6 +773,7 @@ impl Simulation {
         }
         self.stale = moved.exceeds_half(skin);
         self.moved_last = moved.bound();
+        self.moved_abs = moved.max2.sqrt();
         self.phases.integration += secs(t0.elapsed());
         self.evaluate(half)?;
         self.time += dt;
@@ -1288,6 +1318,8 @@ impl Simulation {
             *r = w.offset;
         }
         self.stale = false;
+        self.moved_abs = 0.0;
+        self.wall_near_slack = None;
         Ok(())
     }
 
@@ -1309,6 +1341,10 @@ impl Simulation {
         }
         self.wall_ref_offsets = ref_offsets;
         self.stale = stale;
+        let domain = &self.domain;
+        self.moved_abs = (self.particles.x.iter().zip(&self.x_ref))
+            .map(|(x, r)| domain.min_image(*x - *r).length())
+            .fold(0.0, f64::max);
         r
     }
 
@@ -1342,6 +1378,33 @@ impl Simulation {
                 let mirror = model == WallModel::Mirror;
                 self.contact_acc.resize(n, DVec2::ZERO);
                 self.near.resize(if mirror { n } else { 0 }, u32::MAX);
+                // Beyond `reach` of every wall a particle feels no contact
+                // and is not near a wall; those farther than `reach + margin`
+                // at the last full pass cannot have come within `reach`
+                // while the particles and walls together moved less than
+                // `margin` (the signed distance to a plane or circle changes
+                // by no more than the point moves).
+                let reach = walls
+                    .iter()
+                    .map(|w| w.contact.radius)
+                    .fold(if mirror { support } else { 0.0 }, f64::max);
+                let margin = support;
+                let shift = walls
+                    .iter()
+                    .zip(&self.wall_ref_offsets)
+                    .map(|(w, r)| (w.offset - *r).length())
+                    .fold(0.0, f64::max);
+                let periodic = self.domain.periodic;
+                let lipschitz = walls.iter().all(|w| match &w.shape {
+                    // Not across a periodic axis: wrapping would jump it.
+                    Shape::HalfPlane(p) => (0..2).all(|a| !periodic[a] || p.normal[a] == 0.0),
+                    Shape::Circle(_) => !periodic[0] && !periodic[1],
+                    _ => false,
+                });
+                let moved = self.moved_abs + shift;
+                let near_pass = lipschitz
+                    && !self.contact_every_particle
+                    && self.wall_near_slack.is_some_and(|s| s + moved < margin);
                 let per = |i: usize, a: &mut DVec2, near: &mut u32| {
                     let mut f = DVec2::ZERO;
                     let mut pen: f64 = 0.0;
@@ -1360,24 +1423,89 @@ impl Simulation {
                     *a = f / m[i];
                     pen * inv_dx
                 };
-                if mirror {
+                let deepest = if near_pass {
+                    // Only the candidates: everyone else keeps the zero
+                    // acceleration and the "not near" of the full pass.
+                    self.near_wall_passes += 1;
+                    let cand = &self.wall_near;
+                    self.wall_near_out.resize(cand.len(), (DVec2::ZERO, false));
                     let deepest = self
-                        .contact_acc
+                        .wall_near_out
                         .par_iter_mut()
-                        .zip(self.near.par_iter_mut())
+                        .zip(cand.par_iter())
                         .with_min_len(512)
-                        .enumerate()
-                        .map(|(i, (a, near))| {
-                            *near = u32::MAX;
-                            per(i, a, near)
+                        .map(|(out, &i)| {
+                            let mut near = u32::MAX;
+                            let pen = per(i as usize, &mut out.0, &mut near);
+                            out.1 = near != u32::MAX;
+                            pen
                         })
                         .reduce(|| 0.0, f64::max);
-                    // Frames only for the particles near a wall: a slot each.
+                    for (&i, &(a, near)) in cand.iter().zip(&self.wall_near_out) {
+                        self.contact_acc[i as usize] = a;
+                        if mirror {
+                            self.near[i as usize] = if near { 0 } else { u32::MAX };
+                        }
+                    }
+                    deepest
+                } else {
+                    let far = reach + margin;
+                    self.wall_flag.resize(n, false);
+                    let flag = |i: usize| walls.iter().any(|w| w.project(x[i]).distance < far);
+                    let deepest = if mirror {
+                        self.contact_acc
+                            .par_iter_mut()
+                            .zip(self.near.par_iter_mut())
+                            .zip(self.wall_flag.par_iter_mut())
+                            .with_min_len(512)
+                            .enumerate()
+                            .map(|(i, ((a, near), c))| {
+                                *near = u32::MAX;
+                                *c = lipschitz && flag(i);
+                                per(i, a, near)
+                            })
+                            .reduce(|| 0.0, f64::max)
+                    } else {
+                        self.contact_acc
+                            .par_iter_mut()
+                            .zip(self.wall_flag.par_iter_mut())
+                            .with_min_len(512)
+                            .enumerate()
+                            .map(|(i, (a, c))| {
+                                let mut near = u32::MAX;
+                                *c = lipschitz && flag(i);
+                                per(i, a, &mut near)
+                            })
+                            .reduce(|| 0.0, f64::max)
+                    };
+                    if lipschitz {
+                        let flags = &self.wall_flag;
+                        self.wall_near.clear();
+                        self.wall_near.par_extend(
+                            (0..n as u32).into_par_iter().filter(|&i| flags[i as usize]),
+                        );
+                        self.wall_near_slack = Some(moved);
+                    }
+                    deepest
+                };
+                if mirror {
+                    // Frames only for the particles near a wall: a slot each
+                    // (every one of them a candidate of the near-wall pass).
                     self.near_list.clear();
-                    for (i, slot) in self.near.iter_mut().enumerate() {
-                        if *slot != u32::MAX {
-                            *slot = self.near_list.len() as u32;
-                            self.near_list.push(i as u32);
+                    if near_pass {
+                        for &i in &self.wall_near {
+                            let slot = &mut self.near[i as usize];
+                            if *slot != u32::MAX {
+                                *slot = self.near_list.len() as u32;
+                                self.near_list.push(i);
+                            }
+                        }
+                    } else {
+                        for (i, slot) in self.near.iter_mut().enumerate() {
+                            if *slot != u32::MAX {
+                                *slot = self.near_list.len() as u32;
+                                self.near_list.push(i as u32);
+                            }
                         }
                     }
                     let nf = faces.len();
@@ -1395,18 +1523,8 @@ impl Simulation {
                                 fr[k] = Frame::new(proj.distance, proj.normal, support);
                             }
                         });
-                    deepest
-                } else {
-                    self.contact_acc
-                        .par_iter_mut()
-                        .with_min_len(512)
-                        .enumerate()
-                        .map(|(i, a)| {
-                            let mut near = u32::MAX;
-                            per(i, a, &mut near)
-                        })
-                        .reduce(|| 0.0, f64::max)
                 }
+                deepest
             }
         }
     }
@@ -1650,5 +1768,37 @@ mod tests {
         assert!(r * (1.0 + s) < 0.5 * 0.006);
         sim.list_radius = r * (1.0 + s);
         sim.rebuild().expect("the search accepts the widest skin");
+    }
+
+    /// The near-wall contact pass gives the results of projecting every
+    /// particle at every step, bit for bit: the tube (penalty walls, a
+    /// flow drifting along them) and the Poiseuille scene (model 2, mirror
+    /// frames), through list builds and a reordering.
+    #[test]
+    fn the_near_wall_pass_changes_no_result() {
+        let run = |case: &str, over: &[&str], every: bool| {
+            let text = crate::cases::get(case).expect("built-in case");
+            let mut o: Vec<String> = over.iter().map(|s| s.to_string()).collect();
+            o.push("reorder_every=50".into());
+            let mut sim =
+                super::Simulation::new(&Scene::load(text, case, &o).expect("valid scene"))
+                    .expect("builds");
+            sim.contact_every_particle = every;
+            for _ in 0..300 {
+                sim.step(f64::INFINITY).expect("steps");
+            }
+            (sim.state_digest(), sim.near_wall_passes, sim.rebuilds)
+        };
+        for (case, over) in [
+            ("tube", vec!["resolution.particles=300"]),
+            ("poiseuille", vec!["resolution.particles=300"]),
+        ] {
+            let (d_all, n_all, _) = run(case, &over, true);
+            let (d_near, n_near, builds) = run(case, &over, false);
+            assert_eq!(n_all, 0);
+            assert!(n_near > 100, "{case}: {n_near} near-wall passes of 300");
+            assert!(builds > 3, "{case}: {builds} list builds");
+            assert_eq!(d_all, d_near, "{case}");
+        }
     }
 }
