@@ -103,6 +103,28 @@ impl ForceMaxima {
         extra_max: 0.0,
         finite: true,
     };
+    /// One particle's contribution, with `|v|²` and `|a|²` in place of the
+    /// norms: a pass reduces the squares and takes two square roots at the
+    /// end ([`Self::norms`]), the same maxima bit for bit (the square root
+    /// is correctly rounded and monotone, and `DVec2::length` is the root
+    /// of the same dot product).
+    #[inline(always)]
+    fn of_squares(v: DVec2, a: DVec2, extra_max: f64, finite: bool) -> Self {
+        Self {
+            v_max: v.length_squared(),
+            a_max: a.length_squared(),
+            extra_max,
+            finite,
+        }
+    }
+    /// The maxima of squares reduced from [`Self::of_squares`] as norms.
+    fn norms(self) -> Self {
+        Self {
+            v_max: self.v_max.sqrt(),
+            a_max: self.a_max.sqrt(),
+            ..self
+        }
+    }
 }
 
 /// How far the particles have moved since the last neighbour-list build
@@ -319,7 +341,7 @@ where
 {
     let inv_rho0 = 1.0 / rho0;
     let sum = Rates::<K, V, true>::new(kernel, viscosity, domain.image(), &f);
-    par::rows_reduce4(
+    let (m, dev) = par::rows_reduce4(
         drho,
         rho,
         a,
@@ -338,16 +360,17 @@ where
             *ai = total;
             *vi += half * total;
             (
-                ForceMaxima {
-                    v_max: vi.length(),
-                    a_max: total.length(),
-                    extra_max: emax,
-                    finite: total.is_finite() && vi.is_finite() && r.is_finite(),
-                },
+                ForceMaxima::of_squares(
+                    *vi,
+                    total,
+                    emax,
+                    total.is_finite() && vi.is_finite() && r.is_finite(),
+                ),
                 (*r * inv_rho0 - 1.0).abs(),
             )
         },
-    )
+    );
+    (m.norms(), dev)
 }
 
 /// Pass 2, continuity mode under [`crate::integrate::Integrator::Verlet`]:
@@ -471,14 +494,10 @@ where
             let total = acc + body_force + e;
             *ai = total;
             *vi += half * total;
-            ForceMaxima {
-                v_max: vi.length(),
-                a_max: total.length(),
-                extra_max: emax,
-                finite: total.is_finite() && vi.is_finite(),
-            }
+            ForceMaxima::of_squares(*vi, total, emax, total.is_finite() && vi.is_finite())
         },
     )
+    .norms()
 }
 
 #[cfg(test)]
