@@ -1405,11 +1405,15 @@ impl Simulation {
                 let near_pass = lipschitz
                     && !self.contact_every_particle
                     && self.wall_near_slack.is_some_and(|s| s + moved < margin);
+                // Contact acceleration into `a`, "near" into `near`; returns
+                // the penetration in `dx` and the smallest signed distance.
                 let per = |i: usize, a: &mut DVec2, near: &mut u32| {
                     let mut f = DVec2::ZERO;
                     let mut pen: f64 = 0.0;
+                    let mut closest = f64::INFINITY;
                     for w in walls {
                         let proj = w.project(x[i]);
+                        closest = closest.min(proj.distance);
                         let delta = w.contact.radius - proj.distance;
                         if delta > 0.0 {
                             f += w.contact.force_stepped(&proj, v[i] - w.velocity, m[i], dt);
@@ -1421,7 +1425,7 @@ impl Simulation {
                         }
                     }
                     *a = f / m[i];
-                    pen * inv_dx
+                    (pen * inv_dx, closest)
                 };
                 let deepest = if near_pass {
                     // Only the candidates: everyone else keeps the zero
@@ -1436,7 +1440,7 @@ impl Simulation {
                         .with_min_len(512)
                         .map(|(out, &i)| {
                             let mut near = u32::MAX;
-                            let pen = per(i as usize, &mut out.0, &mut near);
+                            let (pen, _) = per(i as usize, &mut out.0, &mut near);
                             out.1 = near != u32::MAX;
                             pen
                         })
@@ -1451,7 +1455,6 @@ impl Simulation {
                 } else {
                     let far = reach + margin;
                     self.wall_flag.resize(n, false);
-                    let flag = |i: usize| walls.iter().any(|w| w.project(x[i]).distance < far);
                     let deepest = if mirror {
                         self.contact_acc
                             .par_iter_mut()
@@ -1461,8 +1464,9 @@ impl Simulation {
                             .enumerate()
                             .map(|(i, ((a, near), c))| {
                                 *near = u32::MAX;
-                                *c = lipschitz && flag(i);
-                                per(i, a, near)
+                                let (pen, closest) = per(i, a, near);
+                                *c = closest < far;
+                                pen
                             })
                             .reduce(|| 0.0, f64::max)
                     } else {
@@ -1473,8 +1477,9 @@ impl Simulation {
                             .enumerate()
                             .map(|(i, (a, c))| {
                                 let mut near = u32::MAX;
-                                *c = lipschitz && flag(i);
-                                per(i, a, &mut near)
+                                let (pen, closest) = per(i, a, &mut near);
+                                *c = closest < far;
+                                pen
                             })
                             .reduce(|| 0.0, f64::max)
                     };
@@ -1489,10 +1494,11 @@ impl Simulation {
                     deepest
                 };
                 if mirror {
-                    // Frames only for the particles near a wall: a slot each
-                    // (every one of them a candidate of the near-wall pass).
+                    // Frames only for the particles near a wall: a slot each.
+                    // Every one of them is a candidate, and the candidates
+                    // are current whenever they are kept.
                     self.near_list.clear();
-                    if near_pass {
+                    if lipschitz {
                         for &i in &self.wall_near {
                             let slot = &mut self.near[i as usize];
                             if *slot != u32::MAX {
