@@ -1,6 +1,6 @@
 //! Density by summation (8) and its rate by the continuity equation (10).
 
-use crate::lanes::{Lanes, Portable, RowSum, RowSumBase, min_image, row_sum, sum_of};
+use crate::lanes::{Lanes, Portable, RowSum, RowSumBase, min_image, row_sum, scatter_add, sum_of};
 use crate::{Kernel, par};
 use glam::DVec2;
 use sph_neighbors::{Domain, MinImage, NeighborList};
@@ -82,20 +82,50 @@ impl<K: Kernel> RowSumBase for Summation<'_, K> {
     }
 }
 
-impl<L: Lanes, K: Kernel> RowSum<L> for Summation<'_, K> {
-    type Own = (L, L);
+impl<K: Kernel> Summation<'_, K> {
+    /// `W_ij` of block `j` (symmetric in the pair).
+    ///
+    /// # Safety
+    /// Every index of `j` is below the fields' length.
     #[inline(always)]
-    fn own(&self, i: usize) -> (L, L) {
-        (L::splat(self.x[i].x), L::splat(self.x[i].y))
-    }
-    #[inline(always)]
-    unsafe fn block(&self, own: &(L, L), j: &[usize; 4], k: usize, s: f64) -> f64 {
+    unsafe fn w<L: Lanes>(&self, own: &(L, L, f64), j: &[usize; 4]) -> L {
         // SAFETY: the caller checked `j` against the fields' length.
-        let ((xj, yj), m_j) = unsafe { (L::gather2(self.x, j), L::gather(self.m, j)) };
+        let (xj, yj) = unsafe { L::gather2(self.x, j) };
         let rx = min_image(own.0 - xj, self.half.x, self.period.x);
         let ry = min_image(own.1 - yj, self.half.y, self.period.y);
         // Pairs beyond the support (a Verlet skin) add exactly zero.
-        (m_j * self.kernel.w_lanes((rx * rx + ry * ry).sqrt())).add_in_order(s, k)
+        self.kernel.w_lanes((rx * rx + ry * ry).sqrt())
+    }
+}
+
+impl<L: Lanes, K: Kernel> RowSum<L> for Summation<'_, K> {
+    /// `x_i`, `y_i` and `m_i`.
+    type Own = (L, L, f64);
+    #[inline(always)]
+    fn own(&self, i: usize) -> (L, L, f64) {
+        (L::splat(self.x[i].x), L::splat(self.x[i].y), self.m[i])
+    }
+    #[inline(always)]
+    unsafe fn block(&self, own: &(L, L, f64), j: &[usize; 4], k: usize, s: f64) -> f64 {
+        // SAFETY: the caller checked `j` against the fields' length.
+        let (w, m_j) = unsafe { (self.w(own, j), L::gather(self.m, j)) };
+        (m_j * w).add_in_order(s, k)
+    }
+    #[inline(always)]
+    unsafe fn block_both(
+        &self,
+        own: &(L, L, f64),
+        j: &[usize; 4],
+        k: usize,
+        s: f64,
+        others: &mut [f64],
+    ) -> f64 {
+        // SAFETY: the caller checked `j` against both lengths.
+        unsafe {
+            let (w, m_j) = (self.w(own, j), L::gather(self.m, j));
+            scatter_add(L::splat(own.2) * w, j, k, others);
+            (m_j * w).add_in_order(s, k)
+        }
     }
 }
 
@@ -211,33 +241,61 @@ impl<K: Kernel> RowSumBase for ContinuityMidpoint<'_, K> {
     }
 }
 
-impl<L: Lanes, K: Kernel> RowSum<L> for ContinuityMidpoint<'_, K> {
-    type Own = [L; 4];
+impl<K: Kernel> ContinuityMidpoint<'_, K> {
+    /// `(v_i − v_j)·∇_i W_ij` of block `j`, the same number for `(j, i)`
+    /// (both factors change sign).
+    ///
+    /// # Safety
+    /// Every index of `j` is below the fields' length.
     #[inline(always)]
-    fn own(&self, i: usize) -> [L; 4] {
-        let (x, v) = (self.x[i], self.v[i]);
-        [L::splat(x.x), L::splat(x.y), L::splat(v.x), L::splat(v.y)]
-    }
-    #[inline(always)]
-    unsafe fn block(&self, own: &[L; 4], j: &[usize; 4], k: usize, s: f64) -> f64 {
-        let [xix, xiy, vix, viy] = *own;
+    unsafe fn dot<L: Lanes>(&self, own: &([L; 4], f64), j: &[usize; 4]) -> L {
+        let [xix, xiy, vix, viy] = own.0;
         let (dt2, zero) = (L::splat(self.half), L::splat(0.0));
         let (hp, period) = (self.half_period, self.period);
         // SAFETY: the caller checked `j` against the fields' length.
-        let ((xj, yj), (vxj, vyj), m_j) = unsafe {
-            (
-                L::gather2(self.x, j),
-                L::gather2(self.v, j),
-                L::gather(self.m, j),
-            )
-        };
+        let ((xj, yj), (vxj, vyj)) = unsafe { (L::gather2(self.x, j), L::gather2(self.v, j)) };
         let (vx, vy) = (vix - vxj, viy - vyj);
         let rx = min_image(xix - xj - dt2 * vx, hp.x, period.x);
         let ry = min_image(xiy - yj - dt2 * vy, hp.y, period.y);
         let r = (rx * rx + ry * ry).sqrt();
         // ∇W = r_ij (∂W/∂r)/r, zero at r = 0.
         let g = L::select_gt(r, zero, self.kernel.dw_dr_lanes(r) / r, zero);
-        (m_j * (vx * (rx * g) + vy * (ry * g))).add_in_order(s, k)
+        vx * (rx * g) + vy * (ry * g)
+    }
+}
+
+impl<L: Lanes, K: Kernel> RowSum<L> for ContinuityMidpoint<'_, K> {
+    /// `x_i`, `v_i` (splat) and `m_i`.
+    type Own = ([L; 4], f64);
+    #[inline(always)]
+    fn own(&self, i: usize) -> ([L; 4], f64) {
+        let (x, v) = (self.x[i], self.v[i]);
+        (
+            [L::splat(x.x), L::splat(x.y), L::splat(v.x), L::splat(v.y)],
+            self.m[i],
+        )
+    }
+    #[inline(always)]
+    unsafe fn block(&self, own: &([L; 4], f64), j: &[usize; 4], k: usize, s: f64) -> f64 {
+        // SAFETY: the caller checked `j` against the fields' length.
+        let (dot, m_j) = unsafe { (self.dot(own, j), L::gather(self.m, j)) };
+        (m_j * dot).add_in_order(s, k)
+    }
+    #[inline(always)]
+    unsafe fn block_both(
+        &self,
+        own: &([L; 4], f64),
+        j: &[usize; 4],
+        k: usize,
+        s: f64,
+        others: &mut [f64],
+    ) -> f64 {
+        // SAFETY: the caller checked `j` against both lengths.
+        unsafe {
+            let (dot, m_j) = (self.dot(own, j), L::gather(self.m, j));
+            scatter_add(L::splat(own.1) * dot, j, k, others);
+            (m_j * dot).add_in_order(s, k)
+        }
     }
 }
 

@@ -159,6 +159,22 @@ pub(crate) struct RatesOwn<L> {
     rho: f64,
     inv_rho: f64,
     c: f64,
+    m: f64,
+}
+
+/// The part of a block of [`Rates`] that does not depend on whose mass
+/// weighs it: the pair geometry, `F_ij` and `v_ij`.
+struct RatesGeometry<L> {
+    rx: L,
+    ry: L,
+    r2: L,
+    r: L,
+    d: L,
+    fij: L,
+    vx: L,
+    vy: L,
+    /// `P_i + P_j`.
+    pr2: L,
 }
 
 impl<K: Kernel, V: PairViscosity, const DENSITY: bool> RowSumBase for Rates<'_, K, V, DENSITY> {
@@ -170,6 +186,78 @@ impl<K: Kernel, V: PairViscosity, const DENSITY: bool> RowSumBase for Rates<'_, 
     #[inline(always)]
     fn start(&self, _: usize) -> Self::Acc {
         (0.0, 0.0, 0.0)
+    }
+}
+
+impl<K: Kernel, V: PairViscosity, const DENSITY: bool> Rates<'_, K, V, DENSITY> {
+    /// The geometry of block `j` seen from particle `i` (`own`).
+    ///
+    /// # Safety
+    /// Every index of `j` is below the fields' length.
+    #[inline(always)]
+    unsafe fn geometry<L: Lanes>(&self, own: &RatesOwn<L>, j: &[usize; 4]) -> RatesGeometry<L> {
+        let (f, h) = (self.f, self.kernel.h());
+        let eps = L::splat(0.01 * h * h);
+        let one = L::splat(1.0);
+        let tiny = L::splat(f64::MIN_POSITIVE);
+        // SAFETY: the caller checked every index of `j` against the
+        // length of every field.
+        let ((xj, yj), (vxj, vyj), pr2_j) =
+            unsafe { (L::gather2(f.x, j), L::gather2(f.v, j), L::gather(f.pr2, j)) };
+        let rx = min_image(own.x - xj, self.half.x, self.period.x);
+        let ry = min_image(own.y - yj, self.half.y, self.period.y);
+        let r2 = rx * rx + ry * ry;
+        let r = r2.sqrt();
+        let d = one / (r * (r2 + eps)).max(tiny);
+        let fij = self.kernel.dw_dr_lanes(r) * ((r2 + eps) * d);
+        RatesGeometry {
+            rx,
+            ry,
+            r2,
+            r,
+            d,
+            fij,
+            vx: own.vx - vxj,
+            vy: own.vy - vyj,
+            pr2: own.pr2 + pr2_j,
+        }
+    }
+
+    /// The block's terms `(dρ/dt, a_x, a_y)` for particle `i` weighed by
+    /// the masses `m` (`m_j` in `i`'s own sum). With `m = m_i`, they are
+    /// the terms of the neighbours' rows for `i`, the density term as it
+    /// is and the accelerations negated, bit for bit.
+    #[inline(always)]
+    fn terms<L: Lanes>(
+        &self,
+        own: &RatesOwn<L>,
+        g: &RatesGeometry<L>,
+        j: &[usize; 4],
+        m: L,
+    ) -> (L, L, L) {
+        let dr = if DENSITY {
+            m * g.fij * (g.vx * g.rx + g.vy * g.ry)
+        } else {
+            L::splat(0.0)
+        };
+        let p = m * g.pr2 * g.fij;
+        let (qx, qy) = self.viscosity.accel_lanes(&PairLanes {
+            rx: g.rx,
+            ry: g.ry,
+            r2: g.r2,
+            vx: g.vx,
+            vy: g.vy,
+            f: g.fij,
+            inv_r2e: g.r * g.d,
+            m_j: m,
+            rho_i: own.rho,
+            inv_rho_i: own.inv_rho,
+            c_i: own.c,
+            h: self.kernel.h(),
+            j,
+            fields: self.f,
+        });
+        (dr, qx - p * g.rx, qy - p * g.ry)
     }
 }
 
@@ -189,6 +277,7 @@ impl<L: Lanes, K: Kernel, V: PairViscosity, const DENSITY: bool> RowSum<L>
             rho: f.rho[i],
             inv_rho: f.inv_rho[i],
             c: f.c[i],
+            m: f.m[i],
         }
     }
     #[inline(always)]
@@ -199,47 +288,55 @@ impl<L: Lanes, K: Kernel, V: PairViscosity, const DENSITY: bool> RowSum<L>
         k: usize,
         (dr, ax, ay): Self::Acc,
     ) -> Self::Acc {
-        let (f, h) = (self.f, self.kernel.h());
-        let eps = L::splat(0.01 * h * h);
-        let one = L::splat(1.0);
-        let tiny = L::splat(f64::MIN_POSITIVE);
         // SAFETY: the caller checked every index of `j` against the
         // length of every field.
-        let (xj, yj) = unsafe { L::gather2(f.x, j) };
-        let rx = min_image(own.x - xj, self.half.x, self.period.x);
-        let ry = min_image(own.y - yj, self.half.y, self.period.y);
-        let r2 = rx * rx + ry * ry;
-        let r = r2.sqrt();
-        let d = one / (r * (r2 + eps)).max(tiny);
-        let fij = self.kernel.dw_dr_lanes(r) * ((r2 + eps) * d);
-        let (m_j, (vxj, vyj)) = unsafe { (L::gather(f.m, j), L::gather2(f.v, j)) };
-        let (vx, vy) = (own.vx - vxj, own.vy - vyj);
-        let dr = if DENSITY {
-            (m_j * fij * (vx * rx + vy * ry)).add_in_order(dr, k)
-        } else {
-            dr
-        };
-        let p = m_j * (own.pr2 + unsafe { L::gather(f.pr2, j) }) * fij;
-        let (qx, qy) = self.viscosity.accel_lanes(&PairLanes {
-            rx,
-            ry,
-            r2,
-            vx,
-            vy,
-            f: fij,
-            inv_r2e: r * d,
-            m_j,
-            rho_i: own.rho,
-            inv_rho_i: own.inv_rho,
-            c_i: own.c,
-            h,
-            j,
-            fields: f,
-        });
+        let (g, m_j) = unsafe { (self.geometry(own, j), L::gather(self.f.m, j)) };
+        let (tr, tx, ty) = self.terms(own, &g, j, m_j);
         (
-            dr,
-            (qx - p * rx).add_in_order(ax, k),
-            (qy - p * ry).add_in_order(ay, k),
+            if DENSITY { tr.add_in_order(dr, k) } else { dr },
+            tx.add_in_order(ax, k),
+            ty.add_in_order(ay, k),
+        )
+    }
+    #[inline(always)]
+    unsafe fn block_both(
+        &self,
+        own: &RatesOwn<L>,
+        j: &[usize; 4],
+        k: usize,
+        (dr, ax, ay): Self::Acc,
+        others: &mut [Self::Acc],
+    ) -> Self::Acc {
+        // SAFETY: the caller checked every index of `j` against the
+        // length of every field and of `others`.
+        let (g, m_j) = unsafe { (self.geometry(own, j), L::gather(self.f.m, j)) };
+        let (tr, tx, ty) = self.terms(own, &g, j, m_j);
+        let (br, bx, by) = self.terms(own, &g, j, L::splat(own.m));
+        let (br, bx, by) = (br.to_array(), bx.to_array(), by.to_array());
+        let mut add = |q: usize| {
+            debug_assert!(j[q] < others.len());
+            // SAFETY: as above.
+            let o = unsafe { others.get_unchecked_mut(j[q]) };
+            if DENSITY {
+                o.0 += br[q];
+            }
+            // The neighbour's row adds `−bx`: `o + (−b)` is `o − b`.
+            o.1 -= bx[q];
+            o.2 -= by[q];
+        };
+        if k >= 4 {
+            // A full block without a loop.
+            add(0);
+            add(1);
+            add(2);
+            add(3);
+        } else {
+            (0..k).for_each(add);
+        }
+        (
+            if DENSITY { tr.add_in_order(dr, k) } else { dr },
+            tx.add_in_order(ax, k),
+            ty.add_in_order(ay, k),
         )
     }
 }

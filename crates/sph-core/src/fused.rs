@@ -41,7 +41,7 @@
 
 use crate::density::{ContinuityMidpoint, Summation};
 use crate::forces::{Fields, Rates};
-use crate::lanes::{sum_of, sums2_of};
+
 use crate::viscosity::PairViscosity;
 use crate::walls::WallTerm;
 use crate::{Kernel, Tait, par};
@@ -346,8 +346,8 @@ where
         rho,
         a,
         v,
-        |i0, i1| sums2_of(&sum, list, i0, i1),
-        |i| sum_of(&sum, list, i),
+        &sum,
+        list,
         (ForceMaxima::START, 0.0f64),
         |p, q| (ForceMaxima::merge(p.0, q.0), p.1.max(q.1)),
         |i, (s, ax, ay), dr, r, ai, vi| {
@@ -407,8 +407,8 @@ pub fn continuity_and_pressure<K: Kernel, W: WallTerm>(
         c,
         inv_rho,
         pr2,
-        |i0, i1| sums2_of(&sum, list, i0, i1),
-        |i| sum_of(&sum, list, i),
+        &sum,
+        list,
         DensityMaxima::START,
         DensityMaxima::merge,
         |i, s, dr, r, ci, ir, pri| {
@@ -444,8 +444,8 @@ pub fn summation_and_pressure<K: Kernel, W: WallTerm>(
         c,
         inv_rho,
         pr2,
-        |i0, i1| sums2_of(&sum, list, i0, i1),
-        |i| sum_of(&sum, list, i),
+        &sum,
+        list,
         DensityMaxima::START,
         DensityMaxima::merge,
         |i, s, r, ci, ir, pri| {
@@ -484,8 +484,8 @@ where
     par::rows_reduce2(
         a,
         v,
-        |i0, i1| sums2_of(&sum, list, i0, i1),
-        |i| sum_of(&sum, list, i),
+        &sum,
+        list,
         ForceMaxima::START,
         ForceMaxima::merge,
         |i, (_, ax, ay), ai, vi| {
@@ -600,8 +600,10 @@ mod tests {
 mod row_pair_tests {
     use crate::density::{ContinuityMidpoint, Summation};
     use crate::forces::{Fields, Rates};
-    use crate::lanes::{AnyLanes, Portable, row_sum, row_sums2, sum_of, sums2_of};
-    use crate::{Artificial, CubicSpline, Kernel, Laminar};
+    use crate::lanes::{
+        AnyLanes, Portable, half_of, half_row, row_sum, row_sums2, sum_of, sums2_of,
+    };
+    use crate::{Artificial, CubicSpline, Kernel, Laminar, NoViscosity};
     use glam::DVec2;
     use sph_neighbors::{Domain, NeighborList, NeighborSearch, UniformGrid};
 
@@ -632,10 +634,34 @@ mod row_pair_tests {
         }
     }
 
-    #[test]
-    fn two_rows_side_by_side_give_each_row_its_own_sum() {
-        // A jittered lattice with a free surface and one periodic axis: row
-        // lengths from a handful (corners) to the full support plus skin.
+    /// Taken by half rows, particle after particle, every particle gets
+    /// its row's sum bit for bit: on the portable lanes, and dispatched.
+    fn check_half<S: AnyLanes>(sum: &S, list: &NeighborList, n: usize, what: &str)
+    where
+        S::Acc: PartialEq + std::fmt::Debug,
+    {
+        let mut pairs = 0;
+        for dispatched in [false, true] {
+            let mut others: Vec<S::Acc> = (0..n).map(|i| sum.start(i)).collect();
+            for i in 0..n {
+                let (got, want) = if dispatched {
+                    (half_of(sum, list, i, &mut others), sum_of(sum, list, i))
+                } else {
+                    (
+                        half_row::<Portable, S>(sum, list, i, &mut others),
+                        row_sum::<Portable, S>(sum, list, i),
+                    )
+                };
+                assert_eq!(got, want, "{what} {i} (dispatched: {dispatched})");
+                pairs += list.neighbors(i).len();
+            }
+        }
+        assert!(pairs > 10 * n, "{what}: too few pairs ({pairs})");
+    }
+
+    /// A jittered lattice with a free surface and one periodic axis: row
+    /// lengths from a handful (corners) to the full support plus skin.
+    fn lattice() -> (Domain, Vec<DVec2>, f64) {
         let domain = Domain::new(DVec2::ZERO, DVec2::new(1.0, 0.6), [true, false]);
         let (nx, ny) = (24, 14);
         let dx = 1.0 / nx as f64;
@@ -649,57 +675,93 @@ mod row_pair_tests {
                 ));
             }
         }
-        let n = x.len();
-        let v: Vec<DVec2> = x.iter().map(|p| DVec2::new(p.y.sin(), 0.3 * p.x)).collect();
-        let m: Vec<f64> = (0..n).map(|k| dx * dx * (1000.0 + k as f64)).collect();
-        let rho: Vec<f64> = (0..n).map(|k| 1000.0 + (k % 5) as f64).collect();
-        let inv_rho: Vec<f64> = rho.iter().map(|r| 1.0 / r).collect();
-        let pr2: Vec<f64> = (0..n).map(|k| (k % 3) as f64 * 1e-3).collect();
-        let c = vec![20.0; n];
-        let kernel = CubicSpline::new(1.3 * dx);
-        let mut list = NeighborList::default();
-        UniformGrid::default()
-            .build(&x, 1.1 * kernel.support(), &domain, &mut list)
-            .unwrap();
-        let lens: Vec<usize> = (0..n).map(|i| list.neighbors(i).len()).collect();
-        assert!(
-            lens.iter().min() < lens.iter().max(),
-            "rows of one length only"
-        );
-        let image = domain.image();
-        let f = Fields {
-            x: &x,
-            v: &v,
-            rho: &rho,
-            inv_rho: &inv_rho,
-            pr2: &pr2,
-            c: &c,
-            m: &m,
-        };
-        let s = Summation::new(&kernel, image, &x, &m);
-        check(&s, &list, n, "summation");
-        check(
-            &ContinuityMidpoint::new(&kernel, image, &x, &v, &m, 1e-3),
-            &list,
-            n,
-            "continuity",
-        );
-        let av = Artificial {
-            alpha: 0.1,
-            beta: 0.2,
-        };
-        check(
-            &Rates::<_, _, true>::new(&kernel, &av, image, &f),
-            &list,
-            n,
-            "rates",
-        );
-        let lam = Laminar { nu: 1e-3 };
-        check(
-            &Rates::<_, _, false>::new(&kernel, &lam, image, &f),
-            &list,
-            n,
-            "forces",
-        );
+        (domain, x, dx)
+    }
+
+    /// Runs `$check` on every neighbour sum, with every viscosity, over
+    /// [`lattice`] with unequal masses, densities, pressures and sound
+    /// speeds.
+    macro_rules! for_every_sum {
+        ($check:ident) => {{
+            let (domain, x, dx) = lattice();
+            let n = x.len();
+            let v: Vec<DVec2> = x.iter().map(|p| DVec2::new(p.y.sin(), 0.3 * p.x)).collect();
+            let m: Vec<f64> = (0..n).map(|k| dx * dx * (1000.0 + k as f64)).collect();
+            let rho: Vec<f64> = (0..n).map(|k| 1000.0 + (k % 5) as f64).collect();
+            let inv_rho: Vec<f64> = rho.iter().map(|r| 1.0 / r).collect();
+            let pr2: Vec<f64> = (0..n).map(|k| (k % 3) as f64 * 1e-3).collect();
+            let c: Vec<f64> = (0..n).map(|k| 20.0 + (k % 7) as f64 * 0.1).collect();
+            let kernel = CubicSpline::new(1.3 * dx);
+            let mut list = NeighborList::default();
+            UniformGrid::default()
+                .build(&x, 1.1 * kernel.support(), &domain, &mut list)
+                .unwrap();
+            let lens: Vec<usize> = (0..n).map(|i| list.neighbors(i).len()).collect();
+            assert!(
+                lens.iter().min() < lens.iter().max(),
+                "rows of one length only"
+            );
+            let image = domain.image();
+            let f = Fields {
+                x: &x,
+                v: &v,
+                rho: &rho,
+                inv_rho: &inv_rho,
+                pr2: &pr2,
+                c: &c,
+                m: &m,
+            };
+            $check(
+                &Summation::new(&kernel, image, &x, &m),
+                &list,
+                n,
+                "summation",
+            );
+            $check(
+                &ContinuityMidpoint::new(&kernel, image, &x, &v, &m, 1e-3),
+                &list,
+                n,
+                "continuity",
+            );
+            let av = Artificial {
+                alpha: 0.1,
+                beta: 0.2,
+            };
+            let lam = Laminar { nu: 1e-3 };
+            $check(
+                &Rates::<_, _, true>::new(&kernel, &av, image, &f),
+                &list,
+                n,
+                "rates",
+            );
+            $check(
+                &Rates::<_, _, false>::new(&kernel, &lam, image, &f),
+                &list,
+                n,
+                "forces",
+            );
+            $check(
+                &Rates::<_, _, true>::new(&kernel, &(lam, av), image, &f),
+                &list,
+                n,
+                "rates, both viscosities",
+            );
+            $check(
+                &Rates::<_, _, false>::new(&kernel, &NoViscosity, image, &f),
+                &list,
+                n,
+                "forces, inviscid",
+            );
+        }};
+    }
+
+    #[test]
+    fn two_rows_side_by_side_give_each_row_its_own_sum() {
+        for_every_sum!(check);
+    }
+
+    #[test]
+    fn half_rows_give_every_particle_its_row_sum() {
+        for_every_sum!(check_half);
     }
 }

@@ -385,6 +385,53 @@ pub(crate) trait RowSum<L: Lanes>: RowSumBase {
     /// # Safety
     /// Every index of `j` is below [`RowSumBase::len`].
     unsafe fn block(&self, own: &Self::Own, j: &[usize; 4], k: usize, acc: Self::Acc) -> Self::Acc;
+    /// [`RowSum::block`] for particle `i` (whose own values are `own`),
+    /// and besides, for each of the first `k` pairs, the term that the
+    /// neighbour's own row adds for `i`, added to `others[j[q]]`, pair after
+    /// pair: each pair's geometry and kernel are evaluated once for both
+    /// particles ([`half_row`]).
+    ///
+    /// The neighbour's term must be the one its row would form, bit for
+    /// bit (up to the sign of a zero, which no sum starting at `+0` can
+    /// tell): the pair terms are written so that exchanging `i` and `j`
+    /// negates `r_ij` and `v_ij` exactly and leaves every symmetric
+    /// combination (`P_i + P_j`, `c_i + c_j`, `ρ_i + ρ_j`, `|r_ij|²`) the
+    /// same number, IEEE addition and multiplication being commutative.
+    ///
+    /// # Safety
+    /// Every index of `j` is below [`RowSumBase::len`] and below
+    /// `others.len()`.
+    unsafe fn block_both(
+        &self,
+        own: &Self::Own,
+        j: &[usize; 4],
+        k: usize,
+        acc: Self::Acc,
+        others: &mut [Self::Acc],
+    ) -> Self::Acc;
+}
+
+/// `others[j[q]] += t[q]` for the first `k` lanes, in order.
+///
+/// # Safety
+/// Every `j[q] < others.len()` for `q < k`.
+#[inline(always)]
+pub(crate) unsafe fn scatter_add<L: Lanes>(t: L, j: &[usize; 4], k: usize, others: &mut [f64]) {
+    let t = t.to_array();
+    let mut add = |q: usize| {
+        debug_assert!(j[q] < others.len());
+        // SAFETY: the caller checked the indices.
+        unsafe { *others.get_unchecked_mut(j[q]) += t[q] };
+    };
+    if k >= 4 {
+        // A full block without a loop.
+        add(0);
+        add(1);
+        add(2);
+        add(3);
+    } else {
+        (0..k).for_each(add);
+    }
 }
 
 /// A neighbour sum that runs on every lane type this build has.
@@ -464,6 +511,74 @@ pub(crate) fn row_sums2<L: Lanes, S: RowSum<L>>(
         }
     }
     (a0, a1)
+}
+
+/// Particle `i`'s sums by the upper half of its row: the pairs `(i, j)`
+/// with `j > i` are evaluated once for both particles
+/// ([`RowSum::block_both`]), their terms added to `i`'s sums, which start
+/// from `others[i]`, and to `others[j]`.
+///
+/// Called for `i = 0, 1, …, n − 1` in turn, with `others[i]` set to
+/// [`RowSumBase::start`] before the first call, this gives every particle
+/// the sums of [`row_sum`] bit for bit: a row is sorted, so particle `j`'s
+/// sums first receive the terms of its neighbours below it, in increasing
+/// order (from their rows, taken in that order), then those of its own
+/// upper half, in order, which is its row's order. The list is symmetric
+/// (one exact predicate on `|r_ij|²`), so every pair is met once. Half the
+/// pair evaluations of [`row_sum`]; one particle after another, so for one
+/// thread only.
+///
+/// # Panics
+/// If `others` is not of the fields' length or the row holds an index out
+/// of range.
+#[inline(always)]
+pub(crate) fn half_row<L: Lanes, S: RowSum<L>>(
+    s: &S,
+    list: &NeighborList,
+    i: usize,
+    others: &mut [S::Acc],
+) -> S::Acc {
+    assert_eq!(others.len(), s.len(), "sums of the wrong length");
+    let row = list.neighbors(i);
+    debug_assert!(row.windows(2).all(|w| w[0] < w[1]), "row {i} is not sorted");
+    // The row is sorted: its upper half is what follows the indices below
+    // `i` (counted without branches).
+    let lower = row.iter().filter(|&&j| (j as usize) < i).count();
+    let own = s.own(i);
+    let mut acc = others[i];
+    for (j, k) in Blocks::new(&row[lower..], s.len()) {
+        // SAFETY: `Blocks::new` checked every index against `s.len()`,
+        // which is `others.len()`.
+        acc = unsafe { s.block_both(&own, &j, k, acc, others) };
+    }
+    acc
+}
+
+/// [`half_row`] on the fastest lanes this processor has.
+#[inline]
+pub(crate) fn half_of<S: AnyLanes>(
+    s: &S,
+    list: &NeighborList,
+    i: usize,
+    others: &mut [S::Acc],
+) -> S::Acc {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: the processor has AVX2 (checked just above).
+        return unsafe { half_avx2(s, list, i, others) };
+    }
+    half_row::<Portable, S>(s, list, i, others)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn half_avx2<S: RowSum<Avx4>>(
+    s: &S,
+    list: &NeighborList,
+    i: usize,
+    others: &mut [S::Acc],
+) -> S::Acc {
+    half_row::<Avx4, S>(s, list, i, others)
 }
 
 /// [`row_sum`] on the fastest lanes this processor has.

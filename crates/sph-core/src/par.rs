@@ -1,5 +1,8 @@
 //! The one switch between rayon and sequential per-particle loops.
 
+use crate::lanes::{AnyLanes, half_of, sum_of, sums2_of};
+use sph_neighbors::NeighborList;
+
 /// Calls `f(i, &mut out[i])` for every element; on rayon's pool with the
 /// `parallel` feature. Each call writes only its own element.
 #[cfg(feature = "parallel")]
@@ -88,34 +91,71 @@ pub(crate) fn zip4_reduce<A: Send, B: Send, C: Send, D: Send, R: Copy + Send + S
 /// every chunk but the last holds whole pairs of particles.
 const ROW_CHUNK: usize = 256;
 
+/// The most particles a pass takes by half rows ([`half_rows`]): beyond,
+/// the sums of every particle ([`crate::lanes::RowSumBase::Acc`], up to
+/// 24 bytes each) would add to the memory bound of a large scene.
+const HALF_ROWS_MAX: usize = 1 << 18;
+
+/// Whether the pair passes take each pair once for both particles
+/// ([`crate::lanes::half_row`]): when they run on one thread (the pool has
+/// one, or the build has no `parallel` feature) over at most
+/// `HALF_ROWS_MAX` particles, unless the environment variable
+/// `SPH_FULL_ROWS` is set (to anything but empty or `0`: for benchmarks of
+/// the difference; the results are the same either way).
+pub(crate) fn half_rows(n: usize) -> bool {
+    use std::sync::OnceLock;
+    static FULL: OnceLock<bool> = OnceLock::new();
+    let full = *FULL.get_or_init(|| {
+        std::env::var_os("SPH_FULL_ROWS").is_some_and(|v| !v.is_empty() && v != "0")
+    });
+    #[cfg(feature = "parallel")]
+    let one_thread = rayon::current_num_threads() == 1;
+    #[cfg(not(feature = "parallel"))]
+    let one_thread = true;
+    one_thread && !full && n <= HALF_ROWS_MAX
+}
+
 macro_rules! rows_reduce {
     ($(#[$doc:meta])* $name:ident; $($s:ident: $t:ident),+) => {
         $(#[$doc])*
         #[inline]
         #[allow(clippy::too_many_arguments)]
-        pub(crate) fn $name<X: Copy, $($t: Send,)+ R: Copy + Send + Sync>(
+        pub(crate) fn $name<S: AnyLanes + Sync, $($t: Send,)+ R: Copy + Send + Sync>(
             $($s: &mut [$t],)+
-            sums2: impl Fn(usize, usize) -> (X, X) + Sync + Send,
-            sum: impl Fn(usize) -> X + Sync + Send,
+            sum: &S,
+            list: &NeighborList,
             id: R,
             op: impl Fn(R, R) -> R + Sync + Send,
-            f: impl Fn(usize, X, $(&mut $t,)+) -> R + Sync + Send,
-        ) -> R {
+            f: impl Fn(usize, S::Acc, $(&mut $t,)+) -> R + Sync + Send,
+        ) -> R
+        where
+            S::Acc: Send,
+        {
             let lens = [$($s.len(),)+];
             assert!(lens.iter().all(|&l| l == lens[0]), "slices of unequal length");
+            if half_rows(lens[0]) {
+                // One particle after another, each pair once for both.
+                let mut others: Vec<S::Acc> = (0..lens[0]).map(|i| sum.start(i)).collect();
+                let mut acc = id;
+                for i in 0..lens[0] {
+                    let x = half_of(sum, list, i, &mut others);
+                    acc = op(acc, f(i, x, $(&mut $s[i],)+));
+                }
+                return acc;
+            }
             let chunk = |c: usize, $($s: &mut [$t],)+| -> R {
                 let base = c * ROW_CHUNK;
                 let len = [$($s.len(),)+][0];
                 let mut acc = id;
                 let mut k = 0;
                 while k + 1 < len {
-                    let (x0, x1) = sums2(base + k, base + k + 1);
+                    let (x0, x1) = sums2_of(sum, list, base + k, base + k + 1);
                     acc = op(acc, f(base + k, x0, $(&mut $s[k],)+));
                     acc = op(acc, f(base + k + 1, x1, $(&mut $s[k + 1],)+));
                     k += 2;
                 }
                 if k < len {
-                    acc = op(acc, f(base + k, sum(base + k), $(&mut $s[k],)+));
+                    acc = op(acc, f(base + k, sum_of(sum, list, base + k), $(&mut $s[k],)+));
                 }
                 acc
             };
@@ -169,10 +209,13 @@ macro_rules! rows_reduce {
 rows_reduce!(
     /// `f(i, sum_i, &mut a[i], &mut b[i])` for every `i`, reduced with `op`
     /// (associative and commutative), where `sum_i` is particle `i`'s
-    /// neighbour sum: `sums2(i, i + 1)` gives two at once (rows walked side
-    /// by side, [`crate::lanes::row_sums2`]), `sum(i)` one (the odd one out
-    /// at the end). Chunks of whole pairs go to the pool; every sum, and
-    /// therefore every result, is the same whichever way they are cut.
+    /// neighbour sum `sum` over its row of `list`
+    /// ([`crate::lanes::row_sum`]). On several threads, chunks of whole
+    /// pairs of particles go to the pool, each pair's rows walked side by
+    /// side ([`crate::lanes::row_sums2`]); on one, the particles are taken
+    /// in order by half rows ([`half_rows`], [`crate::lanes::half_row`]).
+    /// Every sum, and therefore every result, is the same bit for bit
+    /// either way and whichever way the chunks are cut.
     rows_reduce2; a: A, b: B
 );
 rows_reduce!(
