@@ -66,24 +66,52 @@ pub(crate) fn zip4_reduce<A: Send, B: Send, C: Send, D: Send, R: Copy + Send + S
     op: impl Fn(R, R) -> R + Sync + Send,
     f: impl Fn(usize, &mut A, &mut B, &mut C, &mut D) -> R + Sync + Send,
 ) -> R {
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        (a, b, c, d)
-            .into_par_iter()
-            .with_min_len(256)
-            .enumerate()
-            .map(|(i, (a, b, c, d))| f(i, a, b, c, d))
-            .reduce(|| id, &op)
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        a.iter_mut()
+    // Chunks folded by a plain loop, whose running value stays in
+    // registers (rayon's per-element map and reduce kept it in memory, a
+    // store and a load per particle on the critical path).
+    let lens = [a.len(), b.len(), c.len(), d.len()];
+    assert!(
+        lens.iter().all(|&l| l == lens[0]),
+        "slices of unequal length"
+    );
+    let chunk = |k: usize, a: &mut [A], b: &mut [B], c: &mut [C], d: &mut [D]| -> R {
+        let base = k * ROW_CHUNK;
+        let mut acc = id;
+        for (q, (((a, b), c), d)) in a
+            .iter_mut()
             .zip(b.iter_mut())
             .zip(c.iter_mut())
             .zip(d.iter_mut())
             .enumerate()
-            .fold(id, |acc, (i, (((a, b), c), d))| op(acc, f(i, a, b, c, d)))
+        {
+            acc = op(acc, f(base + q, a, b, c, d));
+        }
+        acc
+    };
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        (
+            a.par_chunks_mut(ROW_CHUNK),
+            b.par_chunks_mut(ROW_CHUNK),
+            c.par_chunks_mut(ROW_CHUNK),
+            d.par_chunks_mut(ROW_CHUNK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .map(|(k, (a, b, c, d))| chunk(k, a, b, c, d))
+            .reduce(|| id, &op)
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        a.chunks_mut(ROW_CHUNK)
+            .zip(b.chunks_mut(ROW_CHUNK))
+            .zip(c.chunks_mut(ROW_CHUNK))
+            .zip(d.chunks_mut(ROW_CHUNK))
+            .enumerate()
+            .fold(id, |acc, (k, (((a, b), c), d))| {
+                op(acc, chunk(k, a, b, c, d))
+            })
     }
 }
 
