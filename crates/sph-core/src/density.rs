@@ -1,6 +1,8 @@
 //! Density by summation (8) and its rate by the continuity equation (10).
 
-use crate::lanes::{Lanes, Portable, RowSum, RowSumBase, min_image, row_sum, scatter_add, sum_of};
+use crate::lanes::{
+    Lanes, Masses, Portable, RowSum, RowSumBase, min_image, row_sum, scatter_add, sum_of,
+};
 use crate::{Kernel, par};
 use glam::DVec2;
 use sph_neighbors::{Domain, MinImage, NeighborList};
@@ -53,7 +55,7 @@ pub(crate) struct Summation<'a, K> {
     half: DVec2,
     period: DVec2,
     x: &'a [DVec2],
-    m: &'a [f64],
+    m: Masses<'a>,
 }
 
 impl<'a, K: Kernel> Summation<'a, K> {
@@ -65,7 +67,7 @@ impl<'a, K: Kernel> Summation<'a, K> {
             half: image.half(),
             period: image.period(),
             x,
-            m,
+            m: Masses::new(m),
         }
     }
 }
@@ -78,7 +80,7 @@ impl<K: Kernel> RowSumBase for Summation<'_, K> {
     }
     #[inline(always)]
     fn start(&self, i: usize) -> f64 {
-        self.m[i] * self.kernel.w0()
+        self.m.of(i) * self.kernel.w0()
     }
 }
 
@@ -103,12 +105,12 @@ impl<L: Lanes, K: Kernel> RowSum<L> for Summation<'_, K> {
     type Own = (L, L, f64);
     #[inline(always)]
     fn own(&self, i: usize) -> (L, L, f64) {
-        (L::splat(self.x[i].x), L::splat(self.x[i].y), self.m[i])
+        (L::splat(self.x[i].x), L::splat(self.x[i].y), self.m.of(i))
     }
     #[inline(always)]
     unsafe fn block(&self, own: &(L, L, f64), j: &[usize; 4], k: usize, s: f64) -> f64 {
         // SAFETY: the caller checked `j` against the fields' length.
-        let (w, m_j) = unsafe { (self.w(own, j), L::gather(self.m, j)) };
+        let (w, m_j) = unsafe { (self.w(own, j), self.m.gather::<L>(j)) };
         (m_j * w).add_in_order(s, k)
     }
     #[inline(always)]
@@ -122,7 +124,7 @@ impl<L: Lanes, K: Kernel> RowSum<L> for Summation<'_, K> {
     ) -> f64 {
         // SAFETY: the caller checked `j` against both lengths.
         unsafe {
-            let (w, m_j) = (self.w(own, j), L::gather(self.m, j));
+            let (w, m_j) = (self.w(own, j), self.m.gather::<L>(j));
             scatter_add(L::splat(own.2) * w, j, k, others);
             (m_j * w).add_in_order(s, k)
         }
@@ -198,7 +200,7 @@ pub(crate) struct ContinuityMidpoint<'a, K> {
     period: DVec2,
     x: &'a [DVec2],
     v: &'a [DVec2],
-    m: &'a [f64],
+    m: Masses<'a>,
     half: f64,
 }
 
@@ -223,7 +225,7 @@ impl<'a, K: Kernel> ContinuityMidpoint<'a, K> {
             period: image.period(),
             x,
             v,
-            m,
+            m: Masses::new(m),
             half,
         }
     }
@@ -272,13 +274,13 @@ impl<L: Lanes, K: Kernel> RowSum<L> for ContinuityMidpoint<'_, K> {
         let (x, v) = (self.x[i], self.v[i]);
         (
             [L::splat(x.x), L::splat(x.y), L::splat(v.x), L::splat(v.y)],
-            self.m[i],
+            self.m.of(i),
         )
     }
     #[inline(always)]
     unsafe fn block(&self, own: &([L; 4], f64), j: &[usize; 4], k: usize, s: f64) -> f64 {
         // SAFETY: the caller checked `j` against the fields' length.
-        let (dot, m_j) = unsafe { (self.dot(own, j), L::gather(self.m, j)) };
+        let (dot, m_j) = unsafe { (self.dot(own, j), self.m.gather::<L>(j)) };
         (m_j * dot).add_in_order(s, k)
     }
     #[inline(always)]
@@ -292,7 +294,7 @@ impl<L: Lanes, K: Kernel> RowSum<L> for ContinuityMidpoint<'_, K> {
     ) -> f64 {
         // SAFETY: the caller checked `j` against both lengths.
         unsafe {
-            let (dot, m_j) = (self.dot(own, j), L::gather(self.m, j));
+            let (dot, m_j) = (self.dot(own, j), self.m.gather::<L>(j));
             scatter_add(L::splat(own.1) * dot, j, k, others);
             (m_j * dot).add_in_order(s, k)
         }

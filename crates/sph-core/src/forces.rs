@@ -1,6 +1,6 @@
 //! The momentum equation (13): pressure and viscous pair terms.
 
-use crate::lanes::{Lanes, Portable, RowSum, RowSumBase, min_image, row_sum, sum_of};
+use crate::lanes::{Lanes, Masses, Portable, RowSum, RowSumBase, min_image, row_sum, sum_of};
 use crate::viscosity::{PairLanes, PairViscosity};
 use crate::{Kernel, par};
 use glam::DVec2;
@@ -121,6 +121,7 @@ pub(crate) struct Rates<'a, K, V, const DENSITY: bool> {
     half: DVec2,
     period: DVec2,
     f: &'a Fields<'a>,
+    m: Masses<'a>,
 }
 
 impl<'a, K: Kernel, V: PairViscosity, const DENSITY: bool> Rates<'a, K, V, DENSITY> {
@@ -144,6 +145,7 @@ impl<'a, K: Kernel, V: PairViscosity, const DENSITY: bool> Rates<'a, K, V, DENSI
             half: image.half(),
             period: image.period(),
             f,
+            m: Masses::new(f.m),
         }
     }
 }
@@ -290,7 +292,7 @@ impl<L: Lanes, K: Kernel, V: PairViscosity, const DENSITY: bool> RowSum<L>
     ) -> Self::Acc {
         // SAFETY: the caller checked every index of `j` against the
         // length of every field.
-        let (g, m_j) = unsafe { (self.geometry(own, j), L::gather(self.f.m, j)) };
+        let (g, m_j) = unsafe { (self.geometry(own, j), self.m.gather::<L>(j)) };
         let (tr, tx, ty) = self.terms(own, &g, j, m_j);
         (
             if DENSITY { tr.add_in_order(dr, k) } else { dr },
@@ -309,9 +311,15 @@ impl<L: Lanes, K: Kernel, V: PairViscosity, const DENSITY: bool> RowSum<L>
     ) -> Self::Acc {
         // SAFETY: the caller checked every index of `j` against the
         // length of every field and of `others`.
-        let (g, m_j) = unsafe { (self.geometry(own, j), L::gather(self.f.m, j)) };
+        let (g, m_j) = unsafe { (self.geometry(own, j), self.m.gather::<L>(j)) };
         let (tr, tx, ty) = self.terms(own, &g, j, m_j);
-        let (br, bx, by) = self.terms(own, &g, j, L::splat(own.m));
+        // With one mass for all, `m_i = m_j`: the neighbours' terms are
+        // these very numbers.
+        let (br, bx, by) = if self.m.uniform() {
+            (tr, tx, ty)
+        } else {
+            self.terms(own, &g, j, L::splat(own.m))
+        };
         let (br, bx, by) = (br.to_array(), bx.to_array(), by.to_array());
         let mut add = |q: usize| {
             debug_assert!(j[q] < others.len());

@@ -679,79 +679,86 @@ mod row_pair_tests {
     }
 
     /// Runs `$check` on every neighbour sum, with every viscosity, over
-    /// [`lattice`] with unequal masses, densities, pressures and sound
-    /// speeds.
+    /// [`lattice`] with unequal densities, pressures and sound speeds, and
+    /// unequal or equal masses.
     macro_rules! for_every_sum {
         ($check:ident) => {{
             let (domain, x, dx) = lattice();
             let n = x.len();
             let v: Vec<DVec2> = x.iter().map(|p| DVec2::new(p.y.sin(), 0.3 * p.x)).collect();
-            let m: Vec<f64> = (0..n).map(|k| dx * dx * (1000.0 + k as f64)).collect();
-            let rho: Vec<f64> = (0..n).map(|k| 1000.0 + (k % 5) as f64).collect();
-            let inv_rho: Vec<f64> = rho.iter().map(|r| 1.0 / r).collect();
-            let pr2: Vec<f64> = (0..n).map(|k| (k % 3) as f64 * 1e-3).collect();
-            let c: Vec<f64> = (0..n).map(|k| 20.0 + (k % 7) as f64 * 0.1).collect();
-            let kernel = CubicSpline::new(1.3 * dx);
-            let mut list = NeighborList::default();
-            UniformGrid::default()
-                .build(&x, 1.1 * kernel.support(), &domain, &mut list)
-                .unwrap();
-            let lens: Vec<usize> = (0..n).map(|i| list.neighbors(i).len()).collect();
-            assert!(
-                lens.iter().min() < lens.iter().max(),
-                "rows of one length only"
-            );
-            let image = domain.image();
-            let f = Fields {
-                x: &x,
-                v: &v,
-                rho: &rho,
-                inv_rho: &inv_rho,
-                pr2: &pr2,
-                c: &c,
-                m: &m,
-            };
-            $check(
-                &Summation::new(&kernel, image, &x, &m),
-                &list,
-                n,
-                "summation",
-            );
-            $check(
-                &ContinuityMidpoint::new(&kernel, image, &x, &v, &m, 1e-3),
-                &list,
-                n,
-                "continuity",
-            );
-            let av = Artificial {
-                alpha: 0.1,
-                beta: 0.2,
-            };
-            let lam = Laminar { nu: 1e-3 };
-            $check(
-                &Rates::<_, _, true>::new(&kernel, &av, image, &f),
-                &list,
-                n,
-                "rates",
-            );
-            $check(
-                &Rates::<_, _, false>::new(&kernel, &lam, image, &f),
-                &list,
-                n,
-                "forces",
-            );
-            $check(
-                &Rates::<_, _, true>::new(&kernel, &(lam, av), image, &f),
-                &list,
-                n,
-                "rates, both viscosities",
-            );
-            $check(
-                &Rates::<_, _, false>::new(&kernel, &NoViscosity, image, &f),
-                &list,
-                n,
-                "forces, inviscid",
-            );
+            // Unequal masses, then one mass for all (the sums' shortcut).
+            for m in [
+                (0..n)
+                    .map(|k| dx * dx * (1000.0 + k as f64))
+                    .collect::<Vec<f64>>(),
+                vec![dx * dx * 1000.0; n],
+            ] {
+                let rho: Vec<f64> = (0..n).map(|k| 1000.0 + (k % 5) as f64).collect();
+                let inv_rho: Vec<f64> = rho.iter().map(|r| 1.0 / r).collect();
+                let pr2: Vec<f64> = (0..n).map(|k| (k % 3) as f64 * 1e-3).collect();
+                let c: Vec<f64> = (0..n).map(|k| 20.0 + (k % 7) as f64 * 0.1).collect();
+                let kernel = CubicSpline::new(1.3 * dx);
+                let mut list = NeighborList::default();
+                UniformGrid::default()
+                    .build(&x, 1.1 * kernel.support(), &domain, &mut list)
+                    .unwrap();
+                let lens: Vec<usize> = (0..n).map(|i| list.neighbors(i).len()).collect();
+                assert!(
+                    lens.iter().min() < lens.iter().max(),
+                    "rows of one length only"
+                );
+                let image = domain.image();
+                let f = Fields {
+                    x: &x,
+                    v: &v,
+                    rho: &rho,
+                    inv_rho: &inv_rho,
+                    pr2: &pr2,
+                    c: &c,
+                    m: &m,
+                };
+                $check(
+                    &Summation::new(&kernel, image, &x, &m),
+                    &list,
+                    n,
+                    "summation",
+                );
+                $check(
+                    &ContinuityMidpoint::new(&kernel, image, &x, &v, &m, 1e-3),
+                    &list,
+                    n,
+                    "continuity",
+                );
+                let av = Artificial {
+                    alpha: 0.1,
+                    beta: 0.2,
+                };
+                let lam = Laminar { nu: 1e-3 };
+                $check(
+                    &Rates::<_, _, true>::new(&kernel, &av, image, &f),
+                    &list,
+                    n,
+                    "rates",
+                );
+                $check(
+                    &Rates::<_, _, false>::new(&kernel, &lam, image, &f),
+                    &list,
+                    n,
+                    "forces",
+                );
+                $check(
+                    &Rates::<_, _, true>::new(&kernel, &(lam, av), image, &f),
+                    &list,
+                    n,
+                    "rates, both viscosities",
+                );
+                $check(
+                    &Rates::<_, _, false>::new(&kernel, &NoViscosity, image, &f),
+                    &list,
+                    n,
+                    "forces, inviscid",
+                );
+            }
         }};
     }
 

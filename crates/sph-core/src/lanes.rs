@@ -411,6 +411,50 @@ pub(crate) trait RowSum<L: Lanes>: RowSumBase {
     ) -> Self::Acc;
 }
 
+/// The particles' masses as the pair loops read them: gathered per
+/// neighbour, or, where every particle has the same mass (a scene filled at
+/// one spacing and density), that one number in every lane (no gather;
+/// the same values bit for bit).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Masses<'a> {
+    m: &'a [f64],
+    uniform: Option<f64>,
+}
+
+impl<'a> Masses<'a> {
+    /// The masses `m`, checked once for a common value.
+    #[inline]
+    pub(crate) fn new(m: &'a [f64]) -> Self {
+        let uniform = m.first().copied().filter(|&m0| {
+            let b = m0.to_bits();
+            m.iter().fold(true, |all, x| all & (x.to_bits() == b))
+        });
+        Self { m, uniform }
+    }
+    /// Whether every particle has the same mass.
+    #[inline(always)]
+    pub(crate) fn uniform(&self) -> bool {
+        self.uniform.is_some()
+    }
+    /// Particle `i`'s mass.
+    #[inline(always)]
+    pub(crate) fn of(&self, i: usize) -> f64 {
+        self.m[i]
+    }
+    /// `m[j[k]]` in lane `k`.
+    ///
+    /// # Safety
+    /// Every `j[k] < m.len()`.
+    #[inline(always)]
+    pub(crate) unsafe fn gather<L: Lanes>(&self, j: &[usize; 4]) -> L {
+        match self.uniform {
+            Some(m0) => L::splat(m0),
+            // SAFETY: the caller checked the indices.
+            None => unsafe { L::gather(self.m, j) },
+        }
+    }
+}
+
 /// `others[j[q]] += t[q]` for the first `k` lanes, in order.
 ///
 /// # Safety
@@ -695,6 +739,29 @@ mod tests {
                 check(px, ax, "gather2 x");
                 check(py, ay, "gather2 y");
             }
+        }
+    }
+
+    #[test]
+    fn masses_gather_or_splat_the_same_values() {
+        let equal = vec![2.5; 9];
+        let mut unequal = equal.clone();
+        unequal[7] = 2.5000000000000004;
+        assert!(Masses::new(&equal).uniform());
+        assert!(!Masses::new(&unequal).uniform());
+        assert!(!Masses::new(&[]).uniform());
+        // The same number, not merely equal values: -0 is not 0.
+        assert!(!Masses::new(&[0.0, -0.0]).uniform());
+        let j = [0, 7, 3, 8];
+        for m in [&equal, &unequal] {
+            // SAFETY: every index is below 9.
+            let (got, want) = unsafe {
+                (
+                    Masses::new(m).gather::<Portable>(&j),
+                    Portable::gather(m, &j),
+                )
+            };
+            assert_eq!(got.0.map(f64::to_bits), want.0.map(f64::to_bits));
         }
     }
 
