@@ -1,6 +1,8 @@
 //! The momentum equation (13): pressure and viscous pair terms.
 
-use crate::lanes::{Lanes, Masses, Portable, RowSum, RowSumBase, min_image, row_sum, sum_of};
+use crate::lanes::{
+    Lanes, Masses, Portable, RowSum, RowSumBase, each_lane, min_image, row_sum, sum_of,
+};
 use crate::viscosity::{PairLanes, PairViscosity};
 use crate::{Kernel, par};
 use glam::DVec2;
@@ -321,7 +323,7 @@ impl<L: Lanes, K: Kernel, V: PairViscosity, const DENSITY: bool> RowSum<L>
             self.terms(own, &g, j, L::splat(own.m))
         };
         let (br, bx, by) = (br.to_array(), bx.to_array(), by.to_array());
-        let mut add = |q: usize| {
+        each_lane(k, |q| {
             debug_assert!(j[q] < others.len());
             // SAFETY: as above.
             let o = unsafe { others.get_unchecked_mut(j[q]) };
@@ -331,16 +333,7 @@ impl<L: Lanes, K: Kernel, V: PairViscosity, const DENSITY: bool> RowSum<L>
             // The neighbour's row adds `−bx`: `o + (−b)` is `o − b`.
             o.1 -= bx[q];
             o.2 -= by[q];
-        };
-        if k >= 4 {
-            // A full block without a loop.
-            add(0);
-            add(1);
-            add(2);
-            add(3);
-        } else {
-            (0..k).for_each(add);
-        }
+        });
         (
             if DENSITY { tr.add_in_order(dr, k) } else { dr },
             tx.add_in_order(ax, k),

@@ -462,19 +462,24 @@ impl<'a> Masses<'a> {
 #[inline(always)]
 pub(crate) unsafe fn scatter_add<L: Lanes>(t: L, j: &[usize; 4], k: usize, others: &mut [f64]) {
     let t = t.to_array();
-    let mut add = |q: usize| {
+    each_lane(k, |q| {
         debug_assert!(j[q] < others.len());
         // SAFETY: the caller checked the indices.
         unsafe { *others.get_unchecked_mut(j[q]) += t[q] };
-    };
+    });
+}
+
+/// `f(0), …, f(k − 1)` (all four lanes when `k ≥ 4`), a full block
+/// unrolled, without a loop.
+#[inline(always)]
+pub(crate) fn each_lane(k: usize, mut f: impl FnMut(usize)) {
     if k >= 4 {
-        // A full block without a loop.
-        add(0);
-        add(1);
-        add(2);
-        add(3);
+        f(0);
+        f(1);
+        f(2);
+        f(3);
     } else {
-        (0..k).for_each(add);
+        (0..k).for_each(f);
     }
 }
 
