@@ -16,10 +16,6 @@ pub struct UniformGrid {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
-    /// For each cell, the particles of the cells `x − 1, x, x + 1` of its
-    /// grid row (the distinct ones), merged in increasing index.
-    strip: Vec<u32>,
-    strip_start: Vec<u32>,
     scratch: par::RowScratch,
 }
 
@@ -158,32 +154,8 @@ impl NeighborSearch for UniformGrid {
             fill[c as usize] += 1;
         }
 
-        // Each cell's strip: its grid row's stencil cells merged in
-        // increasing index (each cell's run already is, the counting sort
-        // being stable). A row then comes as three increasing runs, one per
-        // grid row, which are nearly in order: the step loop keeps the
-        // particles in cell order, row by row, so what is left for the row's
-        // sort is little.
-        self.strip.clear();
-        self.strip_start.clear();
-        self.strip_start.reserve(n_cells + 1);
-        self.strip_start.push(0);
-        for cy in 0..layout.n[1] {
-            for cx in 0..layout.n[0] {
-                let (sx, nx) = layout.stencil(0, cx);
-                let run = |c: usize| {
-                    let cell = layout.index([c, cy]);
-                    &self.sorted[self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize]
-                };
-                let from = self.strip.len();
-                merge_runs(&mut self.strip, sx[..nx].iter().map(|&c| run(c)));
-                debug_assert!(self.strip[from..].windows(2).all(|w| w[0] < w[1]));
-                self.strip_start.push(self.strip.len() as u32);
-            }
-        }
-
-        let strip_start = &self.strip_start;
-        let strip = &self.strip;
+        let cell_start = &self.cell_start;
+        let sorted = &self.sorted;
         par::build_rows(
             positions,
             radius,
@@ -195,37 +167,29 @@ impl NeighborSearch for UniformGrid {
             true,
             |i, row| {
                 let c = layout.coords(positions[i]);
+                let (sx, nx) = layout.stencil(0, c[0]);
                 let (sy, ny) = layout.stencil(1, c[1]);
                 for &cy in &sy[..ny] {
-                    let cell = layout.index([c[0], cy]);
-                    row.offer(&strip[strip_start[cell] as usize..strip_start[cell + 1] as usize]);
+                    // Cells side by side in a grid row are consecutive in
+                    // `sorted`: offer each run of them as one slice.
+                    let mut run: Option<(usize, usize)> = None;
+                    for &cx in &sx[..nx] {
+                        let cell = layout.index([cx, cy]);
+                        run = match run {
+                            Some((a, b)) if b == cell => Some((a, cell + 1)),
+                            Some((a, b)) => {
+                                row.offer(&sorted[cell_start[a] as usize..cell_start[b] as usize]);
+                                Some((cell, cell + 1))
+                            }
+                            None => Some((cell, cell + 1)),
+                        };
+                    }
+                    if let Some((a, b)) = run {
+                        row.offer(&sorted[cell_start[a] as usize..cell_start[b] as usize]);
+                    }
                 }
             },
         );
         Ok(())
-    }
-}
-
-/// Appends the union of up to three increasing runs of distinct indices to
-/// `out`, in increasing order.
-fn merge_runs<'a>(out: &mut Vec<u32>, runs: impl Iterator<Item = &'a [u32]>) {
-    let mut r: [&[u32]; 3] = [&[]; 3];
-    for (k, run) in runs.enumerate() {
-        r[k] = run;
-    }
-    out.reserve(r.iter().map(|x| x.len()).sum());
-    loop {
-        // The smallest head among the non-empty runs.
-        let mut best: Option<usize> = None;
-        for k in 0..3 {
-            if let Some(&h) = r[k].first()
-                && best.is_none_or(|b| h < r[b][0])
-            {
-                best = Some(k);
-            }
-        }
-        let Some(b) = best else { break };
-        out.push(r[b][0]);
-        r[b] = &r[b][1..];
     }
 }
