@@ -10,7 +10,6 @@
 
 use crate::plot::{Series, chart};
 use serde::Serialize;
-use sph_core::viscosity::artificial_effective_nu;
 use sph_neighbors::Strategy;
 use sph_run::scene::{Reference, ViscositySpec};
 use sph_run::{RunOptions, Scene, Simulation};
@@ -25,7 +24,8 @@ use std::time::Instant;
 pub enum ViscModel {
     /// The paper's: artificial viscosity with the scene's fixed `α`.
     Fixed,
-    /// Artificial viscosity with `α = 8ν/(h c)` per resolution, `ν` the
+    /// Artificial viscosity with `α = C ν/(h c)` per resolution (`C` the
+    /// lattice constant of `sph_core::viscosity::artificial_lattice_constant`), `ν` the
     /// effective viscosity of the finest run with fixed `α` (the paper's
     /// hand compensation, done by rule).
     Compensated,
@@ -135,10 +135,9 @@ fn reference_nu(base: &Scene, finest: usize) -> Result<(f64, f64), String> {
     let mut s = base.clone();
     s.resolution = sph_run::scene::Resolution::Particles(finest);
     let sim = Simulation::new(&s).map_err(|e| e.to_string())?;
-    let h = sim.derived.h;
-    let c = base.material.sound_speed;
     Ok(match base.viscosity {
-        ViscositySpec::Artificial { alpha, beta } => (artificial_effective_nu(alpha, h, c), beta),
+        // `α h c / C`, with the lattice constant `C` of that resolution.
+        ViscositySpec::Artificial { beta, .. } => (sim.derived.nu, beta),
         ViscositySpec::ArtificialForNu { nu, beta } => (nu, beta),
         ViscositySpec::Laminar { nu } => (nu, 0.0),
     })
@@ -673,7 +672,7 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
         if let (Some(lo), Some(hi)) = (lo, hi) {
             let _ = writeln!(
                 md,
-                "The profile is a parabola at every count, and its peak grows with the particle count, from {:.4e} m/s at {} particles to {:.4e} m/s at {} ({:+.1}%): the paper's observation. With a fixed α the artificial viscosity acts like `ν ≈ α h c / 8`, which falls with `h` as the count grows, and the Poiseuille peak `F L²/(8ν)` rises accordingly (the `implied_nu` column gives the viscosity each peak implies). The bin-count spread is the standard deviation over the mean of the final profile's bin counts: 0 means the initial lattice is still intact (rows sliding as layers, a metastable, faster state; the 288-particle tube leaves it at about 0.42 s), a few percent a disordered liquid.\n",
+                "The profile is a parabola at every count, and its peak grows with the particle count, from {:.4e} m/s at {} particles to {:.4e} m/s at {} ({:+.1}%): the paper's observation. With a fixed α the artificial viscosity acts like `ν = α h c / C` (`C` measured on the lattice, about 16–19), which falls with `h` as the count grows, and the Poiseuille peak `F L²/(8ν)` rises accordingly (the `implied_nu` column gives the viscosity each peak implies). The bin-count spread is the standard deviation over the mean of the final profile's bin counts: 0 means the initial lattice is still intact (rows sliding as layers, a metastable, faster state; the 288-particle tube leaves it at about 0.42 s), a few percent a disordered liquid.\n",
                 lo.1,
                 lo.0,
                 hi.1,
@@ -683,7 +682,7 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
         }
         let _ = writeln!(
             md,
-            "| particles | α | ν = αhc/8 (m²/s) | peak (m/s) | implied ν (m²/s) | wall slip (m/s) | bin-count spread | settling (s) | wall time (s) |\n|---|---|---|---|---|---|---|---|---|"
+            "| particles | α | ν = αhc/C (m²/s) | peak (m/s) | implied ν (m²/s) | wall slip (m/s) | bin-count spread | settling (s) | wall time (s) |\n|---|---|---|---|---|---|---|---|---|"
         );
         for (_, r) in &fixed {
             let _ = writeln!(
@@ -803,7 +802,7 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
                 md,
                 "![]({name})\n\n{}: every run has `ν = {:.3e} m²/s`; the peaks span {:.4e} to {:.4e} m/s, a spread of {:.1}% of the largest (the fixed-α runs spread by the amount above).\n",
                 if v == ViscModel::Compensated {
-                    "Artificial viscosity with `α = 8ν/(h c)` chosen per resolution (at the finest count that α is the scene's own, so that run is the fixed-α run, made once)"
+                    "Artificial viscosity with `α = C ν/(h c)` chosen per resolution (at the finest count that α is the scene's own, so that run is the fixed-α run, made once)"
                 } else {
                     "Laminar (Morris) viscosity"
                 },

@@ -76,8 +76,8 @@ pub fn study(
         sph_run::scene::ViscositySpec::Laminar { nu } => nu,
         _ => return Err("the time-step study needs `viscosity: laminar(nu: ...)`".into()),
     };
-    let reference = Analytic::of(scene, nu)
-        .filter(|r| r.velocity(0.0, 0.0).is_some())
+    let reference = Analytic::resolved(scene, nu)
+        .filter(|r| r.is_flow())
         .ok_or("the time-step study needs a velocity reference (poiseuille or couette)")?;
     let scale = reference.scale();
     let finest = cfls.iter().copied().fold(f64::INFINITY, f64::min);

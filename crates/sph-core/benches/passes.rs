@@ -42,7 +42,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 accelerations(
                     &k,
-                    &Laminar { nu: 1e-6 },
+                    &Laminar::new(1e-6),
                     &list,
                     &domain,
                     Fields {

@@ -141,8 +141,141 @@ impl Couette {
     }
 }
 
+/// Plane channel flow between walls at `y = 0` and `y = L` that slide along
+/// themselves at `U_0` (lower) and `U_1` (upper), driven by a body force per
+/// unit mass `F` along them, from rest: the sum of plane Poiseuille flow
+/// ([`Poiseuille`]) and the general Couette flow, exact since the problem is
+/// linear. Its Couette part is
+/// `u(y,t) = U_0 + (U_1 − U_0) y/L + Σ_{n≥1} b_n sin(nπ y/L) exp(−n² π² ν t / L²)`,
+/// `b_n = −2 (U_0 − (−1)ⁿ U_1) / (nπ)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChannelFlow {
+    /// Channel width `L` (m).
+    pub width: f64,
+    /// Body force per unit mass `F` along the channel (m/s²).
+    pub force: f64,
+    /// Kinematic viscosity `ν` (m²/s).
+    pub nu: f64,
+    /// Velocity of the lower wall along the channel, `U_0` (m/s).
+    pub lower: f64,
+    /// Velocity of the upper wall along the channel, `U_1` (m/s).
+    pub upper: f64,
+}
+
+impl ChannelFlow {
+    fn poiseuille(&self) -> Poiseuille {
+        Poiseuille {
+            width: self.width,
+            force: self.force,
+            nu: self.nu,
+        }
+    }
+
+    /// Steady profile `U_0 + (U_1 − U_0) y/L + F y (L − y)/(2ν)`.
+    pub fn steady(&self, y: f64) -> f64 {
+        self.lower + (self.upper - self.lower) * y / self.width + self.poiseuille().steady(y)
+    }
+
+    /// Transient velocity `u(y, t)` from rest, by the two series.
+    pub fn transient(&self, y: f64, t: f64) -> f64 {
+        let l = self.width;
+        let pi = std::f64::consts::PI;
+        let mut u = if self.force != 0.0 {
+            self.poiseuille().transient(y, t)
+        } else {
+            0.0
+        };
+        let (u0, u1) = (self.lower, self.upper);
+        u += u0 + (u1 - u0) * y / l;
+        if t <= 0.0 {
+            // The series at t = 0 is the steady Couette part's negative.
+            return u - (u0 + (u1 - u0) * y / l);
+        }
+        let speed = u0.abs().max(u1.abs());
+        if speed == 0.0 {
+            return u;
+        }
+        for n in 1..100_000 {
+            let k = n as f64;
+            let decay = (-k * k * pi * pi * self.nu * t / (l * l)).exp();
+            let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+            let b = -2.0 * (u0 - sign * u1) / (k * pi);
+            u += b * decay * (k * pi * y / l).sin();
+            if 2.0 * speed / (k * pi) * decay < 1e-16 * speed {
+                break;
+            }
+        }
+        u
+    }
+
+    /// The largest `|u|` of the steady profile over the channel: the
+    /// Poiseuille peak `F L²/(8ν)` between walls at rest, the faster wall's
+    /// speed in Couette flow.
+    pub fn steady_scale(&self) -> f64 {
+        let mut m = self.lower.abs().max(self.upper.abs());
+        if self.force != 0.0 {
+            // The steady profile's vertex, where it lies inside.
+            let s = 0.5 * self.width
+                + (self.upper - self.lower) * self.nu / (self.force * self.width);
+            if (0.0..=self.width).contains(&s) {
+                m = m.max(self.steady(s).abs());
+            }
+        }
+        m
+    }
+
+    /// The largest `|u(y, t)|` over the channel at time `t` (on 201 points
+    /// across it): the centreline velocity `U(t)` of Poiseuille flow.
+    pub fn scale_at(&self, t: f64) -> f64 {
+        (0..=200)
+            .map(|k| self.transient(self.width * k as f64 / 200.0, t).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Settling time of the centre velocity into `±band` of its steady
+    /// value (of the steady scale where that value is 0; bisection on the last time outside the band, on a grid of
+    /// 400 times up to `10 L²/ν` first, so a non-monotone approach is
+    /// judged by its last exit).
+    pub fn settling_time(&self, band: f64) -> f64 {
+        let c = 0.5 * self.width;
+        let target = self.steady(c);
+        let tol = band
+            * if target != 0.0 {
+                target.abs()
+            } else {
+                self.steady_scale()
+            };
+        let outside = |t: f64| (self.transient(c, t) - target).abs() > tol;
+        let end = 10.0 * self.width * self.width / self.nu;
+        let mut lo = 0.0;
+        for k in (0..400).rev() {
+            let t = end * k as f64 / 400.0;
+            if outside(t) {
+                lo = t;
+                break;
+            }
+        }
+        let mut hi = lo + end / 400.0;
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if outside(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// Reynolds number `U L / ν` with `U` the [`Self::steady_scale`].
+    pub fn reynolds(&self) -> f64 {
+        self.steady_scale() * self.width / self.nu
+    }
+}
+
 /// Hydrostatic pressure in a liquid at rest under gravity `g` (downwards,
-/// along −y) with its free surface at `y = top`: `p(y) = ρ0 g (top − y) + p_b`.
+/// along −y) with its free surface at `y = top` above a floor at `y =
+/// floor`: `p(y) = ρ0 g (top − y) + p_b`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hydrostatic {
     /// Density `ρ0`.
@@ -151,6 +284,8 @@ pub struct Hydrostatic {
     pub g: f64,
     /// Height of the free surface (m).
     pub top: f64,
+    /// Height of the floor (m).
+    pub floor: f64,
     /// Pressure at the free surface (the background pressure), Pa.
     pub background: f64,
 }
@@ -159,6 +294,12 @@ impl Hydrostatic {
     /// `p(y)`, clamped to the surface pressure above the surface.
     pub fn pressure(&self, y: f64) -> f64 {
         self.rho0 * self.g * (self.top - y).max(0.0) + self.background
+    }
+
+    /// The pressure the liquid's weight adds at the floor, `ρ0 g (top −
+    /// floor)`: the scale of the pressure errors.
+    pub fn floor_pressure(&self) -> f64 {
+        self.rho0 * self.g * (self.top - self.floor)
     }
 }
 
@@ -191,10 +332,12 @@ mod tests {
             rho0: 1000.0,
             g: 9.81,
             top: 0.5,
+            floor: 0.1,
             background: 7.0,
         };
         assert!((h.pressure(0.0) - (4905.0 + 7.0)).abs() < 1e-9);
         assert_eq!(h.pressure(0.6), 7.0);
+        assert!((h.floor_pressure() - 1000.0 * 9.81 * 0.4).abs() < 1e-9);
         let c = Couette {
             width: 1e-3,
             lid_speed: 2e-5,
@@ -215,5 +358,65 @@ mod tests {
         };
         assert!((c.transient(0.5e-3, 10.0) - 1e-5).abs() < 1e-15);
         assert!(c.transient(0.5e-3, 1e-6).abs() < 1e-7);
+    }
+
+    #[test]
+    fn channel_flow_reduces_to_couette_and_poiseuille() {
+        let (l, nu) = (1e-3, 1e-6);
+        let c = Couette {
+            width: l,
+            lid_speed: 2e-5,
+            nu,
+        };
+        let g = ChannelFlow {
+            width: l,
+            force: 0.0,
+            nu,
+            lower: 0.0,
+            upper: 2e-5,
+        };
+        let p = Poiseuille {
+            width: l,
+            force: 1e-4,
+            nu,
+        };
+        let gp = ChannelFlow {
+            force: 1e-4,
+            upper: 0.0,
+            ..g
+        };
+        for t in [0.01, 0.1, 0.5] {
+            for y in [0.1e-3, 0.5e-3, 0.9e-3] {
+                assert!((g.transient(y, t) - c.transient(y, t)).abs() < 1e-12 * 2e-5);
+                assert!((gp.transient(y, t) - p.transient(y, t)).abs() < 1e-12 * p.peak());
+            }
+        }
+        assert!((gp.steady_scale() - p.peak()).abs() < 1e-15);
+        assert_eq!(g.steady_scale(), 2e-5);
+    }
+
+    #[test]
+    fn channel_flow_with_both_walls_moving() {
+        // Walls at U0 and U1: the steady profile is linear between them, the
+        // flow starts at rest inside and meets the walls' speeds at the walls.
+        let f = ChannelFlow {
+            width: 2.0,
+            force: 0.0,
+            nu: 0.5,
+            lower: -1.0,
+            upper: 3.0,
+        };
+        assert!((f.steady(1.0) - 1.0).abs() < 1e-15);
+        assert!((f.transient(1.0, 100.0) - 1.0).abs() < 1e-12);
+        assert!(f.transient(1.0, 1e-4).abs() < 1e-3);
+        assert!((f.transient(0.0, 0.3) + 1.0).abs() < 1e-12);
+        assert!((f.transient(2.0, 0.3) - 3.0).abs() < 1e-9);
+        // The transient satisfies the diffusion equation: a finite-difference
+        // check of u_t = ν u_yy at one interior point.
+        let (y, t, e) = (0.7, 0.2, 1e-4);
+        let ut = (f.transient(y, t + e) - f.transient(y, t - e)) / (2.0 * e);
+        let uyy = (f.transient(y + e, t) - 2.0 * f.transient(y, t) + f.transient(y - e, t)) / (e * e);
+        assert!((ut - 0.5 * uyy).abs() < 1e-4 * ut.abs().max(1.0), "{ut} {uyy}");
+        assert_eq!(f.steady_scale(), 3.0);
     }
 }

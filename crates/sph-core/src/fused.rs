@@ -733,7 +733,7 @@ mod row_pair_tests {
                     alpha: 0.1,
                     beta: 0.2,
                 };
-                let lam = Laminar { nu: 1e-3 };
+                let lam = Laminar::new(1e-3);
                 $check(
                     &Rates::<_, _, true>::new(&kernel, &av, image, &f),
                     &list,

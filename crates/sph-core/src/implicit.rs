@@ -3,8 +3,8 @@
 //!
 //! The laminar term of Morris, Fox & Zhu (1997) is linear in the
 //! velocities: `a_i = Σ_j K_ij (v_i − v_j) + (wall terms)`, with
-//! `K_ij = m_j ν (1/ρ_i + 1/ρ_j) F_ij r_ij²/(r_ij² + 0.01 h²)` (`F_ij =
-//! (∂W/∂r)/r < 0`), i.e. `a = L v + c`, where the wall model adds to `L`
+//! `K_ij = m_j ν' (1/ρ_i + 1/ρ_j) F_ij` (`F_ij = (∂W/∂r)/r < 0`, `ν'` the
+//! lattice-normalised coefficient of [`crate::Laminar::coefficient`]), i.e. `a = L v + c`, where the wall model adds to `L`
 //! and `c` (see [`crate::walls::WallTerm::laminar_row`]). With the
 //! θ-scheme in the kick-drift-kick step,
 //!
@@ -156,8 +156,9 @@ impl ImplicitViscosity {
     }
 
     /// Assembles `L` and `c` at the fields `f` (positions, densities and
-    /// masses at the end of the step) for kinematic viscosity `nu`, with
-    /// the wall model's share. The list must be the one of the pattern.
+    /// masses at the end of the step) for the laminar term's coefficient
+    /// `nu` ([`crate::Laminar::coefficient`], `ν/K`), with the wall model's
+    /// share. The list must be the one of the pattern.
     #[allow(clippy::too_many_arguments)]
     pub fn assemble<K: Kernel, W: WallTerm>(
         &mut self,
@@ -168,7 +169,6 @@ impl ImplicitViscosity {
         f: &Fields<'_>,
         nu: f64,
     ) {
-        let h = kernel.h();
         let (col_ptr, row_idx, diag) = (&self.col_ptr, &self.row_idx, &self.diag);
         // Each row's slice of the values, written by that row alone.
         let mut rows: Vec<(&mut [f64], &mut DVec2)> = Vec::with_capacity(diag.len());
@@ -192,7 +192,7 @@ impl ImplicitViscosity {
                 let r2 = r.length_squared();
                 let rl = r2.sqrt();
                 let fij = kernel.dw_dr(rl) / rl.max(f64::MIN_POSITIVE);
-                let kij = morris_coefficient(f.m[j], nu, f.inv_rho[i], f.inv_rho[j], fij, r2, h);
+                let kij = morris_coefficient(f.m[j], nu, f.inv_rho[i], f.inv_rho[j], fij);
                 sum += kij;
                 // The pattern is the list with the diagonal slotted in.
                 vals[if k < d { k } else { k + 1 }] -= kij;

@@ -6,6 +6,7 @@
 //! acts along `r_ij` and also conserves angular momentum.
 
 use crate::forces::Fields;
+use crate::Kernel;
 use crate::lanes::Lanes;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -160,45 +161,126 @@ impl PairViscosity for Artificial {
 }
 
 /// Laminar viscosity of Morris, Fox & Zhu (1997), with kinematic viscosity
-/// `ν` (dynamic `μ = ρ ν`):
-/// `Σ_j m_j (μ_i + μ_j) r_ij·∇_i W_ij / (ρ_i ρ_j (|r_ij|² + 0.01 h²)) v_ij`.
+/// `ν` (dynamic `μ = ρ ν`), normalised on the particle lattice:
+/// `Σ_j m_j (μ_i + μ_j) F_ij v_ij / (ρ_i ρ_j K)`, `F_ij = (∂W/∂r)/r`
+/// (`docs/model.md` §4).
+///
+/// Morris's form is `r_ij·∇_i W_ij / (r² + η²)`; since `r_ij·∇_i W_ij =
+/// F_ij r²` and `F_ij` stays finite as `r → 0` for every kernel here, the
+/// division needs no guard and `η` is dropped: with the usual `η² = 0.01 h²`
+/// it removes 1–1.7% of the viscosity at nearest-neighbour distances, a
+/// bias that does not shrink with resolution at fixed `h/dx`.
+///
+/// `K = −½ Σ_j V_j F(r_j) r_j²` is the operator's own sum on the initial
+/// lattice ([`laminar_lattice_sum`]); its continuum value is 1, on a
+/// lattice it differs by up to a few percent depending on the kernel and
+/// `h/dx`. Dividing by it makes the operator turn a parabolic or shear
+/// field on the lattice into exactly `ν ∇²v`. The factor is one constant
+/// for all pairs, so the term stays antisymmetric in `i ↔ j` and conserves
+/// linear momentum; like Morris's term it acts along `v_ij`, not `r_ij`, so
+/// it does not conserve angular momentum.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Laminar {
     /// Kinematic viscosity `ν` (m²/s).
     pub nu: f64,
+    /// The lattice normalisation `1/K` (1: Morris's operator unnormalised).
+    pub norm: f64,
+}
+
+impl Laminar {
+    /// Morris's operator without lattice normalisation (`1/K = 1`).
+    pub fn new(nu: f64) -> Self {
+        Self { nu, norm: 1.0 }
+    }
+
+    /// The operator normalised on a rectangular lattice of spacings
+    /// `spacing` (the scene's initial lattice) for `kernel`.
+    pub fn on_lattice<K: Kernel>(nu: f64, kernel: &K, spacing: DVec2) -> Self {
+        Self {
+            nu,
+            norm: 1.0 / laminar_lattice_sum(kernel, spacing),
+        }
+    }
+
+    /// The coefficient the pair terms carry, `ν / K` (m²/s).
+    #[inline(always)]
+    pub fn coefficient(&self) -> f64 {
+        self.nu * self.norm
+    }
 }
 
 impl PairViscosity for Laminar {
     #[inline(always)]
     fn accel(&self, p: &Pair) -> DVec2 {
-        // (μ_i + μ_j)/(ρ_i ρ_j) = ν (1/ρ_i + 1/ρ_j), and r_ij·∇W = F r².
-        let f = p.m_j * self.nu * (p.inv_rho_i + p.inv_rho_j) * p.f * p.r2 * p.inv_r2e;
-        f * p.vij
+        morris_coefficient(p.m_j, self.coefficient(), p.inv_rho_i, p.inv_rho_j, p.f) * p.vij
     }
     #[inline(always)]
     fn accel_lanes<L: Lanes>(&self, p: &PairLanes<'_, L>) -> (L, L) {
+        // The lanes form of `morris_coefficient`, in its operation order.
         let inv_rho = L::splat(p.inv_rho_i) + p.inv_rho_j();
-        let f = p.m_j * L::splat(self.nu) * inv_rho * p.f * p.r2 * p.inv_r2e;
+        let f = p.m_j * L::splat(self.coefficient()) * inv_rho * p.f;
         (f * p.vx, f * p.vy)
     }
 }
 
-/// The coefficient `K_ij` of Morris's laminar term written as a linear
-/// operator, `dv_i/dt += K_ij (v_i − v_j)`:
-/// `K_ij = m_j ν (1/ρ_i + 1/ρ_j) F_ij r² / (r² + 0.01 h²)`, with
-/// `F_ij = (∂W/∂r)/r` (the same term [`Laminar`] adds, for the implicit
-/// operator and the wall models' share of it).
+/// The coefficient `K_ij` of the laminar term written as a linear operator,
+/// `dv_i/dt += K_ij (v_i − v_j)`: `K_ij = m_j ν' (1/ρ_i + 1/ρ_j) F_ij`, with
+/// `F_ij = (∂W/∂r)/r` and `ν' = ν/K` the normalised coefficient
+/// ([`Laminar::coefficient`]). [`Laminar`] adds exactly this term; the
+/// implicit operator and the wall models' share of it use it too.
 #[inline(always)]
-pub fn morris_coefficient(
-    m_j: f64,
-    nu: f64,
-    inv_rho_i: f64,
-    inv_rho_j: f64,
-    f: f64,
-    r2: f64,
-    h: f64,
-) -> f64 {
-    m_j * nu * (inv_rho_i + inv_rho_j) * f * r2 / (r2 + 0.01 * h * h)
+pub fn morris_coefficient(m_j: f64, nu_op: f64, inv_rho_i: f64, inv_rho_j: f64, f: f64) -> f64 {
+    m_j * nu_op * (inv_rho_i + inv_rho_j) * f
+}
+
+/// The lattice points `(a dx, b dy)`, `(a, b) ≠ 0`, inside `kernel`'s
+/// support, each passed to `f`; returns the sum of what `f` returns, in a
+/// fixed order.
+fn lattice_sum<K: Kernel>(kernel: &K, spacing: DVec2, f: impl Fn(DVec2, f64) -> f64) -> f64 {
+    let s = kernel.support();
+    let (na, nb) = ((s / spacing.x) as i64 + 1, (s / spacing.y) as i64 + 1);
+    let mut sum = 0.0;
+    for a in -na..=na {
+        for b in -nb..=nb {
+            let r = DVec2::new(a as f64 * spacing.x, b as f64 * spacing.y);
+            let len = r.length();
+            if (a, b) != (0, 0) && len < s {
+                sum += f(r, len);
+            }
+        }
+    }
+    sum
+}
+
+/// The laminar operator's lattice sum `K = −½ Σ_j V F(r_j) r_j²` over a
+/// rectangular lattice of spacings `spacing` (`V = dx dy`): the factor by
+/// which Morris's operator without regulariser scales `ν ∇²v` there (exactly,
+/// for a shear or parabolic field on a lattice with the symmetries of a
+/// square one). Its continuum value is `−½ ∫ F r² dA = 1`.
+pub fn laminar_lattice_sum<K: Kernel>(kernel: &K, spacing: DVec2) -> f64 {
+    let v = spacing.x * spacing.y;
+    -0.5 * v * lattice_sum(kernel, spacing, |_, r| kernel.dw_dr(r) * r)
+}
+
+/// The constant `C` in `ν = α h c / C`, the kinematic viscosity Monaghan's
+/// linear artificial term (14) represents in a simple shear flow, measured
+/// on a rectangular lattice of spacings `spacing` with the term as written
+/// (`ε = 0.01`, active only for approaching pairs).
+///
+/// In a shear flow `u(y)` a pair approaches when `(u_i − u_j)(x_i − x_j) <
+/// 0`: half the pairs, symmetric under `r → −r`, so the term contributes
+/// `ν u''` with `ν = −(α c h/4) Σ_j V F_j x_j² y_j² / (r_j² + ε h²)`. In the
+/// continuum (`ε → 0`) the sum is `−1/4` and `C = 16`; the usual 2D figure
+/// of 8 (Monaghan 2005) counts every pair, approaching or not. On a lattice
+/// `C` depends on the kernel and `h/dx` (about 18.5 for the cubic spline at
+/// `h = 1.3 dx`).
+pub fn artificial_lattice_constant<K: Kernel>(kernel: &K, spacing: DVec2) -> f64 {
+    let v = spacing.x * spacing.y;
+    let e = 0.01 * kernel.h() * kernel.h();
+    let s = lattice_sum(kernel, spacing, |r, len| {
+        kernel.dw_dr(len) / len * r.x * r.x * r.y * r.y / (len * len + e)
+    });
+    -4.0 / (v * s)
 }
 
 /// Two terms together (for example laminar viscosity plus a little
@@ -216,13 +298,14 @@ impl<A: PairViscosity, B: PairViscosity> PairViscosity for (A, B) {
 }
 
 /// Kinematic viscosity that Monaghan's linear term represents in 2D,
-/// `ν ≈ α h c / 8` (MODEL.md §4; 3D: `/10`).
-pub fn artificial_effective_nu(alpha: f64, h: f64, c: f64) -> f64 {
-    alpha * h * c / 8.0
+/// `ν = α h c / C`, with `C` the lattice constant of
+/// [`artificial_lattice_constant`].
+pub fn artificial_effective_nu(alpha: f64, h: f64, c: f64, constant: f64) -> f64 {
+    alpha * h * c / constant
 }
 
 /// The `α` whose artificial viscosity represents kinematic viscosity `ν` in
-/// 2D: `α = 8 ν / (h c)`, the rule that replaces the paper's hand tuning.
-pub fn alpha_for_nu(nu: f64, h: f64, c: f64) -> f64 {
-    8.0 * nu / (h * c)
+/// 2D: `α = C ν / (h c)`, the rule that replaces the paper's hand tuning.
+pub fn alpha_for_nu(nu: f64, h: f64, c: f64, constant: f64) -> f64 {
+    constant * nu / (h * c)
 }

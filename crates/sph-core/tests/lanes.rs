@@ -126,7 +126,7 @@ fn avx2_lanes_give_the_portable_lanes_bits_for_every_kernel_and_viscosity() {
         alpha: 0.1,
         beta: 0.2,
     };
-    let lam = Laminar { nu: 1e-3 };
+    let lam = Laminar::new(1e-3);
     check(CubicSpline::new(h), art, "cubic, artificial");
     check(CubicSpline::new(h), lam, "cubic, laminar");
     check(CubicSpline::new(h), NoViscosity, "cubic, none");

@@ -107,7 +107,7 @@ fn pressure_and_artificial_viscosity_conserve_momentum() {
         assert!(lin < 1e-13, "artificial linear: {lin}");
         assert!(ang < 1e-13, "artificial angular: {ang}");
         // Laminar viscosity: linear momentum (it is not central).
-        let a = forces(&q, &domain, &list, 0.04, Laminar { nu: 1e-2 });
+        let a = forces(&q, &domain, &list, 0.04, Laminar::new(1e-2));
         let (lin, _) = totals(&q, &a);
         assert!(lin < 1e-13, "laminar linear: {lin}");
     }
@@ -155,7 +155,7 @@ fn artificial_viscosity_only_for_approaching_pairs() {
 fn laminar_viscosity_dissipates() {
     let (mut p, domain, list) = random_cloud(9, 300, 0.05);
     p.pr2.iter_mut().for_each(|x| *x = 0.0);
-    let a = forces(&p, &domain, &list, 0.05, Laminar { nu: 1e-3 });
+    let a = forces(&p, &domain, &list, 0.05, Laminar::new(1e-3));
     let power: f64 = (0..p.len()).map(|i| p.m[i] * p.v[i].dot(a[i])).sum();
     assert!(power < 0.0, "viscous power {power} must be negative");
 }
@@ -299,17 +299,17 @@ fn leapfrog_is_second_order_and_symplectic() {
 
 #[test]
 fn effective_viscosity_round_trip() {
-    let (h, c) = (1.3e-3, 20.0);
-    let nu = artificial_effective_nu(0.1, h, c);
-    assert!((nu - 0.1 * h * c / 8.0).abs() < 1e-18);
-    assert!((alpha_for_nu(nu, h, c) - 0.1).abs() < 1e-15);
+    let (h, c, k) = (1.3e-3, 20.0, 18.5);
+    let nu = artificial_effective_nu(0.1, h, c, k);
+    assert!((nu - 0.1 * h * c / k).abs() < 1e-18);
+    assert!((alpha_for_nu(nu, h, c, k) - 0.1).abs() < 1e-15);
 }
 
 #[test]
 fn forces_do_not_depend_on_the_thread_count() {
     let (p, domain, list) = random_cloud(3, 2000, 0.02);
     let visc = (
-        Laminar { nu: 1e-3 },
+        Laminar::new(1e-3),
         Artificial {
             alpha: 0.1,
             beta: 0.0,

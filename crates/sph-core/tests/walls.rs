@@ -108,7 +108,7 @@ fn ghosts_and_dummies_complete_the_summation_density() {
     let wv = [DVec2::ZERO];
     let mirror = MirrorGhosts {
         kernel: &s.kernel,
-        viscosity: &Laminar { nu: 1e-6 },
+        viscosity: &Laminar::new(1e-6),
         list: &s.list,
         domain: &s.domain,
         x: &s.x,
@@ -122,7 +122,7 @@ fn ghosts_and_dummies_complete_the_summation_density() {
     let d = dummies(&s);
     let dummy = AdamiDummies {
         kernel: &s.kernel,
-        viscosity: &Laminar { nu: 1e-6 },
+        viscosity: &Laminar::new(1e-6),
         domain: &s.domain,
         x: &s.x,
         dummies: &d,
@@ -179,7 +179,7 @@ fn mirror_ghosts_continue_a_hydrostatic_pressure_and_a_shear_flow() {
     };
     let (rho, c, inv, pr2, v, m) = state(&s.x);
     let (rho_f, c_f, inv_f, pr2_f, v_f, m_f) = state(&s.x_full);
-    let visc = Laminar { nu: 1e-3 };
+    let visc = Laminar::new(1e-3);
     let f = Fields {
         x: &s.x,
         v: &v,
@@ -324,7 +324,7 @@ fn corner_images_complete_the_density_in_a_right_angled_corner() {
     };
     let mirror = MirrorGhosts {
         kernel: &kernel,
-        viscosity: &Laminar { nu: 1e-6 },
+        viscosity: &Laminar::new(1e-6),
         list: &list,
         domain: &domain,
         x: &x,

@@ -44,6 +44,9 @@ pub struct LoopState {
     /// Errors against the reference at the `probes.error_times` passed.
     #[serde(default)]
     pub errors_at: Vec<crate::run::ReferenceErrors>,
+    /// The walls' loads at each sample so far (scenes with walls).
+    #[serde(default)]
+    pub wall_loads: Vec<(f64, Vec<crate::sim::WallLoad>)>,
 }
 
 #[derive(Debug, Serialize, Deserialize)]

@@ -228,8 +228,8 @@ fn describe(sim: &Simulation) -> String {
         sph_run::sim::Viscous::Artificial(a) => {
             let _ = writeln!(
                 o,
-                "viscosity    artificial, alpha = {:.4}, beta = {}; effective nu = alpha h c / 8 = {:.4e} m²/s",
-                a.alpha, a.beta, d.nu
+                "viscosity    artificial, alpha = {:.4}, beta = {}; effective nu = alpha h c / C = {:.4e} m²/s (C = {:.3} on this lattice)",
+                a.alpha, a.beta, d.nu, d.artificial_constant
             );
         }
         sph_run::sim::Viscous::Laminar(l) => {

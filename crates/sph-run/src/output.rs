@@ -77,6 +77,25 @@ pub fn pressure_csv(bins: &[Bin], analytic: Option<&dyn Fn(f64) -> f64>) -> Stri
     s
 }
 
+/// `wall_forces.csv`: `t,wall,fx,fy,torque`, the load the liquid puts on
+/// each wall at each sample (N/m and N·m/m per metre of depth).
+pub fn wall_forces_csv(series: &[(f64, Vec<crate::sim::WallLoad>)]) -> String {
+    let mut s = String::from("t,wall,fx,fy,torque\n");
+    for (t, loads) in series {
+        for (w, l) in loads.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "{},{w},{},{},{}",
+                num(*t),
+                num(l.force[0]),
+                num(l.force[1]),
+                num(l.torque)
+            );
+        }
+    }
+    s
+}
+
 /// `timeseries.csv`: `t,u_centre,kinetic_energy,max_density_deviation`.
 pub fn timeseries_csv(samples: &[Sample]) -> String {
     let mut s = String::from("t,u_centre,kinetic_energy,max_density_deviation\n");

@@ -50,7 +50,7 @@ impl Probes {
     pub fn new(sim: &Simulation) -> Self {
         let s = &sim.scene;
         let (x0, x1) = (s.domain.min[0], s.domain.max[0]);
-        let (y0, y1) = (s.domain.min[1], s.domain.max[1]);
+        let (y0, y1) = crate::reference::across(s);
         let xc = 0.5 * (x0 + x1);
         let half = 0.5 * s.probes.slab * (x1 - x0);
         let yc = 0.5 * (y0 + y1);
@@ -68,12 +68,13 @@ impl Probes {
         }
     }
 
-    fn in_slab(&self, x: f64) -> bool {
+    /// Whether `x` lies in the central slab the profiles average over.
+    pub fn in_slab(&self, x: f64) -> bool {
         x >= self.x_lo && x <= self.x_hi
     }
 
-    /// The profile across the channel (bins of equal width over the domain's
-    /// y extent), in the central slab.
+    /// The profile across the channel (bins of equal width between the
+    /// channel's walls, or over the domain's y extent), in the central slab.
     pub fn profile(&self, sim: &Simulation) -> Vec<Bin> {
         let p = &sim.particles;
         let width = (self.y_hi - self.y_lo) / self.bins as f64;

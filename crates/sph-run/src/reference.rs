@@ -1,76 +1,265 @@
-//! The analytic solution a scene names, resolved against the scene.
+//! The analytic solution a scene names, resolved from the scene's own walls.
+//!
+//! A flow reference (`poiseuille`, `couette`) is the plane channel flow
+//! between the scene's two plane walls across `y`, wherever they are, with
+//! each wall's own sliding velocity and the body force along the channel; a
+//! hydrostatic reference takes its depth from the floor under the liquid
+//! to the free surface. [`Analytic::of`] refuses, naming the field, a
+//! reference that does not fit its scene.
 
-use crate::scene::{Reference, Scene};
-use sph_core::analytic::{Couette, Hydrostatic, Poiseuille};
+use crate::scene::{Reference, Scene, ShapeSpec};
+use sph_core::analytic::{ChannelFlow, Hydrostatic};
 
 /// A resolved analytic reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Analytic {
-    /// Plane Poiseuille flow between the domain's y walls (`y0` = lower wall).
-    Poiseuille(Poiseuille, f64),
-    /// Plane Couette flow, lower wall fixed at `y0`, upper wall moving.
-    Couette(Couette, f64),
+    /// Plane channel (Couette–Poiseuille) flow between the channel's walls,
+    /// the lower one at `y0`.
+    Channel(ChannelFlow, f64),
     /// Hydrostatic pressure below the initial free surface.
     Hydrostatic(Hydrostatic),
 }
 
-impl Analytic {
-    /// The reference of `scene` with the run's (effective) viscosity `nu`.
-    pub fn of(scene: &Scene, nu: f64) -> Option<Analytic> {
-        let y0 = scene.domain.min[1];
-        let width = scene.domain.max[1] - y0;
-        match scene.reference {
-            Reference::None => None,
-            Reference::Poiseuille => Some(Analytic::Poiseuille(
-                Poiseuille {
-                    width,
-                    force: scene.body_force[0],
-                    nu,
-                },
-                y0,
-            )),
-            Reference::Couette => {
-                let lid = scene
-                    .walls
-                    .iter()
-                    .map(|w| w.velocity[0])
-                    .fold(0.0f64, |a, v| if v.abs() > a.abs() { v } else { a });
-                Some(Analytic::Couette(
-                    Couette {
-                        width,
-                        lid_speed: lid,
-                        nu,
-                    },
-                    y0,
-                ))
+/// The channel of a scene: two plane walls across `y` (normals `±y`), the
+/// lower one facing up, with the liquid between them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Channel {
+    /// Index of the lower wall in `scene.walls`.
+    pub lower: usize,
+    /// Index of the upper wall.
+    pub upper: usize,
+    /// Height of the lower wall (m).
+    pub y0: f64,
+    /// Height of the upper wall (m).
+    pub y1: f64,
+}
+
+impl Channel {
+    /// `y1 − y0`.
+    pub fn width(&self) -> f64 {
+        self.y1 - self.y0
+    }
+
+    /// The channel of `scene`, or why it has none: every wall must be a
+    /// plane across `y`, exactly one facing up below exactly one facing
+    /// down. The error names the field at fault.
+    pub fn of(scene: &Scene) -> Result<Channel, (String, String)> {
+        let (mut lower, mut upper) = (Vec::new(), Vec::new());
+        for (k, w) in scene.walls.iter().enumerate() {
+            let field = format!("walls[{k}].shape");
+            match &w.shape {
+                ShapeSpec::Plane { point, normal }
+                    if normal[0].abs() <= 1e-9 * normal[1].abs() =>
+                {
+                    if normal[1] > 0.0 {
+                        lower.push((k, point[1]));
+                    } else {
+                        upper.push((k, point[1]));
+                    }
+                }
+                ShapeSpec::Plane { .. } => {
+                    return Err((field, "is a plane not parallel to x: a channel's walls run along x (normals ±y)".into()));
+                }
+                _ => {
+                    return Err((
+                        field,
+                        "is not a plane: a plane channel has only its two plane walls".into(),
+                    ));
+                }
             }
-            Reference::Hydrostatic => Some(Analytic::Hydrostatic(Hydrostatic {
-                rho0: scene.material.rho0,
-                g: -scene.body_force[1],
-                top: scene
+        }
+        let count = |v: &[(usize, f64)], which: &str| -> Result<(usize, f64), (String, String)> {
+            match v {
+                [one] => Ok(*one),
+                _ => Err((
+                    "walls".into(),
+                    format!(
+                        "a plane channel needs exactly one {which} wall, found {}",
+                        v.len()
+                    ),
+                )),
+            }
+        };
+        let (lo, y0) = count(&lower, "lower (normal +y)")?;
+        let (hi, y1) = count(&upper, "upper (normal −y)")?;
+        if y1 <= y0 {
+            return Err((
+                format!("walls[{hi}].shape"),
+                format!("the upper wall (y = {y1}) must lie above the lower one (y = {y0})"),
+            ));
+        }
+        let tol = 1e-9 * (y1 - y0);
+        for (i, r) in scene.fluid.iter().enumerate() {
+            if r.min[1] < y0 - tol || r.max[1] > y1 + tol {
+                return Err((
+                    format!("fluid[{i}]"),
+                    format!(
+                        "reaches outside the channel between the walls at y = {y0} and y = {y1}"
+                    ),
+                ));
+            }
+        }
+        Ok(Channel {
+            lower: lo,
+            upper: hi,
+            y0,
+            y1,
+        })
+    }
+}
+
+/// The extent across the flow that profiles bin over: the channel's walls
+/// where the scene is a plane channel, the domain's `y` extent otherwise.
+pub fn across(scene: &Scene) -> (f64, f64) {
+    match Channel::of(scene) {
+        Ok(c) => (c.y0, c.y1),
+        Err(_) => (scene.domain.min[1], scene.domain.max[1]),
+    }
+}
+
+fn refuse<T>(field: &str, message: impl Into<String>) -> Result<T, (String, String)> {
+    Err((field.to_string(), message.into()))
+}
+
+impl Analytic {
+    /// The reference of `scene` with the run's (effective) viscosity `nu`,
+    /// or why the scene's reference does not fit it (the field and the
+    /// reason).
+    pub fn of(scene: &Scene, nu: f64) -> Result<Option<Analytic>, (String, String)> {
+        let g = scene.body_force;
+        match scene.reference {
+            Reference::None => Ok(None),
+            r @ (Reference::Poiseuille | Reference::Couette) => {
+                let name = if r == Reference::Poiseuille {
+                    "poiseuille"
+                } else {
+                    "couette"
+                };
+                if !scene.domain.periodic[0] || scene.domain.periodic[1] {
+                    return refuse(
+                        "reference",
+                        format!("`{name}` needs a channel periodic along x and not along y"),
+                    );
+                }
+                let ch = Channel::of(scene).map_err(|(f, m)| (f, format!("reference `{name}`: {m}")))?;
+                if g[1].abs() > 1e-12 * g[0].abs().max(f64::MIN_POSITIVE) {
+                    return refuse(
+                        "body_force",
+                        format!(
+                            "reference `{name}`: the body force must lie along the channel (x), got y component {}",
+                            g[1]
+                        ),
+                    );
+                }
+                for k in [ch.lower, ch.upper] {
+                    if scene.walls[k].velocity[1] != 0.0 {
+                        return refuse(
+                            &format!("walls[{k}].velocity"),
+                            format!("reference `{name}`: a channel wall may only slide along x, got a y velocity"),
+                        );
+                    }
+                }
+                let (u0, u1) = (
+                    scene.walls[ch.lower].velocity[0],
+                    scene.walls[ch.upper].velocity[0],
+                );
+                if r == Reference::Poiseuille && g[0] == 0.0 {
+                    return refuse(
+                        "body_force",
+                        "reference `poiseuille` needs a body force along x",
+                    );
+                }
+                if r == Reference::Couette && u0 == u1 {
+                    return refuse(
+                        "walls",
+                        "reference `couette` needs the two channel walls to slide at different velocities along x",
+                    );
+                }
+                Ok(Some(Analytic::Channel(
+                    ChannelFlow {
+                        width: ch.width(),
+                        force: g[0],
+                        nu,
+                        lower: u0,
+                        upper: u1,
+                    },
+                    ch.y0,
+                )))
+            }
+            Reference::Hydrostatic => {
+                if g[1] >= 0.0 || g[0] != 0.0 {
+                    return refuse(
+                        "body_force",
+                        "reference `hydrostatic` needs gravity along −y only (x = 0, y < 0)",
+                    );
+                }
+                let bottom = scene
+                    .fluid
+                    .iter()
+                    .map(|r| r.min[1])
+                    .fold(f64::INFINITY, f64::min);
+                let top = scene
                     .fluid
                     .iter()
                     .map(|r| r.max[1])
-                    .fold(f64::NEG_INFINITY, f64::max),
-                background: scene.material.background_pressure,
-            })),
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let tol = 1e-9 * (top - bottom);
+                // The floor: the highest upward-facing plane or box bottom
+                // at or below the liquid.
+                let floor = scene
+                    .walls
+                    .iter()
+                    .filter_map(|w| match &w.shape {
+                        ShapeSpec::Plane { point, normal }
+                            if normal[0].abs() <= 1e-9 * normal[1].abs() && normal[1] > 0.0 =>
+                        {
+                            Some(point[1])
+                        }
+                        ShapeSpec::Box { min, .. } => Some(min[1]),
+                        _ => None,
+                    })
+                    .filter(|&y| y <= bottom + tol)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                if !floor.is_finite() {
+                    return refuse(
+                        "reference",
+                        "`hydrostatic` needs a floor under the liquid: a plane wall with normal +y, or a box",
+                    );
+                }
+                Ok(Some(Analytic::Hydrostatic(Hydrostatic {
+                    rho0: scene.material.rho0,
+                    g: -g[1],
+                    top,
+                    floor,
+                    background: scene.material.background_pressure,
+                })))
+            }
         }
+    }
+
+    /// [`Analytic::of`] for a scene that passed validation (which refuses a
+    /// reference that does not fit).
+    pub fn resolved(scene: &Scene, nu: f64) -> Option<Analytic> {
+        Analytic::of(scene, nu).ok().flatten()
     }
 
     /// Axial velocity at height `y` and time `t`, for flow references.
     pub fn velocity(&self, y: f64, t: f64) -> Option<f64> {
         match self {
-            Analytic::Poiseuille(p, y0) => Some(p.transient(y - y0, t)),
-            Analytic::Couette(c, y0) => Some(c.transient(y - y0, t)),
+            Analytic::Channel(c, y0) => Some(c.transient(y - y0, t)),
             Analytic::Hydrostatic(_) => None,
         }
+    }
+
+    /// Whether this is a flow (velocity) reference.
+    pub fn is_flow(&self) -> bool {
+        matches!(self, Analytic::Channel(..))
     }
 
     /// Centre velocity at time `t`, for flow references.
     pub fn centre_velocity(&self, t: f64) -> Option<f64> {
         match self {
-            Analytic::Poiseuille(p, _) => Some(p.transient(0.5 * p.width, t)),
-            Analytic::Couette(c, _) => Some(c.transient(0.5 * c.width, t)),
+            Analytic::Channel(c, _) => Some(c.transient(0.5 * c.width, t)),
             Analytic::Hydrostatic(_) => None,
         }
     }
@@ -83,21 +272,30 @@ impl Analytic {
         }
     }
 
-    /// The scale errors are normalised by: the peak velocity, the lid speed,
-    /// or the hydrostatic pressure at the bottom, `ρ0 g H`.
+    /// The steady scale errors are normalised by: the largest steady speed
+    /// across the channel (the Poiseuille peak, the faster wall's speed), or
+    /// the pressure the liquid's weight adds at the floor, `ρ0 g H`.
     pub fn scale(&self) -> f64 {
         match self {
-            Analytic::Poiseuille(p, _) => p.peak(),
-            Analytic::Couette(c, _) => c.lid_speed.abs(),
-            Analytic::Hydrostatic(h) => h.rho0 * h.g * h.top,
+            Analytic::Channel(c, _) => c.steady_scale(),
+            Analytic::Hydrostatic(h) => h.floor_pressure(),
+        }
+    }
+
+    /// The scale at time `t`: the largest `|u(y, t)|` across the channel
+    /// (the centreline velocity `U(t)` of Poiseuille flow); the steady scale
+    /// for the hydrostatic reference.
+    pub fn scale_at(&self, t: f64) -> f64 {
+        match self {
+            Analytic::Channel(c, _) => c.scale_at(t),
+            Analytic::Hydrostatic(h) => h.floor_pressure(),
         }
     }
 
     /// Analytic settling time of the centre velocity.
     pub fn settling_time(&self, band: f64) -> Option<f64> {
         match self {
-            Analytic::Poiseuille(p, _) => Some(p.settling_time(band)),
-            Analytic::Couette(c, _) => Some(c.settling_time(band)),
+            Analytic::Channel(c, _) => Some(c.settling_time(band)),
             Analytic::Hydrostatic(_) => None,
         }
     }
@@ -105,8 +303,7 @@ impl Analytic {
     /// Reynolds number `U L / ν` of a flow reference.
     pub fn reynolds(&self) -> Option<f64> {
         match self {
-            Analytic::Poiseuille(p, _) => Some(p.reynolds()),
-            Analytic::Couette(c, _) => Some(c.lid_speed.abs() * c.width / c.nu),
+            Analytic::Channel(c, _) => Some(c.reynolds()),
             Analytic::Hydrostatic(_) => None,
         }
     }

@@ -5,7 +5,7 @@ use crate::output::{self, VtkSeries, write_atomic};
 use crate::probes::{self, Bin, Probes, Sample};
 use crate::reference::Analytic;
 use crate::scene::Scene;
-use crate::sim::{Derived, PhaseTimes, Simulation, StepError};
+use crate::sim::{Derived, PhaseTimes, Simulation, StepError, WallLoad};
 use serde::Serialize;
 use sph_core::{Limit, TimeStepLimits};
 use std::io::IsTerminal;
@@ -85,20 +85,91 @@ pub struct ProfileFit {
     pub vertex_y: f64,
 }
 
-/// Errors against the analytic profile, normalised by the analytic peak.
+/// Errors against the analytic reference, taken at each particle's own
+/// position (the binned profile is for the plots).
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct ReferenceErrors {
-    /// `velocity` (Poiseuille, Couette) or `pressure` (hydrostatic).
+    /// `velocity` (the axial velocity of a channel flow) or `pressure`
+    /// (hydrostatic).
     pub quantity: String,
-    /// What the errors are normalised by: the analytic peak velocity or lid
-    /// speed (m/s), or the hydrostatic pressure at the bottom (Pa).
-    pub scale: f64,
-    /// Relative L2 error of the binned profile.
-    pub l2: f64,
-    /// Relative max error.
-    pub max: f64,
-    /// Simulated time the analytic profile is taken at (its transient).
+    /// Simulated time the analytic solution is taken at (its transient).
     pub time: f64,
+    /// Particles compared: those in the probes' slab (channel flows), or
+    /// those more than two smoothing lengths below the free surface
+    /// (hydrostatic, where the kernel is truncated).
+    pub particles: usize,
+    /// The steady scale: the largest steady `|u|` across the channel (m/s;
+    /// the Poiseuille peak `F L²/(8ν)`, the faster wall's speed in Couette
+    /// flow), or `ρ0 g H` at the floor (Pa).
+    pub scale: f64,
+    /// `sqrt(mean_i (q_i − q_ref(x_i, t))²) / scale`.
+    pub l2: f64,
+    /// `max_i |q_i − q_ref(x_i, t)| / scale`.
+    pub max: f64,
+    /// The scale at this time: the largest `|u_ref(·, t)|` across the
+    /// channel, the centreline velocity `U(t)` of Poiseuille flow (the
+    /// convention of Morris et al. 1997 for transient errors); the steady
+    /// scale for the hydrostatic reference.
+    pub scale_at_time: f64,
+    /// [`Self::l2`] normalised by [`Self::scale_at_time`] instead.
+    pub l2_at_time: f64,
+    /// [`Self::max`] normalised by [`Self::scale_at_time`] instead.
+    pub max_at_time: f64,
+}
+
+/// One wall's load from the liquid over the run.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct WallLoadSummary {
+    /// The wall's index in `scene.walls`.
+    pub wall: usize,
+    /// The load at the end.
+    pub last: WallLoad,
+    /// The mean of the samples in the last tenth of the simulated time.
+    pub mean_last_tenth: WallLoad,
+    /// Samples in that mean.
+    pub samples_in_mean: usize,
+    /// Drag coefficient of the mean, `F_x / (½ ρ0 U² L)`, with the scene's
+    /// `probes.reference_speed` and `probes.reference_length`.
+    pub drag_coefficient: Option<f64>,
+    /// Lift coefficient of the mean, `F_y / (½ ρ0 U² L)`.
+    pub lift_coefficient: Option<f64>,
+}
+
+/// The per-wall summary of a series of wall loads.
+fn summarise_loads(series: &[(f64, Vec<WallLoad>)], scene: &Scene) -> Vec<WallLoadSummary> {
+    let Some((t_end, last)) = series.last() else {
+        return Vec::new();
+    };
+    let t_from = t_end - 0.1 * (t_end - series[0].0);
+    let tail: Vec<&Vec<WallLoad>> = series
+        .iter()
+        .filter(|(t, _)| *t >= t_from)
+        .map(|(_, l)| l)
+        .collect();
+    let dynamic = match (scene.probes.reference_speed, scene.probes.reference_length) {
+        (Some(u), Some(l)) => Some(0.5 * scene.material.rho0 * u * u * l),
+        _ => None,
+    };
+    (0..last.len())
+        .map(|w| {
+            let n = tail.len() as f64;
+            let mean = WallLoad {
+                force: [
+                    tail.iter().map(|l| l[w].force[0]).sum::<f64>() / n,
+                    tail.iter().map(|l| l[w].force[1]).sum::<f64>() / n,
+                ],
+                torque: tail.iter().map(|l| l[w].torque).sum::<f64>() / n,
+            };
+            WallLoadSummary {
+                wall: w,
+                last: last[w],
+                mean_last_tenth: mean,
+                samples_in_mean: tail.len(),
+                drag_coefficient: dynamic.map(|q| mean.force[0] / q),
+                lift_coefficient: dynamic.map(|q| mean.force[1] / q),
+            }
+        })
+        .collect()
 }
 
 /// Everything `summary.json` holds.
@@ -165,9 +236,10 @@ pub struct Summary {
     pub particles_outside: usize,
     /// Deepest wall penetration over the run, in spacings.
     pub max_penetration_dx: f64,
-    /// Each wall's total contact force on the fluid at the end, `[normal,
-    /// tangential x]` (N per metre of depth).
-    pub final_wall_forces: Vec<[f64; 2]>,
+    /// Each wall's load from the liquid: at the end, averaged over the last
+    /// tenth of the run, and as force coefficients where the scene gives a
+    /// reference speed and length (`wall_forces.csv` has the series).
+    pub wall_loads: Vec<WallLoadSummary>,
     /// Peak resident memory of the process (bytes; Linux), the high-water
     /// mark up to the end of the run.
     pub peak_memory_bytes: Option<u64>,
@@ -191,7 +263,7 @@ pub struct Summary {
 }
 
 fn reference_of(sim: &Simulation) -> Option<Analytic> {
-    Analytic::of(&sim.scene, sim.derived.nu)
+    Analytic::resolved(&sim.scene, sim.derived.nu)
 }
 
 fn fit(bins: &[Bin]) -> Option<ProfileFit> {
@@ -237,37 +309,42 @@ fn count_spread(bins: &[Bin]) -> Option<f64> {
     })
 }
 
-/// The binned profile's errors against the reference at the current time.
-fn errors_against(sim: &Simulation, r: Analytic, bins: &[Bin]) -> ReferenceErrors {
+/// The errors against the reference at the current time, particle by
+/// particle.
+fn errors_against(sim: &Simulation, r: Analytic, probes: &Probes) -> ReferenceErrors {
+    let p = &sim.particles;
     let (mut se, mut n, mut mx) = (0.0, 0usize, 0.0f64);
-    let scale = r.scale();
     // Pressure is compared below the free surface only (two smoothing
     // lengths down: the kernel is truncated at the surface).
     let top = match r {
         Analytic::Hydrostatic(h) => h.top - 2.0 * sim.derived.h,
         _ => f64::INFINITY,
     };
-    for b in bins.iter().filter(|b| b.count > 0 && b.y < top) {
-        let (got, want) = match (r.velocity(b.y, sim.time), r.pressure(b.y)) {
-            (Some(u), _) => (b.u_mean, u),
-            (None, Some(p)) => (b.p_mean, p),
-            (None, None) => continue,
+    for i in 0..p.len() {
+        let x = p.x[i];
+        let e = match r {
+            Analytic::Channel(..) if probes.in_slab(x.x) => {
+                p.v[i].x - r.velocity(x.y, sim.time).unwrap_or(f64::NAN)
+            }
+            Analytic::Hydrostatic(h) if x.y < top => sim.pressure(i) - h.pressure(x.y),
+            _ => continue,
         };
-        se += ((got - want) / scale).powi(2);
+        se += e * e;
         n += 1;
-        mx = mx.max((got - want).abs() / scale);
+        mx = mx.max(e.abs());
     }
+    let rms = (se / n.max(1) as f64).sqrt();
+    let (scale, now) = (r.scale(), r.scale_at(sim.time));
     ReferenceErrors {
-        quantity: if r.velocity(0.0, 0.0).is_some() {
-            "velocity"
-        } else {
-            "pressure"
-        }
-        .into(),
-        scale,
-        l2: (se / n.max(1) as f64).sqrt(),
-        max: mx,
+        quantity: if r.is_flow() { "velocity" } else { "pressure" }.into(),
         time: sim.time,
+        particles: n,
+        scale,
+        l2: rms / scale,
+        max: mx / scale,
+        scale_at_time: now,
+        l2_at_time: rms / now,
+        max_at_time: mx / now,
     }
 }
 
@@ -406,6 +483,11 @@ fn run_loop(
         next_checkpoint: opts.checkpoint_every.unwrap_or(f64::INFINITY),
         wall_before: 0.0,
         errors_at: Vec::new(),
+        wall_loads: if sim.walls.is_empty() {
+            Vec::new()
+        } else {
+            vec![(sim.time, sim.wall_loads())]
+        },
     });
     if !fresh
         && let Some(every) = opts.checkpoint_every
@@ -451,13 +533,15 @@ fn run_loop(
             && sim.time >= t_err - eps
         {
             let t = Instant::now();
-            let bins = probes.profile(&sim);
-            st.errors_at.push(errors_against(&sim, r, &bins));
+            st.errors_at.push(errors_against(&sim, r, &probes));
             sim.phases.probes += t.elapsed().as_secs_f64();
         }
         if sim.time >= st.next_sample - eps {
             let t = Instant::now();
             st.samples.push(probes.sample(&sim, wall(wall0)));
+            if !sim.walls.is_empty() {
+                st.wall_loads.push((sim.time, sim.wall_loads()));
+            }
             st.next_sample += interval;
             if scene.time.until_settled && probes::settled_now(&st.samples, band) {
                 stopped_settled = true;
@@ -519,6 +603,13 @@ fn run_loop(
     if failure.is_none() && samples.last().is_none_or(|s| s.t < sim.time) {
         samples.push(probes.sample(&sim, wall(wall0)));
     }
+    let mut wall_series = std::mem::take(&mut st.wall_loads);
+    if failure.is_none()
+        && !sim.walls.is_empty()
+        && wall_series.last().is_none_or(|(t, _)| *t < sim.time)
+    {
+        wall_series.push((sim.time, sim.wall_loads()));
+    }
     let wall = wall(wall0);
     let t_out = Instant::now();
     let settle = probes::settling(&samples, band).map(|(time, wall_time)| {
@@ -547,7 +638,7 @@ fn run_loop(
     let driven = !scene.domain.periodic[1] && scene.domain.periodic[0] && force != 0.0;
     let reference_errors = reference
         .filter(|_| !bins.is_empty())
-        .map(|r| errors_against(&sim, r, &bins));
+        .map(|r| errors_against(&sim, r, &probes));
     let wall_bins: Vec<f64> = [bins.first(), bins.last()]
         .into_iter()
         .flatten()
@@ -593,7 +684,7 @@ fn run_loop(
         max_density_deviation: sim.max_density_deviation,
         final_density_deviation: sim.extremes.density_dev,
         particles_outside: sim.particles_outside(),
-        final_wall_forces: sim.wall_forces(),
+        wall_loads: summarise_loads(&wall_series, scene),
         peak_memory_bytes: peak_memory(),
         state_bytes_per_particle: sim.state_bytes() as f64 / sim.derived.particles.max(1) as f64,
         max_penetration_dx: sim.max_penetration,
@@ -604,7 +695,7 @@ fn run_loop(
         final_limits: sim.limits,
         final_binding: sim.limits.binding(),
     };
-    write_outputs(&sim, &summary, &samples, &bins, reference, out)?;
+    write_outputs(&sim, &summary, &samples, &wall_series, &bins, reference, out)?;
     tracing::debug!(seconds = secs_of(t_out), "outputs written");
     match failure {
         Some(e) => Err(RunError::Simulation(e)),
@@ -632,6 +723,7 @@ fn write_outputs(
     sim: &Simulation,
     summary: &Summary,
     samples: &[Sample],
+    wall_series: &[(f64, Vec<WallLoad>)],
     bins: &[Bin],
     reference: Option<Analytic>,
     out: &Path,
@@ -642,6 +734,12 @@ fn write_outputs(
         write_atomic(&path, bytes).map_err(|source| RunError::Io { path, source })
     };
     put("timeseries.csv", output::timeseries_csv(samples).as_bytes())?;
+    if !wall_series.is_empty() {
+        put(
+            "wall_forces.csv",
+            output::wall_forces_csv(wall_series).as_bytes(),
+        )?;
+    }
     if summary.status == "failed" {
         // The state the watchdog stopped at, for diagnosis (not a result).
         put(
@@ -650,7 +748,7 @@ fn write_outputs(
         )?;
     }
     let t_end = sim.time;
-    let flow = reference.filter(|r| r.velocity(0.0, 0.0).is_some());
+    let flow = reference.filter(|r| r.is_flow());
     let steady = flow.map(|r| move |y: f64| r.velocity(y, t_end).unwrap_or(f64::NAN));
     let centre = flow.map(|r| move |t: f64| r.centre_velocity(t).unwrap_or(f64::NAN));
     let analytic = steady.as_ref().map(|f| f as &dyn Fn(f64) -> f64);

@@ -147,8 +147,9 @@ pub enum ViscositySpec {
         /// Quadratic coefficient.
         beta: f64,
     },
-    /// Artificial viscosity with `α = 8ν/(h c_s)` chosen per resolution so
-    /// it represents the kinematic viscosity `ν` (MODEL.md §4).
+    /// Artificial viscosity with `α = C ν/(h c_s)` chosen per resolution so
+    /// it represents the kinematic viscosity `ν` (`C` measured on the
+    /// lattice: `sph_core::viscosity::artificial_lattice_constant`).
     ArtificialForNu {
         /// Target kinematic viscosity (m²/s).
         nu: f64,
@@ -243,6 +244,10 @@ pub struct WallSpec {
     /// Rigid velocity of the surface (m/s), e.g. a Couette lid.
     #[serde(default)]
     pub velocity: [f64; 2],
+    /// The point the wall's torque is taken about (m), moving with the
+    /// wall; default a circle's centre, else the origin.
+    #[serde(default)]
+    pub torque_centre: Option<[f64; 2]>,
 }
 
 /// Surface geometry.
@@ -355,6 +360,11 @@ pub struct ProbeSpec {
     /// profile is also compared with the reference's transient; the step is
     /// cut to land on each. Empty by default.
     pub error_times: Vec<f64>,
+    /// Speed `U` (m/s) the drag and lift coefficients of the walls are
+    /// normalised by, `C = F / (½ ρ0 U² L)`; with `reference_length`.
+    pub reference_speed: Option<f64>,
+    /// Length `L` (m) of the force coefficients (a cylinder's diameter).
+    pub reference_length: Option<f64>,
 }
 
 /// The run watchdog: after every step, the run stops with a diagnosis at
@@ -494,6 +504,8 @@ impl Default for ProbeSpec {
             centre_band: 0.1,
             sample_interval: None,
             error_times: Vec::new(),
+            reference_speed: None,
+            reference_length: None,
         }
     }
 }

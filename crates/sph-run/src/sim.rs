@@ -19,7 +19,9 @@ use sph_boundary::{
 use sph_core::forces::Fields;
 use sph_core::fused;
 use sph_core::implicit::{ImplicitError, ImplicitViscosity};
-use sph_core::viscosity::{alpha_for_nu, artificial_effective_nu};
+use sph_core::viscosity::{
+    alpha_for_nu, artificial_effective_nu, artificial_lattice_constant, laminar_lattice_sum,
+};
 use sph_core::walls::{
     AdamiDummies, DummyParticles, Frame, MirrorGhosts, NoWall, WallTerm, extrapolate_dummies,
 };
@@ -61,6 +63,16 @@ pub struct WallInfo {
     pub dt_limit: f64,
 }
 
+/// The load the liquid puts on one wall (per metre of depth).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct WallLoad {
+    /// Force on the wall, `(x, y)` (N/m).
+    pub force: [f64; 2],
+    /// Torque on the wall about its torque centre (N·m/m), positive
+    /// anticlockwise.
+    pub torque: f64,
+}
+
 /// Quantities derived from the scene before the run.
 #[derive(Debug, Clone, Serialize)]
 pub struct Derived {
@@ -81,9 +93,16 @@ pub struct Derived {
     /// The viscous term, with `α` resolved.
     pub viscous: Viscous,
     /// Kinematic viscosity of the run: `ν` of the laminar term, or the
-    /// effective `α h c_s / 8` of the artificial one (m²/s).
+    /// effective `α h c_s / C` of the artificial one (m²/s).
     pub nu: f64,
-    /// Width of the channel across the flow (domain extent in y, m).
+    /// The laminar operator's sum on the initial lattice, `K = −½ Σ_j V
+    /// F_j r_j²` (continuum value 1): the laminar term is divided by it.
+    pub laminar_lattice_sum: f64,
+    /// `C` in `ν = α h c_s / C` for the artificial viscosity, measured on
+    /// the initial lattice (16 in the continuum).
+    pub artificial_constant: f64,
+    /// Width of the channel across the flow: between the two plane walls
+    /// across `y` of a plane channel, else the domain's extent in `y` (m).
     pub channel_width: f64,
     /// Analytic steady peak velocity, where the scene has a reference (m/s).
     pub expected_peak: Option<f64>,
@@ -339,6 +358,10 @@ pub struct Simulation {
     moved_last: f64,
     body: DVec2,
     contact_period: Option<f64>,
+    /// Each wall's torque centre in its own frame (it moves with the wall).
+    torque_centres: Vec<DVec2>,
+    /// The step the last contact pass was taken for (its friction cap).
+    contact_dt: f64,
 }
 
 /// Fills the regions with a lattice; returns positions, masses, per-region
@@ -506,19 +529,32 @@ impl Simulation {
             background: mat.background_pressure,
         };
         let c0 = mat.sound_speed;
+        // The viscous operators' constants on the first region's lattice
+        // (the one the dummy wall particles continue).
+        let spacing = DVec2::new(region_spacing[0][0], region_spacing[0][1]);
+        let (laminar_sum, artificial_constant) = with_kernel!(scene.kernel, h, |k| (
+            laminar_lattice_sum(&k, spacing),
+            artificial_lattice_constant(&k, spacing)
+        ));
         let (viscous, nu) = match scene.viscosity {
             ViscositySpec::Artificial { alpha, beta } => (
                 Viscous::Artificial(Artificial { alpha, beta }),
-                artificial_effective_nu(alpha, h, c0),
+                artificial_effective_nu(alpha, h, c0, artificial_constant),
             ),
             ViscositySpec::ArtificialForNu { nu, beta } => (
                 Viscous::Artificial(Artificial {
-                    alpha: alpha_for_nu(nu, h, c0),
+                    alpha: alpha_for_nu(nu, h, c0, artificial_constant),
                     beta,
                 }),
                 nu,
             ),
-            ViscositySpec::Laminar { nu } => (Viscous::Laminar(Laminar { nu }), nu),
+            ViscositySpec::Laminar { nu } => (
+                Viscous::Laminar(Laminar {
+                    nu,
+                    norm: 1.0 / laminar_sum,
+                }),
+                nu,
+            ),
         };
         let mut walls = Vec::new();
         let mut infos = Vec::new();
@@ -568,11 +604,10 @@ impl Simulation {
             dvec(scene.domain.max),
             scene.domain.periodic,
         );
-        let channel_width = scene.domain.max[1] - scene.domain.min[1];
-        let reference = crate::reference::Analytic::of(&scene, nu);
-        let expected_peak = reference
-            .filter(|r| r.velocity(0.0, 0.0).is_some())
-            .map(|r| r.scale());
+        let (y0, y1) = crate::reference::across(&scene);
+        let channel_width = y1 - y0;
+        let reference = crate::reference::Analytic::resolved(&scene, nu);
+        let expected_peak = reference.filter(|r| r.is_flow()).map(|r| r.scale());
         let body = dvec(scene.body_force);
         // An implicit viscous term sets no step limit.
         let nu_limit = if scene.viscous_scheme.theta().is_some() {
@@ -599,6 +634,8 @@ impl Simulation {
             mass,
             viscous,
             nu,
+            laminar_lattice_sum: laminar_sum,
+            artificial_constant,
             channel_width,
             expected_peak,
             reynolds: reference.and_then(|r| r.reynolds()),
@@ -639,6 +676,15 @@ impl Simulation {
             Vec::new()
         };
         let face_velocity: Vec<DVec2> = faces.iter().map(|f| wall_velocity[f.1]).collect();
+        let torque_centres: Vec<DVec2> = scene
+            .walls
+            .iter()
+            .map(|w| match (w.torque_centre, &w.shape) {
+                (Some(c), _) => dvec(c),
+                (None, ShapeSpec::Circle { center, .. }) => dvec(*center),
+                (None, _) => DVec2::ZERO,
+            })
+            .collect();
         let list_radius = support * (1.0 + scene.neighbor_skin);
         let scene_theta = scene.viscous_scheme.theta();
         let mut sim = Simulation {
@@ -688,6 +734,8 @@ impl Simulation {
             moved_last: 0.0,
             body,
             contact_period,
+            torque_centres,
+            contact_dt: 0.0,
         };
         sim.evaluate(0.0)?;
         Ok(sim)
@@ -914,7 +962,8 @@ impl Simulation {
         // and predicted velocities, and model 2's density needs the frames.
         let mut t2 = t1;
         if !self.walls.is_empty() {
-            let deepest = self.contact(2.0 * half);
+            self.contact_dt = 2.0 * half;
+            let deepest = self.contact(self.contact_dt);
             self.step_penetration = deepest;
             self.max_penetration = self.max_penetration.max(deepest);
             t2 = Instant::now();
@@ -1137,7 +1186,10 @@ impl Simulation {
         model: WallModel,
         dt: f64,
     ) -> Result<(), StepError> {
-        let nu = self.derived.nu;
+        let nu = match self.derived.viscous {
+            Viscous::Laminar(l) => l.coefficient(),
+            Viscous::Artificial(_) => unreachable!("implicit schemes are laminar (validated)"),
+        };
         let (theta, mut solver) = self.implicit.take().expect("an implicit scheme");
         let result = (|| {
             if self.pattern_of_build != self.rebuilds || solver.len() != self.particles.len() {
@@ -1610,12 +1662,15 @@ impl Simulation {
             + (self.x_ref.capacity() + self.contact_acc.capacity()) * size_of::<DVec2>()
     }
 
-    /// Total force of each wall on the fluid (its contact force, and under
-    /// models 2 and 3 the pressure and viscous forces of its ghosts or wall
-    /// particles), split into the part along the wall's normal and the
-    /// tangential part along x, summed in particle order (N per metre of
-    /// depth).
-    pub fn wall_forces(&self) -> Vec<[f64; 2]> {
+    /// The load the liquid puts on each wall at the last evaluation: the
+    /// force (x, y) and the torque about the wall's torque centre (N and
+    /// N·m per metre of depth), the negative of exactly what the step
+    /// applied to the liquid: the penalty contact with the step's friction
+    /// cap, and under models 2 and 3 the pressure and viscous pair terms of
+    /// the wall's ghosts or wall particles. Each particle's share acts at
+    /// its closest point on the surface. Summed in particle order, so it
+    /// does not depend on the thread count.
+    pub fn wall_loads(&self) -> Vec<WallLoad> {
         let p = &self.particles;
         let model = self.active_model();
         let kind = self.scene.kernel;
@@ -1627,19 +1682,30 @@ impl Simulation {
         self.walls
             .iter()
             .zip(&field)
-            .map(|(w, acc)| {
-                let (mut fn_sum, mut ft_sum) = (0.0, 0.0);
+            .zip(&self.torque_centres)
+            .map(|((w, acc), &c0)| {
+                let centre = c0 + w.offset;
+                let (mut force, mut torque) = (DVec2::ZERO, 0.0);
                 for (i, a) in acc.iter().enumerate() {
                     let proj = w.project(p.x[i]);
                     let mut f = p.m[i] * *a;
                     if model != WallModel::Dummy {
-                        f += w.contact.force(&proj, p.v_eval[i] - w.velocity);
+                        f += w.contact.force_stepped(
+                            &proj,
+                            p.v_eval[i] - w.velocity,
+                            p.m[i],
+                            self.contact_dt,
+                        );
                     }
-                    let fnormal = f.dot(proj.normal);
-                    fn_sum += fnormal;
-                    ft_sum += (f - fnormal * proj.normal).x;
+                    // The liquid's reaction on the wall.
+                    let on_wall = -f;
+                    force += on_wall;
+                    torque += (proj.point - centre).perp_dot(on_wall);
                 }
-                [fn_sum, ft_sum]
+                WallLoad {
+                    force: [force.x, force.y],
+                    torque,
+                }
             })
             .collect()
     }
@@ -1664,9 +1730,21 @@ impl Simulation {
                 } else {
                     vec![w]
                 };
+                // Beyond a support of the surface no ghost or wall
+                // particle is within reach.
+                let wall = &self.walls[w];
+                let reach = self.derived.support;
                 with_wall_term!(self, model, kernel, visc, &p.x, &p.m, |term| {
                     (0..p.len())
-                        .map(|i| parts.iter().map(|&k| term.accel(i, &f, Some(k))).sum())
+                        .map(|i| {
+                            if model == WallModel::Penalty
+                                || wall.signed_distance(p.x[i]).abs() > reach
+                            {
+                                DVec2::ZERO
+                            } else {
+                                parts.iter().map(|&k| term.accel(i, &f, Some(k))).sum()
+                            }
+                        })
                         .collect()
                 })
             })

@@ -263,28 +263,8 @@ pub fn validate(s: &Scene) -> Check {
     if let Some(dt) = s.output.vtk_interval {
         positive("output.vtk_interval", dt)?;
     }
-    let channel = d.periodic[0] && !d.periodic[1];
-    match s.reference {
-        Reference::Poiseuille | Reference::Couette if !channel => {
-            return fail(
-                "reference",
-                "the Poiseuille and Couette references need a channel periodic in x and walled in y",
-            );
-        }
-        Reference::Couette if s.walls.iter().all(|w| w.velocity[0] == 0.0) => {
-            return fail(
-                "reference",
-                "the Couette reference needs a wall moving along x",
-            );
-        }
-        Reference::Hydrostatic if s.body_force[1] >= 0.0 => {
-            return fail(
-                "reference",
-                "the hydrostatic reference needs gravity along -y (body_force.y < 0)",
-            );
-        }
-        _ => {}
-    }
+    // The reference must fit the scene's own walls and force.
+    crate::reference::Analytic::of(s, 1.0)?;
     Ok(())
 }
 

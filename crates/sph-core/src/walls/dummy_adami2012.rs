@@ -269,7 +269,6 @@ impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
         _off: &mut dyn FnMut(usize, f64),
     ) -> (f64, DVec2) {
         let d = self.dummies;
-        let h = self.kernel.h();
         let xi = f.x[i];
         let (mut diag, mut c) = (0.0, DVec2::ZERO);
         for &b in d.fluid_to_wall.neighbors(i) {
@@ -279,7 +278,7 @@ impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
             let r2 = rij.length_squared();
             let r = r2.sqrt();
             let fij = self.kernel.dw_dr(r) / r.max(f64::MIN_POSITIVE);
-            let k = morris_coefficient(d.m[b], nu, f.inv_rho[i], s.inv_rho, fij, r2, h);
+            let k = morris_coefficient(d.m[b], nu, f.inv_rho[i], s.inv_rho, fij);
             diag += k;
             c -= k * s.v_ghost;
         }

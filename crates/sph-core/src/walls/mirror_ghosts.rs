@@ -293,7 +293,6 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
         nu: f64,
         off: &mut dyn FnMut(usize, f64),
     ) -> (f64, DVec2) {
-        let h = self.kernel.h();
         let (mut diag, mut c) = (0.0, DVec2::ZERO);
         self.images(i, |g| {
             let r2 = g.r.length_squared();
@@ -307,7 +306,7 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
                 1.0 / self.eos.density(p)
             };
             // K (v_i − (s v_j + o)), Morris's coefficient K.
-            let k = morris_coefficient(f.m[g.j], nu, f.inv_rho[i], inv_rho_g, fij, r2, h);
+            let k = morris_coefficient(f.m[g.j], nu, f.inv_rho[i], inv_rho_g, fij);
             diag += k;
             off(g.j, -g.sign * k);
             c -= k * g.offset;
