@@ -72,7 +72,11 @@ fn short_tube_run_gives_a_symmetric_parabola() {
     // Friction at the walls carries the driving force: their tangential
     // forces sum to minus the body force on the liquid, within the noise.
     let drive = scene.body_force[0] * scene.material.rho0 * 0.02 * 0.01;
-    let friction: f64 = -s.wall_loads.iter().map(|w| w.last.force[0]).sum::<f64>();
+    let friction: f64 = -s
+        .wall_loads
+        .iter()
+        .map(|w| w.mean_last_tenth.force[0])
+        .sum::<f64>();
     assert!(
         (friction + drive).abs() < 0.25 * drive,
         "friction {friction} vs drive {drive}"

@@ -21,10 +21,12 @@ fn model(name: &str) -> Vec<&'static str> {
 
 #[test]
 fn every_wall_model_gives_the_poiseuille_and_couette_profiles_at_300_particles() {
-    // Measured at 289 particles, L2 of the analytic scale at t = 1 s:
-    //   Poiseuille: penalty 1.10%, mirror 0.51%, dummy 0.68%
-    //   Couette:    penalty 1.59%, mirror 0.0004%, dummy 0.032%
-    // Transient (t = 0.1, 0.2, 0.4 s) under 1.1% for models 2 and 3.
+    // Measured at 289 particles, L2 at the particles of the steady scale,
+    // t = 1 s:
+    //   Poiseuille: penalty 2.06%, mirror 0.49%, dummy 0.67%
+    //   Couette:    penalty 2.44%, mirror 0.0001%, dummy 0.032%
+    // Transient (t = 0.1, 0.2, 0.4 s) under 0.65% for models 2 and 3 of the
+    // steady scale, under 0.65% of the scale at that time U(t).
     let table = [
         ("poiseuille", "penalty", 0.025),
         ("poiseuille", "mirror", 0.01),
@@ -45,7 +47,7 @@ fn every_wall_model_gives_the_poiseuille_and_couette_profiles_at_300_particles()
         if wall != "penalty" {
             for t in &s.reference_errors_at {
                 assert!(
-                    t.l2 < 0.02,
+                    t.l2 < 0.02 && t.l2_at_time < 0.02,
                     "{case_name}/{wall} at t = {}: {}",
                     t.time,
                     t.l2
@@ -100,25 +102,63 @@ fn heun_and_verlet_give_the_same_poiseuille_flow() {
 }
 
 #[test]
-fn mirror_and_dummy_walls_converge_at_second_order() {
-    // Measured on Poiseuille, L2 at 289 / 1024 / 3025 particles:
-    //   mirror 0.506% / 0.147% / 0.054%, dummy 0.684% / 0.245% / 0.112%;
-    // observed orders in dx 1.95 (mirror) and 1.62 (dummy) from the first
-    // pair. Here 300 and 1200 particles: the order must exceed 1.3.
-    for wall in ["mirror", "dummy"] {
-        let mut errors = Vec::new();
-        let mut dx = Vec::new();
-        for n in [300, 1200] {
-            let mut o = model(wall);
-            let res = format!("resolution.particles={n}");
-            o.push(&res);
-            let (s, out) = run(&case("poiseuille", &o), &format!("conv-{wall}-{n}"));
-            errors.push(s.reference_errors.unwrap().l2);
-            dx.push(s.derived.dx);
-            let _ = std::fs::remove_dir_all(out);
+fn mirror_and_dummy_walls_converge_for_every_kernel_and_h() {
+    // Steady Poiseuille (t = 1 s), L2 at the particles, 289 → 1225
+    // particles (dx ratio 2.06), each kernel at its usual h/dx and two
+    // others. Measured (mirror / dummy):
+    //   cubic 1.3   0.494% → 0.113% / 0.668% → 0.201%
+    //   cubic 1.0   0.356% → 0.093% / 0.357% → 0.094%
+    //   cubic 1.7   0.763% → 0.185% / 0.728% → 0.153%
+    //   Wendland 1.5 0.565% → 0.132% / 0.656% → 0.174%
+    //   Wendland 1.8 0.756% → 0.181% / 0.680% → 0.131%
+    //   Wendland 2.2 1.080% → 0.251% / 0.848% → 0.145%
+    //   quintic 1.0 0.452% → 0.108% / 0.524% → 0.144%
+    //   quintic 1.2 0.601% → 0.141% / 0.603% → 0.136%
+    //   quintic 1.5 0.888% → 0.207% / 0.720% → 0.117%
+    // Observed orders 1.66–2.5. Before the laminar term was normalised on
+    // the lattice, Wendland at 1.5 stalled at about 1.3% from ~300 to
+    // ~2,000 particles: its regulariser and lattice sum left a bias that
+    // does not shrink at fixed h/dx.
+    let configs = [
+        ("cubic_spline", 1.3),
+        ("cubic_spline", 1.0),
+        ("cubic_spline", 1.7),
+        ("wendland_c2", 1.5),
+        ("wendland_c2", 1.8),
+        ("wendland_c2", 2.2),
+        ("quintic_spline", 1.0),
+        ("quintic_spline", 1.2),
+        ("quintic_spline", 1.5),
+    ];
+    for (kernel, ratio) in configs {
+        for wall in ["mirror", "dummy"] {
+            let mut errors = Vec::new();
+            let mut dx = Vec::new();
+            for n in [300, 1200] {
+                let mut o = model(wall);
+                let (res, k, h) = (
+                    format!("resolution.particles={n}"),
+                    format!("kernel={kernel}"),
+                    format!("h_over_dx={ratio}"),
+                );
+                o.extend([
+                    res.as_str(),
+                    k.as_str(),
+                    h.as_str(),
+                    "probes.error_times=[]",
+                ]);
+                let tag = format!("conv-{kernel}-{ratio}-{wall}-{n}");
+                let (s, out) = run(&case("poiseuille", &o), &tag);
+                errors.push(s.reference_errors.unwrap().l2);
+                dx.push(s.derived.dx);
+                let _ = std::fs::remove_dir_all(out);
+            }
+            let order = (errors[0] / errors[1]).ln() / (dx[0] / dx[1]).ln();
+            assert!(
+                order >= 1.5 && errors[1] < 0.004,
+                "{kernel} h/dx = {ratio}, {wall}: errors {errors:?}, order {order}"
+            );
         }
-        let order = (errors[0] / errors[1]).ln() / (dx[0] / dx[1]).ln();
-        assert!(order > 1.3, "{wall}: errors {errors:?}, order {order}");
     }
 }
 
@@ -142,12 +182,14 @@ fn frictionless_penalty_walls_cannot_hold_the_flow() {
 
 #[test]
 fn hydrostatic_tank_keeps_its_liquid_under_every_wall_model() {
-    // Measured at 400 particles (t = 0.3 s), L2 of ρ0 g H below the
-    // surface: penalty 6.9%, mirror 1.0%, dummy 0.94% (0.55% and 0.57% at
-    // 1024 particles, t = 0.5 s). Without its corner images the mirror
-    // model compressed the liquid into the box's corners (10% at 2025
-    // particles, stopped by the watchdog).
-    for (wall, bound) in [("penalty", 0.12), ("mirror", 0.02), ("dummy", 0.02)] {
+    // Measured at 400 particles (t = 0.3 s), L2 at the particles below the
+    // surface, of ρ0 g H: penalty 20% (8% more than 2h from every wall: the
+    // penalty model has no wall particles, so a particle beside a wall
+    // misses part of its kernel support and its pressure is off by up to
+    // the whole scale), mirror 0.42%, dummy 0.33%. Without its corner
+    // images the mirror model compressed the liquid into the box's corners
+    // (10% at 2025 particles, stopped by the watchdog).
+    for (wall, bound) in [("penalty", 0.25), ("mirror", 0.01), ("dummy", 0.01)] {
         let scene = case(
             "hydrostatic",
             &[

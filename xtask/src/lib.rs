@@ -7,6 +7,8 @@
 //! - [`stress`]: deliberately hard runs and the stable region.
 //! - [`timestep`]: the transient error of each viscous scheme against the
 //!   time step, and its observed order.
+//! - [`validation`]: every case with an analytic reference over counts,
+//!   wall models and kernels: the tables of `docs/validation.md`.
 #![warn(missing_docs)]
 
 pub mod bench;
@@ -14,3 +16,4 @@ pub mod plot;
 pub mod stress;
 pub mod sweep;
 pub mod timestep;
+pub mod validation;

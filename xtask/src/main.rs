@@ -5,6 +5,7 @@
 //!                       [--viscosity fixed,compensated,laminar,laminar_be,laminar_cn] [--set [model:]key=value]...
 //!                       [--out DIR] [--shard i/n] [--jobs J] [--strategy-steps N|full]
 //!     cargo xtask sweep collect --from DIR [--from DIR]... [same matrix flags] [--out DIR]
+//!     cargo xtask validation [--quick] [--out DIR]
 
 use clap::{Args, Parser, Subcommand};
 use sph_neighbors::Strategy;
@@ -36,6 +37,16 @@ enum Command {
         quick: bool,
         /// Output folder.
         #[arg(long, default_value = "out/stress")]
+        out: PathBuf,
+    },
+    /// Every case with an analytic reference, over particle counts, wall
+    /// models and kernels: the validation tables.
+    Validation {
+        /// The smallest counts only (for a quick look).
+        #[arg(long)]
+        quick: bool,
+        /// Output folder.
+        #[arg(long, default_value = "out/validation")]
         out: PathBuf,
     },
     /// The transient error of the implicit viscous schemes against the time
@@ -180,6 +191,18 @@ fn main() -> ExitCode {
         Command::Stress { quick, out } => {
             return match xtask::stress::run(&out, quick) {
                 Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(1)
+                }
+            };
+        }
+        Command::Validation { quick, out } => {
+            return match xtask::validation::run(&out, quick) {
+                Ok(()) => {
+                    println!("report: {}", out.join("validation.md").display());
+                    ExitCode::SUCCESS
+                }
                 Err(e) => {
                     eprintln!("error: {e}");
                     ExitCode::from(1)

@@ -215,8 +215,8 @@ impl ChannelFlow {
         let mut m = self.lower.abs().max(self.upper.abs());
         if self.force != 0.0 {
             // The steady profile's vertex, where it lies inside.
-            let s = 0.5 * self.width
-                + (self.upper - self.lower) * self.nu / (self.force * self.width);
+            let s =
+                0.5 * self.width + (self.upper - self.lower) * self.nu / (self.force * self.width);
             if (0.0..=self.width).contains(&s) {
                 m = m.max(self.steady(s).abs());
             }
@@ -415,8 +415,12 @@ mod tests {
         // check of u_t = ν u_yy at one interior point.
         let (y, t, e) = (0.7, 0.2, 1e-4);
         let ut = (f.transient(y, t + e) - f.transient(y, t - e)) / (2.0 * e);
-        let uyy = (f.transient(y + e, t) - 2.0 * f.transient(y, t) + f.transient(y - e, t)) / (e * e);
-        assert!((ut - 0.5 * uyy).abs() < 1e-4 * ut.abs().max(1.0), "{ut} {uyy}");
+        let uyy =
+            (f.transient(y + e, t) - 2.0 * f.transient(y, t) + f.transient(y - e, t)) / (e * e);
+        assert!(
+            (ut - 0.5 * uyy).abs() < 1e-4 * ut.abs().max(1.0),
+            "{ut} {uyy}"
+        );
         assert_eq!(f.steady_scale(), 3.0);
     }
 }

@@ -5,8 +5,8 @@
 //! pair data), so it conserves total linear momentum; the artificial term
 //! acts along `r_ij` and also conserves angular momentum.
 
-use crate::forces::Fields;
 use crate::Kernel;
+use crate::forces::Fields;
 use crate::lanes::Lanes;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};

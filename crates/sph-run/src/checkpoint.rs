@@ -46,7 +46,7 @@ pub struct LoopState {
     pub errors_at: Vec<crate::run::ReferenceErrors>,
     /// The walls' loads at each sample so far (scenes with walls).
     #[serde(default)]
-    pub wall_loads: Vec<(f64, Vec<crate::sim::WallLoad>)>,
+    pub wall_loads: Vec<crate::run::WallSample>,
 }
 
 #[derive(Debug, Serialize, Deserialize)]
@@ -72,6 +72,9 @@ struct Header {
     #[serde(default)]
     wall_ref_offsets: Vec<[f64; 2]>,
     phases: PhaseTimes,
+    /// The walls' contact impulses so far.
+    #[serde(default)]
+    contact_impulse: Vec<crate::sim::WallLoad>,
     run: LoopState,
 }
 
@@ -93,6 +96,7 @@ pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()
         wall_offsets: sim.walls.iter().map(|w| [w.offset.x, w.offset.y]).collect(),
         wall_ref_offsets: sim.wall_ref_offsets.iter().map(|o| [o.x, o.y]).collect(),
         phases: sim.phases,
+        contact_impulse: sim.contact_impulse.clone(),
         run: run.clone(),
     };
     let text = ron::to_string(&header).map_err(std::io::Error::other)?;
@@ -230,6 +234,9 @@ pub fn load(dir: &Path) -> Result<(Simulation, LoopState), ResumeError> {
     sim.max_penetration = h.max_penetration;
     sim.step_penetration = h.step_penetration;
     sim.phases = h.phases;
+    if h.contact_impulse.len() == sim.contact_impulse.len() {
+        sim.contact_impulse = h.contact_impulse;
+    }
     for (w, o) in sim.walls.iter_mut().zip(&h.wall_offsets) {
         w.offset = DVec2::new(o[0], o[1]);
     }

@@ -79,10 +79,11 @@ pub fn pressure_csv(bins: &[Bin], analytic: Option<&dyn Fn(f64) -> f64>) -> Stri
 
 /// `wall_forces.csv`: `t,wall,fx,fy,torque`, the load the liquid puts on
 /// each wall at each sample (N/m and N·m/m per metre of depth).
-pub fn wall_forces_csv(series: &[(f64, Vec<crate::sim::WallLoad>)]) -> String {
+pub fn wall_forces_csv(series: &[crate::run::WallSample]) -> String {
     let mut s = String::from("t,wall,fx,fy,torque\n");
-    for (t, loads) in series {
-        for (w, l) in loads.iter().enumerate() {
+    for x in series {
+        let t = &x.t;
+        for (w, l) in x.loads.total().iter().enumerate() {
             let _ = writeln!(
                 s,
                 "{},{w},{},{},{}",

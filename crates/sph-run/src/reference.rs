@@ -48,9 +48,7 @@ impl Channel {
         for (k, w) in scene.walls.iter().enumerate() {
             let field = format!("walls[{k}].shape");
             match &w.shape {
-                ShapeSpec::Plane { point, normal }
-                    if normal[0].abs() <= 1e-9 * normal[1].abs() =>
-                {
+                ShapeSpec::Plane { point, normal } if normal[0].abs() <= 1e-9 * normal[1].abs() => {
                     if normal[1] > 0.0 {
                         lower.push((k, point[1]));
                     } else {
@@ -58,7 +56,11 @@ impl Channel {
                     }
                 }
                 ShapeSpec::Plane { .. } => {
-                    return Err((field, "is a plane not parallel to x: a channel's walls run along x (normals ±y)".into()));
+                    return Err((
+                        field,
+                        "is a plane not parallel to x: a channel's walls run along x (normals ±y)"
+                            .into(),
+                    ));
                 }
                 _ => {
                     return Err((
@@ -141,7 +143,8 @@ impl Analytic {
                         format!("`{name}` needs a channel periodic along x and not along y"),
                     );
                 }
-                let ch = Channel::of(scene).map_err(|(f, m)| (f, format!("reference `{name}`: {m}")))?;
+                let ch =
+                    Channel::of(scene).map_err(|(f, m)| (f, format!("reference `{name}`: {m}")))?;
                 if g[1].abs() > 1e-12 * g[0].abs().max(f64::MIN_POSITIVE) {
                     return refuse(
                         "body_force",
@@ -155,7 +158,9 @@ impl Analytic {
                     if scene.walls[k].velocity[1] != 0.0 {
                         return refuse(
                             &format!("walls[{k}].velocity"),
-                            format!("reference `{name}`: a channel wall may only slide along x, got a y velocity"),
+                            format!(
+                                "reference `{name}`: a channel wall may only slide along x, got a y velocity"
+                            ),
                         );
                     }
                 }

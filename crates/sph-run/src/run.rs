@@ -124,7 +124,9 @@ pub struct WallLoadSummary {
     pub wall: usize,
     /// The load at the end.
     pub last: WallLoad,
-    /// The mean of the samples in the last tenth of the simulated time.
+    /// The mean over the last tenth of the simulated time: of the contact
+    /// part exactly (from its impulse), of the pair part over the samples
+    /// in that tenth.
     pub mean_last_tenth: WallLoad,
     /// Samples in that mean.
     pub samples_in_mean: usize,
@@ -135,34 +137,68 @@ pub struct WallLoadSummary {
     pub lift_coefficient: Option<f64>,
 }
 
-/// The per-wall summary of a series of wall loads.
-fn summarise_loads(series: &[(f64, Vec<WallLoad>)], scene: &Scene) -> Vec<WallLoadSummary> {
-    let Some((t_end, last)) = series.last() else {
+/// The walls' loads at one sample time.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct WallSample {
+    /// Simulated time (s).
+    pub t: f64,
+    /// The loads at this instant, in their two parts.
+    pub loads: crate::sim::WallLoads,
+    /// Each wall's contact impulse up to this time.
+    pub contact_impulse: Vec<WallLoad>,
+}
+
+impl WallSample {
+    /// The sample of `sim`'s current state.
+    pub fn of(sim: &Simulation) -> Self {
+        Self {
+            t: sim.time,
+            loads: sim.wall_loads(),
+            contact_impulse: sim.contact_impulse.clone(),
+        }
+    }
+}
+
+/// The per-wall summary of a series of wall loads: the contact part of the
+/// mean over the last tenth from the impulses (exact), the pair part from
+/// the samples in that tenth.
+fn summarise_loads(series: &[WallSample], scene: &Scene) -> Vec<WallLoadSummary> {
+    let Some(last) = series.last() else {
         return Vec::new();
     };
-    let t_from = t_end - 0.1 * (t_end - series[0].0);
-    let tail: Vec<&Vec<WallLoad>> = series
+    let t_from = last.t - 0.1 * (last.t - series[0].t);
+    let first = series
         .iter()
-        .filter(|(t, _)| *t >= t_from)
-        .map(|(_, l)| l)
-        .collect();
+        .position(|s| s.t >= t_from)
+        .unwrap_or(series.len() - 1);
+    let tail = &series[first..];
+    let span = last.t - series[first].t;
     let dynamic = match (scene.probes.reference_speed, scene.probes.reference_length) {
         (Some(u), Some(l)) => Some(0.5 * scene.material.rho0 * u * u * l),
         _ => None,
     };
-    (0..last.len())
+    let totals = last.loads.total();
+    (0..totals.len())
         .map(|w| {
             let n = tail.len() as f64;
+            let pair = |f: &dyn Fn(&WallLoad) -> f64| {
+                tail.iter().map(|s| f(&s.loads.pairs[w])).sum::<f64>() / n
+            };
+            let contact = |f: &dyn Fn(&WallLoad) -> f64| {
+                if span > 0.0 {
+                    (f(&last.contact_impulse[w]) - f(&series[first].contact_impulse[w])) / span
+                } else {
+                    f(&last.loads.contact[w])
+                }
+            };
+            let part = |f: &dyn Fn(&WallLoad) -> f64| pair(f) + contact(f);
             let mean = WallLoad {
-                force: [
-                    tail.iter().map(|l| l[w].force[0]).sum::<f64>() / n,
-                    tail.iter().map(|l| l[w].force[1]).sum::<f64>() / n,
-                ],
-                torque: tail.iter().map(|l| l[w].torque).sum::<f64>() / n,
+                force: [part(&|l| l.force[0]), part(&|l| l.force[1])],
+                torque: part(&|l| l.torque),
             };
             WallLoadSummary {
                 wall: w,
-                last: last[w],
+                last: totals[w],
                 mean_last_tenth: mean,
                 samples_in_mean: tail.len(),
                 drag_coefficient: dynamic.map(|q| mean.force[0] / q),
@@ -486,7 +522,7 @@ fn run_loop(
         wall_loads: if sim.walls.is_empty() {
             Vec::new()
         } else {
-            vec![(sim.time, sim.wall_loads())]
+            vec![WallSample::of(&sim)]
         },
     });
     if !fresh
@@ -540,7 +576,7 @@ fn run_loop(
             let t = Instant::now();
             st.samples.push(probes.sample(&sim, wall(wall0)));
             if !sim.walls.is_empty() {
-                st.wall_loads.push((sim.time, sim.wall_loads()));
+                st.wall_loads.push(WallSample::of(&sim));
             }
             st.next_sample += interval;
             if scene.time.until_settled && probes::settled_now(&st.samples, band) {
@@ -606,9 +642,9 @@ fn run_loop(
     let mut wall_series = std::mem::take(&mut st.wall_loads);
     if failure.is_none()
         && !sim.walls.is_empty()
-        && wall_series.last().is_none_or(|(t, _)| *t < sim.time)
+        && wall_series.last().is_none_or(|w| w.t < sim.time)
     {
-        wall_series.push((sim.time, sim.wall_loads()));
+        wall_series.push(WallSample::of(&sim));
     }
     let wall = wall(wall0);
     let t_out = Instant::now();
@@ -695,7 +731,15 @@ fn run_loop(
         final_limits: sim.limits,
         final_binding: sim.limits.binding(),
     };
-    write_outputs(&sim, &summary, &samples, &wall_series, &bins, reference, out)?;
+    write_outputs(
+        &sim,
+        &summary,
+        &samples,
+        &wall_series,
+        &bins,
+        reference,
+        out,
+    )?;
     tracing::debug!(seconds = secs_of(t_out), "outputs written");
     match failure {
         Some(e) => Err(RunError::Simulation(e)),
@@ -723,7 +767,7 @@ fn write_outputs(
     sim: &Simulation,
     summary: &Summary,
     samples: &[Sample],
-    wall_series: &[(f64, Vec<WallLoad>)],
+    wall_series: &[WallSample],
     bins: &[Bin],
     reference: Option<Analytic>,
     out: &Path,

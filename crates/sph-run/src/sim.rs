@@ -64,13 +64,43 @@ pub struct WallInfo {
 }
 
 /// The load the liquid puts on one wall (per metre of depth).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct WallLoad {
     /// Force on the wall, `(x, y)` (N/m).
     pub force: [f64; 2],
     /// Torque on the wall about its torque centre (N·m/m), positive
     /// anticlockwise.
     pub torque: f64,
+}
+
+impl WallLoad {
+    /// The sum of two loads.
+    pub fn plus(self, o: WallLoad) -> WallLoad {
+        WallLoad {
+            force: [self.force[0] + o.force[0], self.force[1] + o.force[1]],
+            torque: self.torque + o.torque,
+        }
+    }
+}
+
+/// The walls' loads at one instant, in their two parts (one entry a wall).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct WallLoads {
+    /// The penalty contact (models 1 and 2).
+    pub contact: Vec<WallLoad>,
+    /// The ghosts' or wall particles' pair terms (models 2 and 3).
+    pub pairs: Vec<WallLoad>,
+}
+
+impl WallLoads {
+    /// Each wall's whole load.
+    pub fn total(&self) -> Vec<WallLoad> {
+        self.contact
+            .iter()
+            .zip(&self.pairs)
+            .map(|(c, p)| c.plus(*p))
+            .collect()
+    }
 }
 
 /// Quantities derived from the scene before the run.
@@ -362,6 +392,11 @@ pub struct Simulation {
     torque_centres: Vec<DVec2>,
     /// The step the last contact pass was taken for (its friction cap).
     contact_dt: f64,
+    /// Each wall's contact load integrated over the steps so far,
+    /// `Σ dt F` (N·s/m and N·m·s/m): its mean over an interval is exact,
+    /// where sampled values of a contact that changes from step to step
+    /// as particles touch and leave are noisy.
+    pub contact_impulse: Vec<WallLoad>,
 }
 
 /// Fills the regions with a lattice; returns positions, masses, per-region
@@ -734,6 +769,7 @@ impl Simulation {
             moved_last: 0.0,
             body,
             contact_period,
+            contact_impulse: vec![WallLoad::default(); torque_centres.len()],
             torque_centres,
             contact_dt: 0.0,
         };
@@ -964,6 +1000,7 @@ impl Simulation {
         if !self.walls.is_empty() {
             self.contact_dt = 2.0 * half;
             let deepest = self.contact(self.contact_dt);
+            self.integrate_contact_impulse();
             self.step_penetration = deepest;
             self.max_penetration = self.max_penetration.max(deepest);
             t2 = Instant::now();
@@ -1662,52 +1699,120 @@ impl Simulation {
             + (self.x_ref.capacity() + self.contact_acc.capacity()) * size_of::<DVec2>()
     }
 
-    /// The load the liquid puts on each wall at the last evaluation: the
-    /// force (x, y) and the torque about the wall's torque centre (N and
-    /// N·m per metre of depth), the negative of exactly what the step
-    /// applied to the liquid: the penalty contact with the step's friction
-    /// cap, and under models 2 and 3 the pressure and viscous pair terms of
-    /// the wall's ghosts or wall particles. Each particle's share acts at
-    /// its closest point on the surface. Summed in particle order, so it
-    /// does not depend on the thread count.
-    pub fn wall_loads(&self) -> Vec<WallLoad> {
+    /// The load the liquid puts on each wall at the last evaluation, in
+    /// two parts: the penalty contact (with the step's friction cap, as the
+    /// step applied it) and, under models 2 and 3, the pressure and viscous
+    /// pair terms of the wall's ghosts or wall particles. Forces (x, y) and
+    /// torques about the wall's torque centre (N and N·m per metre of
+    /// depth), the negative of what the step applied to the liquid; each
+    /// particle's share acts at its closest point on the surface. Summed in
+    /// particle order, so they do not depend on the thread count.
+    pub fn wall_loads(&self) -> WallLoads {
         let p = &self.particles;
-        let model = self.active_model();
         let kind = self.scene.kernel;
         let h = self.derived.h;
         let field: Vec<Vec<DVec2>> = match self.derived.viscous {
             Viscous::Artificial(v) => with_kernel!(kind, h, |k| self.model_wall_accels(&k, &v)),
             Viscous::Laminar(v) => with_kernel!(kind, h, |k| self.model_wall_accels(&k, &v)),
         };
-        self.walls
-            .iter()
-            .zip(&field)
-            .zip(&self.torque_centres)
-            .map(|((w, acc), &c0)| {
-                let centre = c0 + w.offset;
+        let pairs = (0..self.walls.len())
+            .map(|w| {
+                let wall = &self.walls[w];
+                self.load_of(w, |i| {
+                    let a = field[w][i];
+                    (a != DVec2::ZERO).then(|| (wall.project(p.x[i]).point, -p.m[i] * a))
+                })
+            })
+            .collect();
+        let contact = (0..self.walls.len())
+            .map(|w| self.contact_load(w, 0..p.len()))
+            .collect();
+        WallLoads { contact, pairs }
+    }
+
+    /// Sums the loads `share(i)` (point of action and force on the wall)
+    /// over the particles into wall `w`'s load, in particle order.
+    fn load_of(&self, w: usize, share: impl Fn(usize) -> Option<(DVec2, DVec2)>) -> WallLoad {
+        let centre = self.torque_centres[w] + self.walls[w].offset;
+        let (mut force, mut torque) = (DVec2::ZERO, 0.0);
+        for i in 0..self.particles.len() {
+            if let Some((point, f)) = share(i) {
+                force += f;
+                torque += (point - centre).perp_dot(f);
+            }
+        }
+        WallLoad {
+            force: [force.x, force.y],
+            torque,
+        }
+    }
+
+    /// Wall `w`'s penalty contact load from the particles `range` (none
+    /// under model 3), as the last contact pass applied it.
+    fn contact_load(&self, w: usize, range: std::ops::Range<usize>) -> WallLoad {
+        let p = &self.particles;
+        let wall = &self.walls[w];
+        if self.active_model() == WallModel::Dummy {
+            return WallLoad::default();
+        }
+        self.load_of(w, |i| {
+            if !range.contains(&i) {
+                return None;
+            }
+            let proj = wall.project(p.x[i]);
+            (proj.distance < wall.contact.radius).then(|| {
+                let f = wall.contact.force_stepped(
+                    &proj,
+                    p.v_eval[i] - wall.velocity,
+                    p.m[i],
+                    self.contact_dt,
+                );
+                (proj.point, -f)
+            })
+        })
+    }
+
+    /// Adds the last contact pass's loads, times its step, to
+    /// [`Self::contact_impulse`]: only the near-wall candidates, where the
+    /// contact pass keeps them, can touch a wall.
+    fn integrate_contact_impulse(&mut self) {
+        if self.contact_dt == 0.0 || self.active_model() == WallModel::Dummy {
+            return;
+        }
+        let dt = self.contact_dt;
+        let n = self.particles.len();
+        for w in 0..self.walls.len() {
+            let l = if self.wall_near_slack.is_some() {
+                let p = &self.particles;
+                let wall = &self.walls[w];
+                let centre = self.torque_centres[w] + wall.offset;
                 let (mut force, mut torque) = (DVec2::ZERO, 0.0);
-                for (i, a) in acc.iter().enumerate() {
-                    let proj = w.project(p.x[i]);
-                    let mut f = p.m[i] * *a;
-                    if model != WallModel::Dummy {
-                        f += w.contact.force_stepped(
+                for &i in &self.wall_near {
+                    let i = i as usize;
+                    let proj = wall.project(p.x[i]);
+                    if proj.distance < wall.contact.radius {
+                        let f = -wall.contact.force_stepped(
                             &proj,
-                            p.v_eval[i] - w.velocity,
+                            p.v_eval[i] - wall.velocity,
                             p.m[i],
-                            self.contact_dt,
+                            dt,
                         );
+                        force += f;
+                        torque += (proj.point - centre).perp_dot(f);
                     }
-                    // The liquid's reaction on the wall.
-                    let on_wall = -f;
-                    force += on_wall;
-                    torque += (proj.point - centre).perp_dot(on_wall);
                 }
                 WallLoad {
                     force: [force.x, force.y],
                     torque,
                 }
-            })
-            .collect()
+            } else {
+                self.contact_load(w, 0..n)
+            };
+            let acc = &mut self.contact_impulse[w];
+            acc.force[0] += l.force[0] * dt;
+            acc.force[1] += l.force[1] * dt;
+            acc.torque += l.torque * dt;
+        }
     }
 
     /// Per wall, the acceleration its ghosts or wall particles give each

@@ -155,6 +155,73 @@ fn bad_scenes_are_refused_with_their_field_named() {
             }),
             "field `probes.error_times`: needs a reference",
         ),
+        (
+            "Poiseuille reference with a third wall",
+            Box::new(|s| {
+                s.replace(
+                    "    ],
+    material",
+                    "        WallSpec(shape: circle(center: (0.01, 0.005), radius: 0.001, fluid_inside: false)),
+    ],
+    reference: poiseuille,
+    material",
+                )
+            }),
+            "field `walls[2].shape`: reference `poiseuille`: is not a plane",
+        ),
+        (
+            "Poiseuille reference with the force across the channel",
+            Box::new(|s| {
+                s.replace(
+                    "h_over_dx: 1.3,",
+                    "h_over_dx: 1.3,
+    reference: poiseuille,
+    body_force: (9.81, 1.0),",
+                )
+            }),
+            "field `body_force`: reference `poiseuille`: the body force must lie along the channel",
+        ),
+        (
+            "Couette reference with no sliding wall",
+            Box::new(|s| {
+                s.replace(
+                    "h_over_dx: 1.3,",
+                    "h_over_dx: 1.3,
+    reference: couette,",
+                )
+            }),
+            "field `walls`: reference `couette` needs the two channel walls to slide",
+        ),
+        (
+            "Couette reference with one wall only",
+            Box::new(|s| {
+                s.replace(
+                    "        WallSpec(shape: plane(point: (0.0, 0.01), normal: (0.0, -1.0)), friction: 0.5),
+",
+                    "",
+                )
+                .replace("h_over_dx: 1.3,", "h_over_dx: 1.3,
+    reference: couette,")
+            }),
+            "field `walls`: reference `couette`: a plane channel needs exactly one upper",
+        ),
+        (
+            "hydrostatic reference without a floor",
+            Box::new(|s| {
+                s.replace(
+                    "        WallSpec(shape: plane(point: (0.0, 0.0), normal: (0.0, 1.0)), friction: 0.5),
+",
+                    "",
+                )
+                .replace(
+                    "h_over_dx: 1.3,",
+                    "h_over_dx: 1.3,
+    reference: hydrostatic,
+    body_force: (0.0, -9.81),",
+                )
+            }),
+            "field `reference`: `hydrostatic` needs a floor",
+        ),
     ];
     for (what, edit, fragment) in cases {
         let file = dir.join("scene.ron");
