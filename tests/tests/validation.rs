@@ -1,4 +1,4 @@
-//! Runs checked against analytic flows (MODEL.md §5) at resolutions CI can
+//! Runs checked against analytic flows (`docs/model.md` §5) at resolutions CI can
 //! afford, for each wall model, with laminar viscosity.
 //!
 //! The bounds come from the table measured at these resolutions (README,

@@ -7,10 +7,11 @@
 //! tables of `docs/validation.md`) and `runs.csv`; `--quick` runs the
 //! smallest counts only.
 
-use rayon::prelude::*;
 use sph_run::{RunOptions, Scene, Summary};
 use std::fmt::Write as _;
 use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One run of the matrix.
 #[derive(Debug, Clone)]
@@ -151,31 +152,39 @@ fn order(dx: &[f64], e: &[f64]) -> f64 {
 pub fn run(out: &Path, quick: bool) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let specs = matrix(quick);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .map_err(|e| e.to_string())?;
-    let results: Vec<Result<Summary, String>> = pool.install(|| {
-        specs
-            .par_iter()
-            .map(|s| {
-                let r = run_one(s, out);
-                eprintln!(
-                    "{} {} {} {} {}: {}",
-                    s.table,
-                    s.walls,
-                    s.kernel,
-                    s.h_over_dx,
-                    s.particles,
-                    match &r {
-                        Ok(s) => format!("{} in {:.1} s", s.status, s.wall_time),
-                        Err(e) => e.clone(),
-                    }
-                );
-                r
-            })
-            .collect()
+    // Two runs at a time, each on its own one-thread pool, longest first.
+    let mut queue: Vec<usize> = (0..specs.len()).collect();
+    queue.sort_by_key(|&k| std::cmp::Reverse(specs[k].particles));
+    let next = AtomicUsize::new(0);
+    let slots: Vec<Mutex<Option<Result<Summary, String>>>> =
+        specs.iter().map(|_| Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..2 {
+            scope.spawn(|| {
+                while let Some(&k) = queue.get(next.fetch_add(1, Ordering::SeqCst)) {
+                    let s = &specs[k];
+                    let r = run_one(s, out);
+                    eprintln!(
+                        "{} {} {} {} {}: {}",
+                        s.table,
+                        s.walls,
+                        s.kernel,
+                        s.h_over_dx,
+                        s.particles,
+                        match &r {
+                            Ok(s) => format!("{} in {:.1} s", s.status, s.wall_time),
+                            Err(e) => e.clone(),
+                        }
+                    );
+                    *slots[k].lock().expect("lock") = Some(r);
+                }
+            });
+        }
     });
+    let results: Vec<Result<Summary, String>> = slots
+        .into_iter()
+        .map(|m| m.into_inner().expect("lock").expect("every run ran"))
+        .collect();
     let mut csv = String::from(
         "table,case,walls,kernel,h_over_dx,particles,status,dx,l2,max,l2_transient,l2_transient_at_time,settling_error,max_density_deviation,particles_outside,wall_load_balance,steps,wall_time\n",
     );
@@ -266,7 +275,12 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
                 .filter(|(s, _)| s.table == table && s.walls == walls)
                 .map(|(_, r)| (r.derived.dx, r.reference_errors.as_ref().unwrap().l2))
                 .collect();
-            if rows.len() >= 2 {
+            if rows.iter().all(|r| r.1 < 1e-6) && !rows.is_empty() {
+                let _ = writeln!(
+                    md,
+                    "\nObserved order ({walls}): none, the steady error is at round-off"
+                );
+            } else if rows.len() >= 2 {
                 let (dx, e): (Vec<f64>, Vec<f64>) = rows.into_iter().unzip();
                 let _ = writeln!(
                     md,

@@ -164,7 +164,7 @@ impl Contact {
     }
 
     /// The time-step limit the contact spring sets: `fraction · π sqrt(m/k_s)`,
-    /// a fraction of the duration of one contact (MODEL.md §3 uses 0.1).
+    /// a fraction of the duration of one contact (`docs/model.md` §3 uses 0.1).
     pub fn max_time_step(&self, mass: f64, fraction: f64) -> f64 {
         fraction * std::f64::consts::PI * (mass / self.k_s).sqrt()
     }

@@ -1,4 +1,4 @@
-//! Analytic reference flows (MODEL.md §5) for validating runs.
+//! Analytic reference flows (`docs/model.md` §5) for validating runs.
 
 /// Plane Poiseuille flow between walls at `y = 0` and `y = L`, driven by a
 /// body force per unit mass `F` along the walls, kinematic viscosity `ν`,
@@ -321,7 +321,7 @@ mod tests {
             assert!(p.transient(y, 0.0).abs() < 1e-12 * p.peak());
             assert!((p.transient(y, 10.0) - p.steady(y)).abs() < 1e-12 * p.peak());
         }
-        // Slowest mode: centre within 2% after about 0.4 L²/ν (MODEL.md §5).
+        // Slowest mode: centre within 2% after about 0.4 L²/ν (`docs/model.md` §5).
         let ts = p.settling_time(0.02) / p.time_scale();
         assert!((0.35..0.45).contains(&ts), "{ts}");
     }

@@ -13,7 +13,7 @@ pub struct TimeStepRule {
     pub viscous: f64,
     /// Body-force coefficient `C_f`.
     pub force: f64,
-    /// Fraction of the contact duration `π sqrt(m/k_s)` (MODEL.md §3: 0.1).
+    /// Fraction of the contact duration `π sqrt(m/k_s)` (`docs/model.md` §3: 0.1).
     pub contact: f64,
 }
 

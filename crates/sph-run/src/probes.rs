@@ -140,7 +140,7 @@ impl Probes {
 /// with a few dozen particles in the band, does not mask the approach).
 pub const SMOOTHING_HALF_WIDTH: usize = 4;
 
-/// Settling (MODEL.md §6): the first sample after which the centre velocity
+/// Settling (`docs/model.md` §6): the first sample after which the centre velocity
 /// stays within `band · |u_final|` of its final value. The final value is
 /// the extrapolated one where [`extrapolate`] is confident (a clean
 /// exponential approach still under way when the run stopped), else the
