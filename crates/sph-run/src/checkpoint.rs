@@ -3,11 +3,15 @@
 //! neighbour list was built from, the walls' displacements, the running
 //! maxima and the probes' time series.
 //!
-//! Layout: the ASCII magic `SPHCKPT2` (version 2: the evaluation density
-//! in place of the pressure, since the continuity step predicts the
-//! density; version 1 files are refused), the length of a RON header (u64 LE),
-//! the header, then the particle arrays as little-endian `f64` (and `u32`
-//! for ids), in the order of [`ARRAYS`]. Written atomically.
+//! Layout: the ASCII magic `SPHCKPT3` (the format version; older files
+//! are refused), the length of a RON header (u64 LE), the header, the
+//! particle arrays as little-endian `f64` (and `u32` for ids) in the order
+//! of [`ARRAYS`], then an FNV-1a checksum (u64 LE) of everything before
+//! it. The header carries the run's identity: the hash of the code that
+//! wrote it ([`crate::SOURCE_HASH`]), the hash of its scene and the run id
+//! of its output folder. Written atomically. [`load`] refuses a file whose
+//! checksum, version, scene hash or run id does not match, and one written
+//! by other code unless told to go on.
 
 use crate::output::write_atomic;
 use crate::probes::Sample;
@@ -17,7 +21,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"SPHCKPT2";
+const MAGIC: &[u8; 8] = b"SPHCKPT3";
 
 /// Names of the stored arrays, in file order (vectors first, as x then y).
 pub const ARRAYS: [&str; 13] = [
@@ -47,10 +51,17 @@ pub struct LoopState {
     /// The walls' loads at each sample so far (scenes with walls).
     #[serde(default)]
     pub wall_loads: Vec<crate::run::WallSample>,
+    /// The run id of the output folder the run writes into.
+    #[serde(default)]
+    pub run_id: String,
 }
 
 #[derive(Debug, Serialize, Deserialize)]
 struct Header {
+    /// [`crate::SOURCE_HASH`] of the program that wrote the file.
+    source_hash: String,
+    /// FNV-1a hash (hex) of the scene's RON text.
+    scene_hash: String,
     scene: Scene,
     particles: usize,
     time: f64,
@@ -81,6 +92,8 @@ struct Header {
 /// Writes `dir/checkpoint.bin`.
 pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()> {
     let header = Header {
+        source_hash: crate::SOURCE_HASH.to_string(),
+        scene_hash: scene_hash(&sim.scene),
         scene: sim.scene.clone(),
         particles: sim.particles.len(),
         time: sim.time,
@@ -120,7 +133,13 @@ pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()
     for q in &p.id {
         bytes.extend_from_slice(&q.to_le_bytes());
     }
+    let sum = crate::fnv1a(&bytes);
+    bytes.extend_from_slice(&sum.to_le_bytes());
     write_atomic(&dir.join("checkpoint.bin"), &bytes)
+}
+
+fn scene_hash(scene: &Scene) -> String {
+    format!("{:016x}", crate::fnv1a(scene.to_ron().as_bytes()))
 }
 
 /// Why a checkpoint could not be read.
@@ -135,6 +154,19 @@ pub enum ResumeError {
     /// The stored scene no longer builds.
     #[error("the checkpoint's scene cannot be rebuilt: {0}")]
     Build(#[from] StepError),
+    /// The file is intact but not this folder's run, or not this code's.
+    #[error("{0}")]
+    Identity(String),
+}
+
+/// What [`load`] accepts.
+#[derive(Debug, Clone, Default)]
+pub struct ResumeCheck {
+    /// The run id of the folder (`DIR/.run`); the checkpoint must carry it.
+    pub run_id: Option<String>,
+    /// Go on with a checkpoint written by other code (results may then
+    /// differ from a run made in one piece).
+    pub allow_code_change: bool,
 }
 
 struct Reader<'a> {
@@ -161,12 +193,18 @@ impl Reader<'_> {
 }
 
 /// Reads `dir/checkpoint.bin` back into a simulation and its loop state.
-pub fn load(dir: &Path) -> Result<(Simulation, LoopState), ResumeError> {
-    let bytes = std::fs::read(dir.join("checkpoint.bin"))?;
-    let mut r = Reader {
-        bytes: &bytes,
-        at: 0,
-    };
+pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), ResumeError> {
+    let file = std::fs::read(dir.join("checkpoint.bin"))?;
+    if file.len() < 24 {
+        return Err(ResumeError::Format("truncated".into()));
+    }
+    let (bytes, sum) = file.split_at(file.len() - 8);
+    if crate::fnv1a(bytes) != u64::from_le_bytes(sum.try_into().expect("8 bytes")) {
+        return Err(ResumeError::Format(
+            "damaged: its checksum does not match its contents".into(),
+        ));
+    }
+    let mut r = Reader { bytes, at: 0 };
     if r.take(8)? != MAGIC {
         return Err(ResumeError::Format(
             "wrong magic: not a checkpoint of this version of sph (a run written by an older version cannot be resumed; start it again)".into(),
@@ -175,6 +213,36 @@ pub fn load(dir: &Path) -> Result<(Simulation, LoopState), ResumeError> {
     let len = u64::from_le_bytes(r.take(8)?.try_into().expect("8 bytes")) as usize;
     let text = std::str::from_utf8(r.take(len)?).map_err(|e| ResumeError::Format(e.to_string()))?;
     let h: Header = ron::from_str(text).map_err(|e| ResumeError::Format(e.to_string()))?;
+    if h.scene_hash != scene_hash(&h.scene) {
+        return Err(ResumeError::Format(
+            "damaged: its scene does not match the scene hash it carries".into(),
+        ));
+    }
+    if h.source_hash != crate::SOURCE_HASH && !check.allow_code_change {
+        return Err(ResumeError::Identity(format!(
+            "written by other code (source hash {}, this program {}): results would differ from a run made in one piece; pass --allow-code-change to go on anyway",
+            h.source_hash,
+            crate::SOURCE_HASH
+        )));
+    }
+    if let Some(id) = &check.run_id
+        && *id != h.run.run_id
+    {
+        return Err(ResumeError::Identity(format!(
+            "belongs to another run (run id {}) than the one that last started in this folder ({id})",
+            if h.run.run_id.is_empty() {
+                "none"
+            } else {
+                &h.run.run_id
+            }
+        )));
+    }
+    if check.run_id.is_none() {
+        return Err(ResumeError::Identity(
+            "the folder has no run id (.run): it was not written by a run that can be resumed"
+                .into(),
+        ));
+    }
     h.scene
         .validate("<checkpoint>")
         .map_err(|e| ResumeError::Format(e.to_string()))?;
@@ -207,7 +275,7 @@ pub fn load(dir: &Path) -> Result<(Simulation, LoopState), ResumeError> {
     for _ in 0..n {
         ids.push(u32::from_le_bytes(r.take(4)?.try_into().expect("4 bytes")));
     }
-    if r.at != bytes.len() {
+    if r.at != r.bytes.len() {
         return Err(ResumeError::Format("trailing bytes".into()));
     }
     let p = &mut sim.particles;

@@ -9,6 +9,7 @@
 pub mod cases;
 pub mod checkpoint;
 pub mod fit;
+pub mod outdir;
 pub mod output;
 pub mod overrides;
 pub mod probes;
@@ -34,6 +35,27 @@ pub const EXIT_BAD_INPUT: i32 = 2;
 pub const EXIT_SIMULATION: i32 = 3;
 /// Exit code of an I/O failure.
 pub const EXIT_IO: i32 = 1;
+/// Exit code of a run stopped by SIGINT or SIGTERM (after writing its
+/// outputs so far, with status `interrupted`, and a checkpoint).
+pub const EXIT_INTERRUPTED: i32 = 130;
+/// The most worker threads `--threads` accepts, per core.
+pub const MAX_THREADS_PER_CORE: usize = 4;
+
+static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Asks every run in this process to stop cleanly at the end of its
+/// current step (the `sph` binary calls it on SIGINT and SIGTERM).
+pub fn request_stop() {
+    STOP.store(true, std::sync::atomic::Ordering::SeqCst);
+}
+
+/// Whether [`request_stop`] was called.
+pub fn stop_requested() -> bool {
+    STOP.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// The largest scene file read (bytes).
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
 
 /// Reads a scene given on the command line: a file path, or the name of a
 /// built-in case; `None` is the default case. Returns the text and the name
@@ -45,12 +67,33 @@ pub fn read_scene_source(arg: Option<&str>) -> Result<(String, String), SceneErr
     };
     let path = std::path::Path::new(arg);
     if path.exists() {
-        return std::fs::read_to_string(path)
-            .map(|t| (t, arg.to_string()))
-            .map_err(|e| SceneError::Io {
-                file: arg.to_string(),
-                message: e.to_string(),
-            });
+        let err = |message: String| SceneError::Io {
+            file: arg.to_string(),
+            message,
+        };
+        let meta = std::fs::metadata(path).map_err(|e| err(e.to_string()))?;
+        if !meta.is_file() {
+            return Err(err(
+                "not a regular file (a scene is read from a file)".into()
+            ));
+        }
+        if meta.len() > MAX_SCENE_BYTES {
+            return Err(err(format!(
+                "{} bytes is more than the {MAX_SCENE_BYTES} a scene file may hold",
+                meta.len()
+            )));
+        }
+        use std::io::Read;
+        let mut text = String::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_SCENE_BYTES + 1).read_to_string(&mut text))
+            .map_err(|e| err(e.to_string()))?;
+        if text.len() as u64 > MAX_SCENE_BYTES {
+            return Err(err(format!(
+                "more than the {MAX_SCENE_BYTES} bytes a scene file may hold"
+            )));
+        }
+        return Ok((text, arg.to_string()));
     }
     if let Some(text) = cases::get(arg) {
         return Ok((text.to_string(), format!("<built-in {arg}>")));
@@ -63,4 +106,15 @@ pub fn read_scene_source(arg: Option<&str>) -> Result<(String, String), SceneErr
             names.join(", ")
         ),
     })
+}
+
+/// FNV-1a (64-bit) of `bytes`: the checksum of checkpoints and the hash
+/// behind run ids and scene identities.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    h
 }

@@ -3,8 +3,8 @@
 use clap::{Parser, Subcommand};
 use sph_neighbors::Strategy;
 use sph_run::{
-    EXIT_BAD_INPUT, EXIT_IO, EXIT_SIMULATION, RunError, RunOptions, Scene, Simulation, cases,
-    read_scene_source,
+    EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_IO, EXIT_SIMULATION, MAX_THREADS_PER_CORE, RunError,
+    RunOptions, Scene, Simulation, cases, read_scene_source,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -59,6 +59,9 @@ enum Command {
         /// Continue the run whose checkpoint.bin is in DIR (outputs go there).
         #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "particles", "neighbors", "set", "out"])]
         resume: Option<PathBuf>,
+        /// With --resume: go on with a checkpoint written by other code.
+        #[arg(long, requires = "resume")]
+        allow_code_change: bool,
     },
     /// Validate a scene and print what the run will be.
     Check {
@@ -131,6 +134,7 @@ fn main() -> ExitCode {
             checkpoint_every,
             stop_at,
             resume,
+            allow_code_change,
         } => {
             for (flag, v) in [
                 ("--checkpoint-every", checkpoint_every),
@@ -154,6 +158,16 @@ fn main() -> ExitCode {
                     }
                 }
             };
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            if let Some(t) = threads
+                && (t == 0 || t > MAX_THREADS_PER_CORE * cores)
+            {
+                eprintln!(
+                    "error: --threads {t}: must be between 1 and {} ({MAX_THREADS_PER_CORE} per core on this machine's {cores}); leave it out for one per core",
+                    MAX_THREADS_PER_CORE * cores
+                );
+                return ExitCode::from(EXIT_BAD_INPUT as u8);
+            }
             if let Some(t) = threads
                 && let Err(e) = rayon::ThreadPoolBuilder::new()
                     .num_threads(t)
@@ -172,19 +186,39 @@ fn main() -> ExitCode {
                 progress: !quiet,
                 checkpoint_every,
                 stop_at,
+                allow_code_change,
             };
+            // SIGINT and SIGTERM stop the run at the end of its step, with
+            // its outputs so far and a checkpoint.
+            if let Err(e) = ctrlc::set_handler(sph_run::request_stop) {
+                tracing::warn!("cannot catch SIGINT/SIGTERM: {e}");
+            }
             let result = match &s {
                 Some(s) => sph_run::run(s, &opts),
                 None => sph_run::resume(&opts),
             };
             match result {
+                Ok(summary) if sph_run::stop_requested() => {
+                    println!("{}", report(&summary, &out));
+                    eprintln!(
+                        "interrupted at t = {:.6e} s: outputs so far and a checkpoint are in {}; go on with `sph run --resume {}`",
+                        summary.end_time,
+                        out.display(),
+                        out.display()
+                    );
+                    ExitCode::from(EXIT_INTERRUPTED as u8)
+                }
                 Ok(summary) => {
                     println!("{}", report(&summary, &out));
                     ExitCode::SUCCESS
                 }
-                Err(e @ RunError::Resume { .. }) => {
+                Err(e @ (RunError::Resume { .. } | RunError::Scene(_))) => {
                     eprintln!("error: {e}");
                     ExitCode::from(EXIT_BAD_INPUT as u8)
+                }
+                Err(e @ RunError::Busy(_)) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(EXIT_IO as u8)
                 }
                 Err(e @ RunError::Io { .. }) => {
                     eprintln!("error: {e}");

@@ -1,6 +1,7 @@
 //! One run from a scene to its output folder.
 
 use crate::checkpoint::LoopState;
+use crate::outdir::OutDir;
 use crate::output::{self, VtkSeries, write_atomic};
 use crate::probes::{self, Bin, Probes, Sample};
 use crate::reference::Analytic;
@@ -35,6 +36,22 @@ pub enum RunError {
     /// good step were written.
     #[error("simulation failed: {0}")]
     Simulation(#[from] StepError),
+    /// The scene cannot start (its first evaluation fails); nothing was
+    /// written.
+    #[error("the scene cannot start: {0}")]
+    Scene(StepError),
+    /// Another run holds the output folder.
+    #[error("{0}")]
+    Busy(crate::outdir::ClaimError),
+}
+
+impl From<crate::outdir::ClaimError> for RunError {
+    fn from(e: crate::outdir::ClaimError) -> Self {
+        match e {
+            crate::outdir::ClaimError::Io { path, source } => RunError::Io { path, source },
+            busy => RunError::Busy(busy),
+        }
+    }
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
@@ -55,6 +72,8 @@ pub struct RunOptions {
     pub checkpoint_every: Option<f64>,
     /// Stop (with a checkpoint) at the first step that reaches this time.
     pub stop_at: Option<f64>,
+    /// Resume a checkpoint written by other code.
+    pub allow_code_change: bool,
 }
 
 /// Settling of the centre velocity.
@@ -400,9 +419,12 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
 }
 
 fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
-    output::prepare_dir(&opts.out).map_err(io(&opts.out))?;
-    let sim = Simulation::new(scene)?;
-    with_workers_awake(|| run_loop(sim, None, opts))
+    // Built before anything is written: a scene that cannot start leaves
+    // no folder behind.
+    let sim = Simulation::new(scene).map_err(RunError::Scene)?;
+    let dir = OutDir::claim(&opts.out)?;
+    let run_id = dir.start_fresh().map_err(io(&opts.out))?;
+    with_workers_awake(|| run_loop(sim, None, opts, run_id))
 }
 
 /// Runs `f` (on a worker of rayon's pool) while the pool's other workers
@@ -468,12 +490,29 @@ fn with_workers_awake<R>(f: impl FnOnce() -> R) -> R {
 /// outputs there; the result is bit-identical to an uninterrupted run.
 pub fn resume(opts: &RunOptions) -> Result<Summary, RunError> {
     let go = || {
-        output::prepare_dir(&opts.out).map_err(io(&opts.out))?;
-        let (sim, state) = crate::checkpoint::load(&opts.out).map_err(|e| RunError::Resume {
-            path: opts.out.join("checkpoint.bin"),
-            message: e.to_string(),
-        })?;
-        with_workers_awake(|| run_loop(sim, Some(state), opts))
+        let file = opts.out.join("checkpoint.bin");
+        if !file.is_file() {
+            return Err(RunError::Resume {
+                path: file,
+                message: "no checkpoint to resume".into(),
+            });
+        }
+        let dir = OutDir::claim(&opts.out)?;
+        let check = crate::checkpoint::ResumeCheck {
+            run_id: dir.run_id(),
+            allow_code_change: opts.allow_code_change,
+        };
+        let (sim, state) =
+            crate::checkpoint::load(&opts.out, &check).map_err(|e| RunError::Resume {
+                path: file.clone(),
+                message: e.to_string(),
+            })?;
+        // The earlier piece's other outputs go; its checkpoint, VTK series
+        // and run id are continued.
+        dir.clear(&["checkpoint.bin", "vtk", "particles.pvd", ".run"])
+            .map_err(io(&opts.out))?;
+        let run_id = state.run_id.clone();
+        with_workers_awake(|| run_loop(sim, Some(state), opts, run_id))
     };
     if rayon::current_thread_index().is_some() {
         go()
@@ -488,6 +527,7 @@ fn run_loop(
     mut sim: Simulation,
     resumed: Option<LoopState>,
     opts: &RunOptions,
+    run_id: String,
 ) -> Result<Summary, RunError> {
     let out = &opts.out;
     let scene = sim.scene.clone();
@@ -524,6 +564,7 @@ fn run_loop(
         } else {
             vec![WallSample::of(&sim)]
         },
+        run_id,
     });
     if !fresh
         && let Some(every) = opts.checkpoint_every
@@ -592,7 +633,8 @@ fn run_loop(
             st.next_vtk += scene.output.vtk_interval.unwrap_or(f64::INFINITY);
             sim.phases.probes += t.elapsed().as_secs_f64();
         }
-        let stop_here = opts.stop_at.is_some_and(|ts| sim.time >= ts - eps);
+        let stop_here =
+            opts.stop_at.is_some_and(|ts| sim.time >= ts - eps) || crate::stop_requested();
         if sim.time >= st.next_checkpoint - eps || (stop_here && !stopped_settled) {
             let t = Instant::now();
             st.next_checkpoint += opts.checkpoint_every.unwrap_or(f64::INFINITY);

@@ -401,7 +401,7 @@ pub struct Simulation {
 
 /// Fills the regions with a lattice; returns positions, masses, per-region
 /// spacings and the rows of the first region.
-fn lattice(scene: &Scene) -> (Vec<DVec2>, Vec<f64>, Vec<[f64; 2]>, usize) {
+pub(crate) fn lattice(scene: &Scene) -> (Vec<DVec2>, Vec<f64>, Vec<[f64; 2]>, usize) {
     let rho0 = scene.material.rho0;
     let area: f64 = scene
         .fluid
@@ -444,7 +444,7 @@ fn dvec(p: [f64; 2]) -> DVec2 {
 }
 
 /// Builds a shape (validated scenes only).
-fn shape(spec: &ShapeSpec) -> Shape {
+pub(crate) fn shape(spec: &ShapeSpec) -> Shape {
     match spec {
         ShapeSpec::Plane { point, normal } => {
             Shape::HalfPlane(HalfPlane::new(dvec(*point), dvec(*normal)))

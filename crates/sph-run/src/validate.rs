@@ -68,13 +68,88 @@ pub fn available_memory() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
+    let machine = kb * 1024;
+    // A cgroup (v2) limit on the process binds before the machine does.
+    let cgroup = std::fs::read_to_string("/proc/self/cgroup")
+        .ok()
+        .and_then(|c| {
+            let path = c.lines().find_map(|l| l.strip_prefix("0::"))?.to_string();
+            let base = format!("/sys/fs/cgroup{path}");
+            let max: u64 = std::fs::read_to_string(format!("{base}/memory.max"))
+                .ok()?
+                .trim()
+                .parse()
+                .ok()?;
+            let used: u64 = std::fs::read_to_string(format!("{base}/memory.current"))
+                .ok()
+                .and_then(|u| u.trim().parse().ok())
+                .unwrap_or(0);
+            Some(max.saturating_sub(used))
+        });
+    Some(cgroup.map_or(machine, |c| c.min(machine)))
+}
+
+/// The largest `probes.bins` a scene may ask for.
+pub const MAX_BINS: usize = 1_000_000;
+
+/// Each region's lattice `(nx, ny)` as `Simulation` fills it (every region
+/// gets at least one row and one column), in `u128` so that no count
+/// overflows before it is bounded.
+pub fn lattice_counts(s: &Scene) -> Vec<(u128, u128)> {
+    let area: f64 = s
+        .fluid
+        .iter()
+        .map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1]))
+        .sum();
+    let target = match s.resolution {
+        Resolution::Particles(n) => (area / n as f64).sqrt(),
+        Resolution::Spacing(dx) => dx,
+    };
+    let count = |len: f64| -> u128 {
+        let c = (len / target).round();
+        if c.is_finite() && c < 1e30 {
+            (c as u128).max(1)
+        } else {
+            u128::MAX / 4
+        }
+    };
+    s.fluid
+        .iter()
+        .map(|r| (count(r.max[0] - r.min[0]), count(r.max[1] - r.min[1])))
+        .collect()
+}
+
+/// The scene name must be a plain file name: it names the default output
+/// folder `out/<name>/`.
+fn file_name(field: &str, name: &str) -> Check {
+    let bad = name.is_empty()
+        || name == "."
+        || name == ".."
+        || name.len() > 200
+        || name
+            .chars()
+            .any(|c| c == '/' || c == '\\' || c.is_control());
+    if bad {
+        return fail(
+            field,
+            format!(
+                "must be a plain file name (no `/`, `\\`, `..` or control characters, at most 200 bytes), got {name:?}"
+            ),
+        );
+    }
+    Ok(())
 }
 
 /// Validates a whole scene.
 pub fn validate(s: &Scene) -> Check {
+    file_name("name", &s.name)?;
     let d = &s.domain;
     rect("domain", d.min, d.max)?;
+    for axis in 0..2 {
+        if !(d.max[axis] - d.min[axis]).is_finite() {
+            return fail("domain", "its extent overflows to infinity");
+        }
+    }
     if s.fluid.is_empty() {
         return fail("fluid", "needs at least one region of fluid");
     }
@@ -113,6 +188,33 @@ pub fn validate(s: &Scene) -> Check {
                 check_count("resolution", MAX_PARTICLES + 1)?;
             }
             check_count("resolution", n.round() as usize)?;
+        }
+    }
+    // The lattice as it will be built: every region gets at least a row
+    // and a column, so tiny or many regions can hold more than asked.
+    let total = lattice_counts(s)
+        .iter()
+        .map(|(a, b)| a.saturating_mul(*b))
+        .fold(0u128, u128::saturating_add);
+    if total > MAX_PARTICLES as u128 {
+        return fail(
+            "fluid",
+            format!(
+                "the regions' lattices hold {total} particles, more than the {MAX_PARTICLES} a run accepts (each region gets at least one row and one column)"
+            ),
+        );
+    }
+    check_count("fluid", total as usize)?;
+    for (j, b) in s.fluid.iter().enumerate() {
+        for (i, a) in s.fluid[..j].iter().enumerate() {
+            let w = a.max[0].min(b.max[0]) - a.min[0].max(b.min[0]);
+            let h = a.max[1].min(b.max[1]) - a.min[1].max(b.min[1]);
+            if w > tol && h > tol {
+                return fail(
+                    format!("fluid[{j}]"),
+                    format!("overlaps fluid[{i}]: the liquid there would be counted twice"),
+                );
+            }
         }
     }
     let m = &s.material;
@@ -230,6 +332,14 @@ pub fn validate(s: &Scene) -> Check {
     if p.bins == Some(0) {
         return fail("probes.bins", "must be at least 1");
     }
+    if let Some(b) = p.bins
+        && b > MAX_BINS
+    {
+        return fail(
+            "probes.bins",
+            format!("{b} bins is more than the {MAX_BINS} a profile accepts"),
+        );
+    }
     fraction("probes.slab", p.slab)?;
     fraction("probes.centre_band", p.centre_band)?;
     if let Some(dt) = p.sample_interval {
@@ -265,6 +375,7 @@ pub fn validate(s: &Scene) -> Check {
     }
     // The reference must fit the scene's own walls and force.
     crate::reference::Analytic::of(s, 1.0)?;
+    geometry(s)?;
     Ok(())
 }
 
@@ -367,4 +478,80 @@ fn wall(f: &str, w: &WallSpec) -> Check {
         non_negative(&format!("{f}.contact_radius"), r)?;
     }
     point(&format!("{f}.velocity"), w.velocity)
+}
+
+/// Walls that bound no part of the domain, and liquid that starts behind a
+/// wall, are refused.
+fn geometry(s: &Scene) -> Check {
+    use sph_boundary::Surface;
+    let d = &s.domain;
+    let corners = [
+        [d.min[0], d.min[1]],
+        [d.max[0], d.min[1]],
+        [d.min[0], d.max[1]],
+        [d.max[0], d.max[1]],
+    ];
+    let shapes: Vec<_> = s
+        .walls
+        .iter()
+        .map(|w| crate::sim::shape(&w.shape))
+        .collect();
+    for (k, (w, shape)) in s.walls.iter().zip(&shapes).enumerate() {
+        let field = format!("walls[{k}].shape");
+        let outside = match &w.shape {
+            ShapeSpec::Plane { .. } => corners
+                .iter()
+                .all(|c| shape.project(glam::DVec2::new(c[0], c[1])).distance > 0.0),
+            ShapeSpec::Circle { center, radius, .. } => {
+                center[0] + radius < d.min[0]
+                    || center[0] - radius > d.max[0]
+                    || center[1] + radius < d.min[1]
+                    || center[1] - radius > d.max[1]
+            }
+            ShapeSpec::Box { min, max } => {
+                max[0] < d.min[0] || min[0] > d.max[0] || max[1] < d.min[1] || min[1] > d.max[1]
+            }
+            ShapeSpec::Polygon { vertices, .. } | ShapeSpec::Polyline { vertices } => {
+                let lo = |a: usize| vertices.iter().map(|v| v[a]).fold(f64::INFINITY, f64::min);
+                let hi = |a: usize| {
+                    vertices
+                        .iter()
+                        .map(|v| v[a])
+                        .fold(f64::NEG_INFINITY, f64::max)
+                };
+                hi(0) < d.min[0] || lo(0) > d.max[0] || hi(1) < d.min[1] || lo(1) > d.max[1]
+            }
+        };
+        if outside {
+            return fail(
+                field,
+                "lies outside the domain: it bounds no part of it (move it, or remove it)",
+            );
+        }
+    }
+    if shapes.is_empty() {
+        return Ok(());
+    }
+    let (x, _, _, _) = crate::sim::lattice(s);
+    let counts = lattice_counts(s);
+    let mut region = 0;
+    let mut end = (counts[0].0 * counts[0].1) as usize;
+    for (i, p) in x.iter().enumerate() {
+        while i >= end && region + 1 < counts.len() {
+            region += 1;
+            end += (counts[region].0 * counts[region].1) as usize;
+        }
+        for (k, shape) in shapes.iter().enumerate() {
+            if shape.project(*p).distance < 0.0 {
+                return fail(
+                    format!("fluid[{region}]"),
+                    format!(
+                        "starts with liquid behind walls[{k}] (the lattice site ({:.6e}, {:.6e}) is on the wall's far side): move the region or the wall",
+                        p.x, p.y
+                    ),
+                );
+            }
+        }
+    }
+    Ok(())
 }

@@ -206,6 +206,67 @@ fn bad_scenes_are_refused_with_their_field_named() {
             "field `walls`: reference `couette`: a plane channel needs exactly one upper",
         ),
         (
+            "scene name that is a path",
+            Box::new(|s| s.replace("name: \"mini\"", "name: \"../../escape\"")),
+            "field `name`: must be a plain file name",
+        ),
+        (
+            "overlapping fluid regions",
+            Box::new(|s| {
+                s.replace(
+                    "fluid: [Region(min: (0.0, 0.0), max: (0.02, 0.01))]",
+                    "fluid: [Region(min: (0.0, 0.0), max: (0.02, 0.01)), Region(min: (0.01, 0.0), max: (0.015, 0.005))]",
+                )
+            }),
+            "field `fluid[1]`: overlaps fluid[0]",
+        ),
+        (
+            "fluid behind a wall",
+            Box::new(|s| s.replace("point: (0.0, 0.0), normal", "point: (0.0, 0.002), normal")),
+            "field `fluid[0]`: starts with liquid behind walls[0]",
+        ),
+        (
+            "wall outside the domain",
+            Box::new(|s| {
+                s.replace(
+                    "    ],\n    material",
+                    "        WallSpec(shape: circle(center: (0.5, 0.5), radius: 0.01, fluid_inside: false)),\n    ],\n    material",
+                )
+            }),
+            "field `walls[2].shape`: lies outside the domain",
+        ),
+        (
+            "a tiny region's lattice far larger than asked",
+            Box::new(|s| {
+                s.replace(
+                    "fluid: [Region(min: (0.0, 0.0), max: (0.02, 0.01))]",
+                    "fluid: [Region(min: (0.0, 0.0), max: (1e-18, 0.01))]",
+                )
+                .replace("particles(200)", "particles(1)")
+            }),
+            "field `fluid`: the regions' lattices hold 100000000 particles",
+        ),
+        (
+            "too many profile bins",
+            Box::new(|s| {
+                s.replace(
+                    "h_over_dx: 1.3,",
+                    "h_over_dx: 1.3,\n    probes: ProbeSpec(bins: Some(4000000000)),",
+                )
+            }),
+            "field `probes.bins`: 4000000000 bins is more than",
+        ),
+        (
+            "a sound speed whose pressure overflows",
+            Box::new(|s| {
+                s.replace(
+                    "background_pressure: 1000.0",
+                    "background_pressure: 1000.0, sound_speed: 1e200",
+                )
+            }),
+            "the scene cannot start",
+        ),
+        (
             "hydrostatic reference without a floor",
             Box::new(|s| {
                 s.replace(

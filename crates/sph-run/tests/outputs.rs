@@ -1,0 +1,264 @@
+//! The `sph` binary's promises about its output folder: one run's files
+//! only, one run at a time, checkpoints that resume only their own run,
+//! bounded inputs, and a clean stop on SIGINT.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn sph() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sph"))
+}
+
+fn temp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sph-outputs-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run(args: &[&str], out: &Path) -> Output {
+    sph()
+        .arg("run")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .args(["--quiet", "--threads", "1"])
+        .output()
+        .unwrap()
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+fn status(dir: &Path) -> String {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["status"].as_str().unwrap().to_string()
+}
+
+#[test]
+fn a_folder_holds_the_files_of_one_run_only() {
+    let d = temp("mix");
+    // A complete run, then a failed one (a watchdog bound no step can keep)
+    // into the same folder: nothing of the first survives beside the failure.
+    let o = run(&["tube", "--set", "time.end=0.005"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(d.join("particles.csv").exists() && d.join("profile.svg").exists());
+    let o = run(
+        &[
+            "tube",
+            "--set",
+            "time.end=0.05",
+            "--set",
+            "watchdog.max_density_deviation=1e-12",
+        ],
+        &d,
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(status(&d), "failed");
+    for stale in [
+        "particles.csv",
+        "profile.csv",
+        "profile.svg",
+        "pressure.csv",
+    ] {
+        assert!(
+            !d.join(stale).exists(),
+            "{stale} of the earlier run survived"
+        );
+    }
+    assert!(d.join("particles_at_failure.csv").exists());
+    // And a complete run after the failure leaves no failure dump.
+    let o = run(&["tube", "--set", "time.end=0.005"], &d);
+    assert!(o.status.success());
+    assert!(
+        !d.join("particles_at_failure.csv").exists(),
+        "{:?}",
+        files(&d)
+    );
+    assert_eq!(status(&d), "completed");
+    let _ = std::fs::remove_dir_all(d);
+}
+
+#[test]
+fn a_held_folder_is_refused_and_temporaries_are_cleared() {
+    let d = temp("lock");
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(d.join(".summary.json.tmp-999999"), b"torn").unwrap();
+    // Hold the lock as a running sph would.
+    let lock = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(d.join(".lock"))
+        .unwrap();
+    lock.try_lock().unwrap();
+    let o = run(&["tube", "--set", "time.end=0.005"], &d);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("another run is writing"));
+    assert!(!d.join("summary.json").exists());
+    drop(lock);
+    let o = run(&["tube", "--set", "time.end=0.005"], &d);
+    assert!(o.status.success());
+    assert!(
+        !d.join(".summary.json.tmp-999999").exists(),
+        "{:?}",
+        files(&d)
+    );
+    let _ = std::fs::remove_dir_all(d);
+}
+
+fn resume(dir: &Path, extra: &[&str]) -> Output {
+    sph()
+        .args(["run", "--quiet", "--threads", "1", "--resume"])
+        .arg(dir)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_checkpoint_resumes_only_its_own_intact_run() {
+    let d = temp("ckpt");
+    let stop = ["tube", "--set", "time.end=0.01", "--stop-at", "0.004"];
+    let o = run(&stop, &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(status(&d), "interrupted");
+    let good = std::fs::read(d.join("checkpoint.bin")).unwrap();
+    // One flipped bit anywhere: refused as damaged.
+    for at in [9, good.len() / 2, good.len() - 1] {
+        let mut bad = good.clone();
+        bad[at] ^= 0x10;
+        std::fs::write(d.join("checkpoint.bin"), &bad).unwrap();
+        let o = resume(&d, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "byte {at}: {err}");
+        assert!(err.contains("damaged"), "byte {at}: {err}");
+    }
+    // Another run's intact checkpoint, copied in: refused.
+    let other = temp("ckpt-other");
+    assert!(run(&stop, &other).status.success());
+    std::fs::copy(other.join("checkpoint.bin"), d.join("checkpoint.bin")).unwrap();
+    let o = resume(&d, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("belongs to another run"), "{err}");
+    // Its own checkpoint resumes.
+    std::fs::write(d.join("checkpoint.bin"), &good).unwrap();
+    let o = resume(&d, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(status(&d), "completed");
+    // A fresh run of another scene into the folder removes the old
+    // checkpoint, so a later resume cannot bring back the old scene.
+    assert!(run(&stop, &other).status.success());
+    let fresh = [
+        "poiseuille",
+        "--set",
+        "time.end=0.01",
+        "--set",
+        "probes.error_times=[]",
+    ];
+    assert!(run(&fresh, &other).status.success());
+    assert!(!other.join("checkpoint.bin").exists());
+    let o = resume(&other, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(status(&other), "completed");
+    // Resuming a folder that does not exist creates nothing.
+    let missing = temp("ckpt-missing");
+    let o = resume(&missing, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!missing.exists());
+    let _ = std::fs::remove_dir_all(d);
+    let _ = std::fs::remove_dir_all(other);
+}
+
+#[test]
+fn thread_counts_are_bounded() {
+    let d = temp("threads");
+    for t in ["0", "100000"] {
+        let o = sph()
+            .args(["run", "tube", "--quiet", "--threads", t, "--out"])
+            .arg(&d)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "--threads {t}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--threads"));
+        assert!(!d.exists());
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_stops_cleanly_with_a_checkpoint_that_resumes() {
+    let d = temp("sigint");
+    // A run far longer than the test, interrupted once it has claimed its
+    // folder (the handler is installed before that): whenever the signal
+    // lands, the run stops at the end of that step.
+    let mut child = sph()
+        .arg("run")
+        .args([
+            "tube",
+            "--set",
+            "time.end=100",
+            "--quiet",
+            "--threads",
+            "1",
+            "--out",
+        ])
+        .arg(&d)
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !d.join(".run").exists() {
+        assert!(
+            t0.elapsed().as_secs() < 60,
+            "the run never claimed its folder"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    assert_eq!(status(&d), "interrupted");
+    for f in [
+        "checkpoint.bin",
+        "timeseries.csv",
+        "particles.csv",
+        "summary.json",
+    ] {
+        assert!(
+            d.join(f).exists(),
+            "{f} missing after SIGINT: {:?}",
+            files(&d)
+        );
+    }
+    assert!(
+        !files(&d).iter().any(|f| f.contains(".tmp-")),
+        "{:?}",
+        files(&d)
+    );
+    // The checkpoint goes on: a little further, then stop again.
+    let text = std::fs::read_to_string(d.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let t = v["end_time"].as_f64().unwrap();
+    let o = resume(&d, &["--stop-at", &format!("{}", t + 1e-3)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(d.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(v["end_time"].as_f64().unwrap() > t);
+    let _ = std::fs::remove_dir_all(d);
+}
