@@ -242,12 +242,6 @@ fn classify(r: Result<sph_run::Summary, RunError>, out: &Path) -> Outcome {
                 RunError::Simulation(StepError::Watchdog(d)) => {
                     (d.quantity.clone(), d.step, d.time)
                 }
-                RunError::Simulation(StepError::NonFinite {
-                    quantity,
-                    step,
-                    time,
-                    ..
-                }) => (format!("non-finite {quantity}"), *step, *time),
                 other => (other.to_string(), 0, f64::NAN),
             };
             Outcome {

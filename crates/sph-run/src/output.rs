@@ -16,14 +16,36 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
+    fault_point();
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
         f.write_all(bytes)?;
-        f.sync_all()?;
+        f.sync_all()
+    });
+    // A failed write (a full disk) leaves no partial temporary behind.
+    written
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .inspect_err(|_| {
+            let _ = std::fs::remove_file(&tmp);
+        })
+}
+
+/// Test hook: with `SPH_TEST_ABORT_AT_WRITE=k` in the environment the
+/// process aborts (as a `kill -9` would end it) at the `k`-th atomic write
+/// (from 0), so tests can stop a run at every write point in turn.
+fn fault_point() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static WRITES: AtomicUsize = AtomicUsize::new(0);
+    static AT: std::sync::OnceLock<Option<usize>> = std::sync::OnceLock::new();
+    let at = AT.get_or_init(|| {
+        std::env::var("SPH_TEST_ABORT_AT_WRITE")
+            .ok()
+            .and_then(|v| v.parse().ok())
+    });
+    if let Some(k) = at
+        && WRITES.fetch_add(1, Ordering::SeqCst) == *k
+    {
+        std::process::abort();
     }
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
 }
 
 /// Creates the output folder and proves it writable, before any work.

@@ -158,22 +158,8 @@ pub enum StepError {
     /// the periodic range).
     #[error("neighbour search failed: {0}")]
     Neighbors(#[from] NeighborError),
-    /// A value became NaN or infinite.
-    #[error("non-finite {quantity} at particle {particle} (step {step}, t = {time:.6e} s)")]
-    NonFinite {
-        /// Which field.
-        quantity: &'static str,
-        /// Particle index.
-        particle: usize,
-        /// Step number.
-        step: u64,
-        /// Simulated time.
-        time: f64,
-    },
-    /// The step went to zero or below.
-    #[error("time step collapsed to {0:e} s")]
-    TimeStep(f64),
-    /// A watchdog bound was broken.
+    /// A watchdog bound was broken, a value became NaN or infinite, or
+    /// the time step collapsed: the full diagnosis.
     #[error("{0}")]
     Watchdog(Box<Diagnosis>),
     /// The implicit viscous solve failed.
@@ -209,12 +195,17 @@ pub struct Diagnosis {
 impl std::fmt::Display for Diagnosis {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let l = &self.limits;
+        let what = if self.value.is_nan() {
+            self.quantity.clone()
+        } else {
+            format!(
+                "{} = {:.4e} broke the bound {:.4e}",
+                self.quantity, self.value, self.limit
+            )
+        };
         write!(
             f,
-            "watchdog: {} = {:.4e} broke the bound {:.4e} at particle {} ({:.6e}, {:.6e}), step {}, t = {:.6e} s\n  time-step limits then: acoustic {:.3e} s, viscous {:.3e} s, force {:.3e} s, contact {:.3e} s ({:?} binds)\n  {}",
-            self.quantity,
-            self.value,
-            self.limit,
+            "watchdog: {what} at particle {} ({:.6e}, {:.6e}), step {}, t = {:.6e} s\n  time-step limits then: acoustic {:.3e} s, viscous {:.3e} s, force {:.3e} s, contact {:.3e} s ({:?} binds)\n  {}",
             self.particle,
             self.position[0],
             self.position[1],
@@ -816,7 +807,17 @@ impl Simulation {
             dt = dt.min(t_max - self.time);
         }
         if !(dt > 0.0 && dt.is_finite()) {
-            return Err(StepError::TimeStep(dt));
+            let p = &self.particles;
+            let i = (0..p.len())
+                .max_by(|&a, &b| p.a[a].length().total_cmp(&p.a[b].length()))
+                .unwrap_or(0);
+            return Err(self.diagnosis(
+                i,
+                "time step (s)".into(),
+                dt,
+                0.0,
+                "the time step collapsed: the fastest or most accelerated particle (this one has the largest acceleration) outran the step rule; the body force or a contact may be too strong for this resolution",
+            ));
         }
         let half = 0.5 * dt;
         let t0 = Instant::now();
@@ -1658,31 +1659,55 @@ impl Simulation {
         self.eos.state(self.particles.rho[i]).0
     }
 
-    fn first_non_finite(&self) -> StepError {
+    /// The full diagnosis of a failure at particle `i` (storage index).
+    fn diagnosis(
+        &self,
+        i: usize,
+        quantity: String,
+        value: f64,
+        limit: f64,
+        advice: &str,
+    ) -> StepError {
         let p = &self.particles;
-        for i in 0..p.len() {
-            for (quantity, ok) in [
-                ("position", p.x[i].is_finite()),
-                ("velocity", p.v[i].is_finite()),
-                ("acceleration", p.a[i].is_finite()),
-                ("density", p.rho[i].is_finite()),
-            ] {
-                if !ok {
-                    return StepError::NonFinite {
-                        quantity,
-                        particle: i,
-                        step: self.steps,
-                        time: self.time,
-                    };
-                }
-            }
-        }
-        StepError::NonFinite {
-            quantity: "sound speed",
-            particle: 0,
+        let i = i.min(p.len().saturating_sub(1));
+        StepError::Watchdog(Box::new(Diagnosis {
             step: self.steps,
             time: self.time,
-        }
+            particle: p.id.get(i).copied().unwrap_or(0),
+            position: p.x.get(i).map_or([f64::NAN; 2], |x| [x.x, x.y]),
+            quantity,
+            value,
+            limit,
+            limits: self.limits,
+            binding: self.limits.binding(),
+            advice: advice.into(),
+        }))
+    }
+
+    /// The first non-finite value, particle by particle, with its diagnosis.
+    fn first_non_finite(&self) -> StepError {
+        let p = &self.particles;
+        let found = (0..p.len())
+            .find_map(|i| {
+                [
+                    ("position", p.x[i].is_finite()),
+                    ("velocity", p.v[i].is_finite()),
+                    ("acceleration", p.a[i].is_finite()),
+                    ("density", p.rho[i].is_finite()),
+                    ("sound speed", p.c[i].is_finite()),
+                ]
+                .into_iter()
+                .find(|(_, ok)| !ok)
+                .map(|(q, _)| (i, q))
+            })
+            .unwrap_or((0, "sound speed"));
+        self.diagnosis(
+            found.0,
+            format!("non-finite {}", found.1),
+            f64::NAN,
+            f64::MAX,
+            "a value overflowed: the material's numbers (sound speed, density, Tait exponent) may be out of range for f64, or the step is unstable (shorten timestep.cfl)",
+        )
     }
 
     /// Bytes held by the particle arrays, the neighbour list and the step's
