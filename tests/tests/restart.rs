@@ -99,7 +99,7 @@ fn resumed_tube_is_bit_identical(integrator: &str) {
     bytes.truncate(bytes.len() - 5);
     std::fs::write(&path, bytes).unwrap();
     let e = sph_run::resume(&opts(&piece)).unwrap_err();
-    assert!(e.to_string().contains("truncated"), "{e}");
+    assert!(e.to_string().contains("damaged"), "{e}");
     let _ = std::fs::remove_dir_all(whole);
     let _ = std::fs::remove_dir_all(piece);
 }

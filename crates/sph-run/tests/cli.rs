@@ -267,6 +267,21 @@ fn bad_scenes_are_refused_with_their_field_named() {
             "the scene cannot start",
         ),
         (
+            "zero-width channel between the walls",
+            Box::new(|s| s.replace("point: (0.0, 0.01), normal", "point: (0.0, 0.0), normal")),
+            "starts with liquid behind walls[",
+        ),
+        (
+            "a domain whose width overflows",
+            Box::new(|s| {
+                s.replace(
+                    "domain: DomainSpec(min: (0.0, 0.0), max: (0.02, 0.01)",
+                    "domain: DomainSpec(min: (-1e308, 0.0), max: (1e308, 0.01)",
+                )
+            }),
+            "field `domain`: its extent overflows to infinity",
+        ),
+        (
             "hydrostatic reference without a floor",
             Box::new(|s| {
                 s.replace(
@@ -440,4 +455,49 @@ fn cases_and_check_describe_the_run() {
         text.contains("particles    3003") || text.contains("particles    30"),
         "{text}"
     );
+}
+
+#[test]
+fn scenes_are_read_from_regular_files_only() {
+    for special in ["/dev/zero", "/dev/null"] {
+        if !Path::new(special).exists() {
+            continue;
+        }
+        let o = sph().args(["check", special]).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{special}: {err}");
+        assert!(err.contains("not a regular file"), "{special}: {err}");
+    }
+}
+
+#[test]
+fn a_failure_names_the_particle_its_position_and_the_limits() {
+    let dir = temp("diagnosis");
+    // A Tait exponent whose pressure overflows at the first compression,
+    // and a body force no step can follow.
+    for (what, set) in [
+        ("overflow", "material.gamma=1e300"),
+        ("collapsed step", "body_force=(1e300, 0.0)"),
+    ] {
+        let out = dir.join(what.replace(' ', "-"));
+        let o = sph()
+            .args(["run", "tube", "--quiet", "--set", "time.end=0.01", "--set", set, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(matches!(o.status.code(), Some(2 | 3)), "{what}: {err}");
+        assert!(!err.contains("panicked"), "{what}: {err}");
+        if o.status.code() == Some(3) {
+            assert!(
+                err.contains("at particle") && err.contains("time-step limits then"),
+                "{what}: {err}"
+            );
+            let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+            assert!(summary.contains("\"diagnosis\": {"), "{what}");
+        } else {
+            assert!(!out.exists(), "{what}: a refused scene wrote its folder");
+        }
+    }
+    let _ = std::fs::remove_dir_all(dir);
 }
