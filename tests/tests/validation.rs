@@ -115,22 +115,12 @@ fn mirror_and_dummy_walls_converge_for_every_kernel_and_h() {
     //   quintic 1.0 0.452% → 0.108% / 0.524% → 0.144%
     //   quintic 1.2 0.601% → 0.141% / 0.603% → 0.136%
     //   quintic 1.5 0.888% → 0.207% / 0.720% → 0.117%
-    // Observed orders 1.66–2.5. Before the laminar term was normalised on
-    // the lattice, Wendland at 1.5 stalled at about 1.3% from ~300 to
-    // ~2,000 particles: its regulariser and lattice sum left a bias that
-    // does not shrink at fixed h/dx.
-    let configs = [
-        ("cubic_spline", 1.3),
-        ("cubic_spline", 1.0),
-        ("cubic_spline", 1.7),
-        ("wendland_c2", 1.5),
-        ("wendland_c2", 1.8),
-        ("wendland_c2", 2.2),
-        ("quintic_spline", 1.0),
-        ("quintic_spline", 1.2),
-        ("quintic_spline", 1.5),
-    ];
-    for (kernel, ratio) in configs {
+    // Observed orders 1.66–2.5 here (1.62–2.34 over 300/1,200/3,000 in
+    // docs/validation.md). A bias of the operator that does not shrink at
+    // fixed h/dx (a regulariser, an uncorrected lattice sum) stalls the
+    // error and fails the order. The kernels and h/dx are those of the
+    // validation tables (`cargo xtask validation`).
+    for (kernel, ratio) in xtask::validation::KERNELS {
         for wall in ["mirror", "dummy"] {
             let mut errors = Vec::new();
             let mut dx = Vec::new();

@@ -481,7 +481,16 @@ fn a_failure_names_the_particle_its_position_and_the_limits() {
     ] {
         let out = dir.join(what.replace(' ', "-"));
         let o = sph()
-            .args(["run", "tube", "--quiet", "--set", "time.end=0.01", "--set", set, "--out"])
+            .args([
+                "run",
+                "tube",
+                "--quiet",
+                "--set",
+                "time.end=0.01",
+                "--set",
+                set,
+                "--out",
+            ])
             .arg(&out)
             .output()
             .unwrap();
