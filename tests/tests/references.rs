@@ -222,3 +222,38 @@ fn wall_loads_balance_the_body_force_in_a_steady_channel() {
         let _ = std::fs::remove_dir_all(out);
     }
 }
+
+#[test]
+fn wall_torques_and_force_coefficients_follow_their_definitions() {
+    // The same run with the upper wall's torque taken about two points:
+    // τ(c1) − τ(c2) = (c2 − c1) × F for the same force F.
+    let base = [
+        "resolution.particles=300",
+        "time.end=0.2",
+        "probes.error_times=[]",
+        "probes.reference_speed=1.25e-5",
+        "probes.reference_length=1e-3",
+    ];
+    let mut with_centre = base.to_vec();
+    with_centre.push("walls.1.torque_centre=(0.0005, 0.002)");
+    let (a, out_a) = run(&case("poiseuille", &base), "torque-a");
+    let (b, out_b) = run(&case("poiseuille", &with_centre), "torque-b");
+    let (la, lb) = (&a.wall_loads[1].last, &b.wall_loads[1].last);
+    assert_eq!(la.force, lb.force);
+    let (dx, dy) = (0.0005, 0.002);
+    let expect = la.torque - (dx * lb.force[1] - dy * lb.force[0]);
+    assert!(
+        (lb.torque - expect).abs() <= 1e-9 * (dy * la.force[0].abs()),
+        "{} vs {expect}",
+        lb.torque
+    );
+    // The coefficients are the mean load over ½ ρ0 U² L.
+    let q = 0.5 * 1000.0 * 1.25e-5 * 1.25e-5 * 1e-3;
+    for w in &a.wall_loads {
+        let m = &w.mean_last_tenth;
+        assert_eq!(w.drag_coefficient, Some(m.force[0] / q));
+        assert_eq!(w.lift_coefficient, Some(m.force[1] / q));
+    }
+    let _ = std::fs::remove_dir_all(out_a);
+    let _ = std::fs::remove_dir_all(out_b);
+}
