@@ -56,6 +56,7 @@ fn main() {
         })
         .collect();
     named.sort();
+    // FNV-1a, as `sph_run::fnv1a` (a build script cannot use its crate).
     let mut h: u64 = 0xcbf29ce484222325;
     let mut eat = |bytes: &[u8]| {
         for b in bytes {

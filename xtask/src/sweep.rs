@@ -121,12 +121,7 @@ pub struct RunSpec {
 }
 
 fn fnv1a(text: &str) -> String {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for b in text.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    format!("{h:016x}")
+    format!("{:016x}", sph_run::fnv1a(text.as_bytes()))
 }
 
 /// The reference viscosity `ν_ref` and `α` of the base scene at the finest

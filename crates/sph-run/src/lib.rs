@@ -109,12 +109,39 @@ pub fn read_scene_source(arg: Option<&str>) -> Result<(String, String), SceneErr
 }
 
 /// FNV-1a (64-bit) of `bytes`: the checksum of checkpoints and the hash
-/// behind run ids and scene identities.
+/// behind state digests, run ids and scene identities.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for b in bytes {
-        h ^= *b as u64;
-        h = h.wrapping_mul(0x100000001b3);
+    let mut h = Fnv1a::new();
+    h.write(bytes);
+    h.finish()
+}
+
+/// An FNV-1a (64-bit) hash fed piece by piece.
+#[derive(Debug, Clone, Copy)]
+pub struct Fnv1a(u64);
+
+impl Fnv1a {
+    /// The hash of nothing (the offset basis).
+    pub fn new() -> Self {
+        Self(0xcbf29ce484222325)
     }
-    h
+
+    /// Feeds `bytes`.
+    pub fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= *b as u64;
+            self.0 = self.0.wrapping_mul(0x100000001b3);
+        }
+    }
+
+    /// The hash so far.
+    pub fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self::new()
+    }
 }

@@ -1629,21 +1629,13 @@ impl Simulation {
     /// position, velocity and density, in storage order.
     pub fn state_digest(&self) -> String {
         let p = &self.particles;
-        let mut h: u64 = 0xcbf29ce484222325;
-        let mut eat = |x: f64| {
-            for b in x.to_bits().to_le_bytes() {
-                h ^= b as u64;
-                h = h.wrapping_mul(0x100000001b3);
-            }
-        };
+        let mut h = crate::Fnv1a::new();
         for i in 0..p.len() {
-            eat(p.x[i].x);
-            eat(p.x[i].y);
-            eat(p.v[i].x);
-            eat(p.v[i].y);
-            eat(p.rho[i]);
+            for x in [p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i]] {
+                h.write(&x.to_bits().to_le_bytes());
+            }
         }
-        format!("{h:016x}")
+        format!("{:016x}", h.finish())
     }
 
     /// The pressures `p(ρ_i)` of the particles' densities, by the equation
