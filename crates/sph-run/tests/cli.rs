@@ -408,10 +408,44 @@ fn a_run_writes_every_output_whole() {
             "{svg}"
         );
     }
-    // VTK: frames at 0, 0.0025 and 0.005 s, and the collection naming them.
+    // VTK: frames at 0, 0.0025 and 0.005 s, and the collection naming them,
+    // each frame read back; the last one holds the state of particles.csv.
     let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
     assert_eq!(pvd.matches("<DataSet").count(), 3, "{pvd}");
-    assert!(out.join("vtk/frame_00002.vtu").is_file());
+    let mut times = Vec::new();
+    for entry in pvd.split("<DataSet").skip(1) {
+        let t: f64 = attr(entry, "timestep").parse().unwrap();
+        let file = attr(entry, "file");
+        let arrays = read_vtu(&out.join(file));
+        let n = arrays["Points"].len() / 3;
+        assert!(n > 0, "{file}");
+        assert_eq!(arrays["velocity"].len(), 3 * n, "{file}");
+        for name in ["density", "pressure", "mass"] {
+            assert_eq!(arrays[name].len(), n, "{file}: {name}");
+        }
+        times.push((t, arrays));
+    }
+    assert!(times.windows(2).all(|w| w[0].0 < w[1].0));
+    assert!((times[2].0 - 0.005).abs() < 1e-12);
+    let last = &times[2].1;
+    let csv = std::fs::read_to_string(out.join("particles.csv")).unwrap();
+    for (i, line) in csv.lines().skip(1).enumerate() {
+        let c: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+        // id,x,y,vx,vy,rho,p,m against the frame's arrays, in storage
+        // order (the CSV's `{:e}` prints each value to round-trip).
+        let expect = [
+            (c[1], last["Points"][3 * i]),
+            (c[2], last["Points"][3 * i + 1]),
+            (c[3], last["velocity"][3 * i]),
+            (c[4], last["velocity"][3 * i + 1]),
+            (c[5], last["density"][i]),
+            (c[6], last["pressure"][i]),
+            (c[7], last["mass"][i]),
+        ];
+        for (k, (a, b)) in expect.into_iter().enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "particle {i}, column {k}");
+        }
+    }
     // No temporary files are left behind.
     for e in std::fs::read_dir(&out).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
@@ -509,4 +543,62 @@ fn a_failure_names_the_particle_its_position_and_the_limits() {
         }
     }
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The value of `name="..."` in an XML tag's text.
+fn attr<'a>(tag: &'a str, name: &str) -> &'a str {
+    let key = format!("{name}=\"");
+    let start = tag
+        .find(&key)
+        .unwrap_or_else(|| panic!("no {name} in {tag}"))
+        + key.len();
+    let len = tag[start..].find('"').unwrap();
+    &tag[start..start + len]
+}
+
+/// Reads a `.vtu` with raw appended data (UInt64 block headers, little
+/// endian) into its arrays by name, as `f64`, independently of the writer:
+/// the header's tags give each array's type and offset after the `_` that
+/// opens the appended block.
+fn read_vtu(path: &Path) -> std::collections::HashMap<String, Vec<f64>> {
+    let bytes = std::fs::read(path).unwrap();
+    let marker = b"<AppendedData encoding=\"raw\">";
+    let at = bytes
+        .windows(marker.len())
+        .position(|w| w == marker)
+        .expect("appended data");
+    let head = std::str::from_utf8(&bytes[..at]).unwrap();
+    assert!(
+        head.contains("byte_order=\"LittleEndian\"") && head.contains("header_type=\"UInt64\"")
+    );
+    let base = at + bytes[at..].iter().position(|&b| b == b'_').unwrap() + 1;
+    let mut out = std::collections::HashMap::new();
+    for tag in head.split("<DataArray").skip(1) {
+        let tag = &tag[..tag.find("/>").unwrap()];
+        let (name, ty) = (attr(tag, "Name"), attr(tag, "type"));
+        let offset: usize = attr(tag, "offset").parse().unwrap();
+        let start = base + offset;
+        let len = u64::from_le_bytes(bytes[start..start + 8].try_into().unwrap()) as usize;
+        let data = &bytes[start + 8..start + 8 + len];
+        let values: Vec<f64> = match ty {
+            "Float64" => data
+                .chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+                .collect(),
+            "Int64" => data
+                .chunks_exact(8)
+                .map(|c| i64::from_le_bytes(c.try_into().unwrap()) as f64)
+                .collect(),
+            "UInt8" => data.iter().map(|&b| b as f64).collect(),
+            other => panic!("unexpected type {other}"),
+        };
+        out.insert(name.to_string(), values);
+    }
+    let n = out["Points"].len() / 3;
+    assert_eq!(
+        out["connectivity"],
+        (0..n).map(|i| i as f64).collect::<Vec<_>>()
+    );
+    assert_eq!(out["types"], vec![1.0; n]);
+    out
 }
