@@ -394,24 +394,16 @@ pub struct Simulation {
 /// spacings and the rows of the first region.
 pub(crate) fn lattice(scene: &Scene) -> (Vec<DVec2>, Vec<f64>, Vec<[f64; 2]>, usize) {
     let rho0 = scene.material.rho0;
-    let area: f64 = scene
-        .fluid
-        .iter()
-        .map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1]))
-        .sum();
-    let target = match scene.resolution {
-        Resolution::Particles(n) => (area / n as f64).sqrt(),
-        Resolution::Spacing(dx) => dx,
-    };
     let mut x = Vec::new();
     let mut m = Vec::new();
     let mut spacing = Vec::new();
     let mut rows = 0;
-    for (k, r) in scene.fluid.iter().enumerate() {
+    // The counts validation bounded (one formula for both).
+    let counts = crate::validate::lattice_counts(scene);
+    for (k, (r, &(nx, ny))) in scene.fluid.iter().zip(&counts).enumerate() {
+        let (nx, ny) = (nx as usize, ny as usize);
         let w = r.max[0] - r.min[0];
         let hgt = r.max[1] - r.min[1];
-        let nx = ((w / target).round() as usize).max(1);
-        let ny = ((hgt / target).round() as usize).max(1);
         let (dx, dy) = (w / nx as f64, hgt / ny as f64);
         if k == 0 {
             rows = ny;
@@ -1742,7 +1734,7 @@ impl Simulation {
             })
             .collect();
         let contact = (0..self.walls.len())
-            .map(|w| self.contact_load(w, 0..p.len()))
+            .map(|w| self.contact_load(w, 0..p.len(), self.contact_dt))
             .collect();
         WallLoads { contact, pairs }
     }
@@ -1764,66 +1756,46 @@ impl Simulation {
         }
     }
 
-    /// Wall `w`'s penalty contact load from the particles `range` (none
-    /// under model 3), as the last contact pass applied it.
-    fn contact_load(&self, w: usize, range: std::ops::Range<usize>) -> WallLoad {
+    /// Wall `w`'s penalty contact load from the particles `indices`
+    /// (ascending; none under model 3), as the last contact pass applied it,
+    /// at a step `dt`.
+    fn contact_load(&self, w: usize, indices: impl Iterator<Item = usize>, dt: f64) -> WallLoad {
         let p = &self.particles;
         let wall = &self.walls[w];
         if self.active_model() == WallModel::Dummy {
             return WallLoad::default();
         }
-        self.load_of(w, |i| {
-            if !range.contains(&i) {
-                return None;
-            }
+        let centre = self.torque_centres[w] + wall.offset;
+        let (mut force, mut torque) = (DVec2::ZERO, 0.0);
+        for i in indices {
             let proj = wall.project(p.x[i]);
-            (proj.distance < wall.contact.radius).then(|| {
-                let f = wall.contact.force_stepped(
-                    &proj,
-                    p.v_eval[i] - wall.velocity,
-                    p.m[i],
-                    self.contact_dt,
-                );
-                (proj.point, -f)
-            })
-        })
+            if proj.distance < wall.contact.radius {
+                let f = -wall
+                    .contact
+                    .force_stepped(&proj, p.v_eval[i] - wall.velocity, p.m[i], dt);
+                force += f;
+                torque += (proj.point - centre).perp_dot(f);
+            }
+        }
+        WallLoad {
+            force: [force.x, force.y],
+            torque,
+        }
     }
 
     /// Adds the last contact pass's loads, times its step, to
     /// [`Self::contact_impulse`]: only the near-wall candidates, where the
     /// contact pass keeps them, can touch a wall.
     fn integrate_contact_impulse(&mut self) {
-        if self.contact_dt == 0.0 || self.active_model() == WallModel::Dummy {
+        let dt = self.contact_dt;
+        if dt == 0.0 || self.active_model() == WallModel::Dummy {
             return;
         }
-        let dt = self.contact_dt;
-        let n = self.particles.len();
         for w in 0..self.walls.len() {
             let l = if self.wall_near_slack.is_some() {
-                let p = &self.particles;
-                let wall = &self.walls[w];
-                let centre = self.torque_centres[w] + wall.offset;
-                let (mut force, mut torque) = (DVec2::ZERO, 0.0);
-                for &i in &self.wall_near {
-                    let i = i as usize;
-                    let proj = wall.project(p.x[i]);
-                    if proj.distance < wall.contact.radius {
-                        let f = -wall.contact.force_stepped(
-                            &proj,
-                            p.v_eval[i] - wall.velocity,
-                            p.m[i],
-                            dt,
-                        );
-                        force += f;
-                        torque += (proj.point - centre).perp_dot(f);
-                    }
-                }
-                WallLoad {
-                    force: [force.x, force.y],
-                    torque,
-                }
+                self.contact_load(w, self.wall_near.iter().map(|&i| i as usize), dt)
             } else {
-                self.contact_load(w, 0..n)
+                self.contact_load(w, 0..self.particles.len(), dt)
             };
             let acc = &mut self.contact_impulse[w];
             acc.force[0] += l.force[0] * dt;
