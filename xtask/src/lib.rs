@@ -3,6 +3,9 @@
 //! - [`sweep`]: the paper's study over particle counts, crossed with
 //!   neighbour strategies, wall models and viscosity models; resumable,
 //!   shardable, with a report.
+//! - [`calibrate`]: the cheapest particle count that reproduces a reference
+//!   run, with a scene parameter fitted per count (the paper's hand tuning
+//!   of the artificial viscosity, done by a minimiser).
 //! - [`bench`](mod@bench): throughput, phase times and memory of the step loop.
 //! - [`stress`]: deliberately hard runs and the stable region.
 //! - [`timestep`]: the transient error of each viscous scheme against the
@@ -12,6 +15,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod calibrate;
 pub mod plot;
 pub mod stress;
 pub mod sweep;

@@ -6,6 +6,9 @@
 //!                       [--out DIR] [--shard i/n] [--jobs J] [--strategy-steps N|full]
 //!     cargo xtask sweep collect --from DIR [--from DIR]... [same matrix flags] [--out DIR]
 //!     cargo xtask validation [--quick] [--out DIR]
+//!     cargo xtask calibrate [--scene S] [--reference N] [--particles N1,N2,…]
+//!                           [--match profile|peak|settling|all] [--param PATH[,PATH]]
+//!                           [--start V[,V]] [--tolerance T] [--set key=value]... [--out DIR]
 
 use clap::{Args, Parser, Subcommand};
 use sph_neighbors::Strategy;
@@ -48,6 +51,56 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out/validation")]
         out: PathBuf,
+    },
+    /// The cheapest particle count that reproduces a reference run: a scene
+    /// parameter (the artificial viscosity's α by default) fitted per count.
+    Calibrate {
+        /// Scene file or built-in case (default: the tube).
+        #[arg(long)]
+        scene: Option<String>,
+        /// Particle count of the reference run.
+        #[arg(long, default_value_t = 3000)]
+        reference: usize,
+        /// Particle counts to calibrate.
+        #[arg(long, value_delimiter = ',', default_value = "300,600,1000")]
+        particles: Vec<usize>,
+        /// What to match: the final velocity profile, the peak, the settling
+        /// time, or the sum of the three.
+        #[arg(long = "match", default_value = "profile")]
+        matching: xtask::calibrate::Match,
+        /// Scene paths of the parameters to fit (positive numbers), e.g.
+        /// `viscosity.alpha` or `viscosity.alpha,walls.*.friction`.
+        #[arg(
+            long = "param",
+            value_delimiter = ',',
+            default_value = "viscosity.alpha"
+        )]
+        params: Vec<String>,
+        /// Start values, one per parameter (default: the rule's α, or the
+        /// scene's values).
+        #[arg(long, value_delimiter = ',')]
+        start: Option<Vec<f64>>,
+        /// The mismatch accepted: the report names the cheapest count within it.
+        #[arg(long, default_value_t = 0.02)]
+        tolerance: f64,
+        /// Stop once the parameter is known to this relative width.
+        #[arg(long, default_value_t = 0.002)]
+        xtol: f64,
+        /// Stop once the mismatch is below this.
+        #[arg(long, default_value_t = 1e-3)]
+        ftol: f64,
+        /// Most runs per count.
+        #[arg(long, default_value_t = 20)]
+        max_runs: usize,
+        /// Override a scene value for every run.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Counts calibrated at once.
+        #[arg(long, default_value_t = 2)]
+        jobs: usize,
+        /// Output folder (default out/calibrate/<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// The transient error of the implicit viscous schemes against the time
     /// step, and their observed orders.
@@ -201,6 +254,69 @@ fn main() -> ExitCode {
             return match xtask::validation::run(&out, quick) {
                 Ok(()) => {
                     println!("report: {}", out.join("validation.md").display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(1)
+                }
+            };
+        }
+        Command::Calibrate {
+            scene,
+            reference,
+            particles,
+            matching,
+            params,
+            start,
+            tolerance,
+            xtol,
+            ftol,
+            max_runs,
+            set,
+            jobs,
+            out,
+        } => {
+            let source = match sph_run::read_scene_source(scene.as_deref()) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            for (flag, v) in [
+                ("--tolerance", tolerance),
+                ("--xtol", xtol),
+                ("--ftol", ftol),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    eprintln!("error: {flag} must be a number ≥ 0, got {v}");
+                    return ExitCode::from(2);
+                }
+            }
+            let name = sph_run::Scene::parse(&source.0, &source.1)
+                .map(|s| s.name)
+                .unwrap_or_else(|_| "scene".into());
+            let cfg = xtask::calibrate::CalibrateConfig {
+                scene: source,
+                overrides: set,
+                reference,
+                particles,
+                matching,
+                params,
+                start,
+                tolerance,
+                xtol,
+                ftol,
+                max_runs: max_runs.max(3),
+                out: out.unwrap_or_else(|| PathBuf::from("out").join("calibrate").join(&name)),
+                jobs,
+            };
+            return match xtask::calibrate::calibrate(&cfg)
+                .and_then(|c| xtask::calibrate::report(&cfg, &c))
+            {
+                Ok(()) => {
+                    println!("report: {}", cfg.out.join("report.md").display());
                     ExitCode::SUCCESS
                 }
                 Err(e) => {

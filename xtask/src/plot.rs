@@ -1,6 +1,9 @@
-//! Line charts for study reports (SVG).
+//! Line charts for study reports (SVG), labelled like a run's figures
+//! (`sph_run::plots`): engineering notation on linear axes, every tick
+//! labelled on log axes, the legend in the emptiest corner.
 
 use plotters::prelude::*;
+use sph_run::plots::{engineering, legend_corner, log_tick, tick};
 
 /// One named series of points.
 pub type Series = (String, Vec<(f64, f64)>);
@@ -54,15 +57,48 @@ pub fn chart(
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (x0, x1) = bounds(series, 0, log_x);
         let (y0, y1) = bounds(series, 1, log_y);
+        let (fx, sx) = if log_x {
+            (1.0, String::new())
+        } else {
+            engineering(x0, x1)
+        };
+        let (fy, sy) = if log_y {
+            (1.0, String::new())
+        } else {
+            engineering(y0, y1)
+        };
+        let (spx, spy) = ((x1 - x0) * fx, (y1 - y0) * fy);
+        let x_label = |v: &f64| {
+            if log_x {
+                log_tick(*v)
+            } else {
+                tick(v * fx, spx)
+            }
+        };
+        let y_label = |v: &f64| {
+            if log_y {
+                log_tick(*v)
+            } else {
+                tick(v * fy, spy)
+            }
+        };
+        let corner = legend_corner(
+            series.iter().flat_map(|s| s.1.iter().copied()),
+            (x0, x1),
+            (y0, y1),
+            (log_x, log_y),
+        );
         macro_rules! draw {
             ($chart:expr) => {{
                 let mut chart = $chart;
                 chart
                     .configure_mesh()
-                    .x_desc(x_desc)
-                    .y_desc(y_desc)
-                    .x_label_formatter(&|v| format!("{v:.3e}"))
-                    .y_label_formatter(&|v| format!("{v:.3e}"))
+                    .x_desc(format!("{x_desc}{sx}"))
+                    .y_desc(format!("{y_desc}{sy}"))
+                    .x_labels(12)
+                    .y_labels(12)
+                    .x_label_formatter(&x_label)
+                    .y_label_formatter(&y_label)
                     .draw()
                     .map_err(|e| e.to_string())?;
                 for (k, (name, pts)) in series.iter().enumerate() {
@@ -92,7 +128,7 @@ pub fn chart(
                     .configure_series_labels()
                     .background_style(WHITE.mix(0.85))
                     .border_style(BLACK)
-                    .position(SeriesLabelPosition::UpperRight)
+                    .position(corner.clone())
                     .draw()
                     .map_err(|e| e.to_string())?;
             }};

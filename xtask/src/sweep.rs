@@ -66,8 +66,8 @@ impl std::str::FromStr for ViscModel {
     }
 }
 
-/// Wall models a sweep can cross. Only the paper's penalty surfaces exist
-/// so far; the axis is here so studies keep their shape as models land.
+/// Wall models a sweep can cross: the paper's penalty surfaces, mirror
+/// ghosts and dummy particles (`sph_run::scene::WallModel`).
 pub use sph_run::scene::WallModel;
 
 /// What a sweep runs.
@@ -292,6 +292,8 @@ pub struct RunResult {
     pub alpha: f64,
     /// Kinematic viscosity of the run.
     pub nu: f64,
+    /// Smoothing length (m).
+    pub h: f64,
     /// Steps.
     pub steps: u64,
     /// Simulated end time.
@@ -338,6 +340,8 @@ pub struct RunResult {
     pub pressure: Vec<(f64, f64)>,
     /// The profile file's bytes (for the identity check).
     pub profile_bytes: Vec<u8>,
+    /// The run's folder.
+    pub dir: PathBuf,
 }
 
 fn f(v: &serde_json::Value, path: &[&str]) -> f64 {
@@ -390,6 +394,7 @@ pub fn read_result(dir: &Path, scene: &Scene) -> Option<RunResult> {
         particles: v["derived"]["particles"].as_u64()?,
         alpha,
         nu: f(&v, &["derived", "nu"]),
+        h: f(&v, &["derived", "h"]),
         steps,
         end_time: f(&v, &["end_time"]),
         stopped_settled: v["stopped_settled"].as_bool().unwrap_or(false),
@@ -414,6 +419,7 @@ pub fn read_result(dir: &Path, scene: &Scene) -> Option<RunResult> {
         profile,
         pressure,
         profile_bytes,
+        dir: dir.to_path_buf(),
     })
 }
 
@@ -665,14 +671,44 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
             "## Profiles with the paper's fixed α (figure 6)\n\n![](fig6_profiles.svg)\n\n![](fig6_pressure.svg)\n"
         );
         if let (Some(lo), Some(hi)) = (lo, hi) {
+            // How parabolic the profiles are: the least R² of a fitted parabola.
+            let r2 = fixed
+                .iter()
+                .filter_map(|(_, r)| sph_run::probes::fit_parabola(&r.profile).map(|f| f.1))
+                .fold(f64::INFINITY, f64::min);
+            let intact: Vec<String> = fixed
+                .iter()
+                .filter(|(_, r)| r.bin_count_spread == 0.0)
+                .map(|(_, r)| r.particles.to_string())
+                .collect();
             let _ = writeln!(
                 md,
-                "The profile is a parabola at every count, and its peak grows with the particle count, from {:.4e} m/s at {} particles to {:.4e} m/s at {} ({:+.1}%): the paper's observation. With a fixed α the artificial viscosity acts like `ν = α h c / C` (`C` measured on the lattice, about 16–19), which falls with `h` as the count grows, and the Poiseuille peak `F L²/(8ν)` rises accordingly (the `implied_nu` column gives the viscosity each peak implies). The bin-count spread is the standard deviation over the mean of the final profile's bin counts: 0 means the initial lattice is still intact (rows sliding as layers, a metastable, faster state; the 288-particle tube leaves it at about 0.42 s), a few percent a disordered liquid.\n",
+                "A parabola fitted to each final profile explains at least {:.2}% of its variance (R² ≥ {:.4}). The peak {} with the particle count, from {:.4e} m/s at {} particles to {:.4e} m/s at {} ({:+.1}%){}. With a fixed α the artificial viscosity acts like `ν = α h c / C` (`C` measured on the lattice, about 16–19), which falls with `h` as the count grows; the Poiseuille peak `F L²/(8ν)` would rise in proportion (the `implied_nu` column gives the viscosity each peak implies). The bin-count spread is the standard deviation over the mean of the final profile's bin counts: 0 means the initial lattice is still intact (rows sliding as layers, a metastable, faster state), a few percent a disordered liquid. {}\n",
+                100.0 * r2,
+                r2,
+                if hi.1 > lo.1 {
+                    "grows"
+                } else {
+                    "does not grow"
+                },
                 lo.1,
                 lo.0,
                 hi.1,
                 hi.0,
-                100.0 * (hi.1 / lo.1 - 1.0)
+                100.0 * (hi.1 / lo.1 - 1.0),
+                if hi.1 > lo.1 {
+                    ": the paper's observation"
+                } else {
+                    ""
+                },
+                if intact.is_empty() {
+                    "Every run ended disordered.".to_string()
+                } else {
+                    format!(
+                        "Runs that ended with the lattice intact: {} particles.",
+                        intact.join(", ")
+                    )
+                }
             );
         }
         let _ = writeln!(
@@ -695,6 +731,24 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
             );
         }
         md.push('\n');
+        // The particles at the end of each fixed-α run.
+        let mut pictures = Vec::new();
+        for (_, r) in &fixed {
+            let from = r.dir.join("particles.svg");
+            if let Ok(bytes) = std::fs::read(&from) {
+                let name = format!("particles_{}.svg", r.particles);
+                sph_run::output::write_atomic(&out.join(&name), &bytes)
+                    .map_err(|e| format!("{}: {e}", out.join(&name).display()))?;
+                pictures.push(format!("![{} particles]({name})", r.particles));
+            }
+        }
+        if !pictures.is_empty() {
+            let _ = writeln!(
+                md,
+                "The particles at the end of each fixed-α run, coloured by speed:\n\n{}\n",
+                pictures.join("\n\n")
+            );
+        }
         // Figure 4: settling and compute time.
         let series_of = |f: &dyn Fn(&RunResult) -> f64| -> Vec<(f64, f64)> {
             fixed

@@ -6,12 +6,14 @@
 //! [`probes`] and written by [`output`] — every file atomically.
 #![warn(missing_docs)]
 
+pub mod calibration;
 pub mod cases;
 pub mod checkpoint;
 pub mod fit;
 pub mod outdir;
 pub mod output;
 pub mod overrides;
+pub mod plots;
 pub mod probes;
 pub mod reference;
 pub mod run;

@@ -32,6 +32,11 @@ struct SceneArgs {
     /// Override any scene value by its path, e.g. `--set viscosity.alpha=0.05`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Apply the values fitted for this run's particle count by `cargo
+    /// xtask calibrate` (the folder holding its calibration.json); `--set`
+    /// still wins over them.
+    #[arg(long, value_name = "DIR")]
+    calibration: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -57,7 +62,7 @@ enum Command {
         #[arg(long, value_name = "SECONDS")]
         stop_at: Option<f64>,
         /// Continue the run whose checkpoint.bin is in DIR (outputs go there).
-        #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "particles", "neighbors", "set", "out"])]
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "particles", "neighbors", "set", "calibration", "out"])]
         resume: Option<PathBuf>,
         /// With --resume: go on with a checkpoint written by other code.
         #[arg(long, requires = "resume")]
@@ -80,6 +85,12 @@ fn load(args: &SceneArgs) -> Result<Scene, sph_run::SceneError> {
     }
     if let Some(s) = args.neighbors {
         over.push(format!("neighbors={}", s.name()));
+    }
+    if let Some(dir) = &args.calibration {
+        let table = sph_run::calibration::Calibration::load(dir)?;
+        let scene = Scene::load(&text, &file, &over)?;
+        let table_file = dir.join(sph_run::calibration::FILE).display().to_string();
+        over.extend(table.overrides_for(&scene, &table_file)?);
     }
     over.extend(args.set.iter().cloned());
     Scene::load(&text, &file, &over)

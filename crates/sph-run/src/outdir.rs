@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 /// Every file (and the VTK folder) a run may write, `summary.json` first:
 /// what a fresh run removes before it writes.
-pub const OUTPUTS: [&str; 13] = [
+pub const OUTPUTS: [&str; 14] = [
     "summary.json",
     "profile.csv",
     "pressure.csv",
@@ -25,6 +25,7 @@ pub const OUTPUTS: [&str; 13] = [
     "particles_at_failure.csv",
     "profile.svg",
     "settling.svg",
+    "particles.svg",
     "particles.pvd",
     "checkpoint.bin",
     "vtk",

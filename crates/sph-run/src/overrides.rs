@@ -8,6 +8,7 @@
 //! Paths go through enum variants transparently: `viscosity.alpha` reaches
 //! the `alpha` of whichever variant is there, and naming another variant
 //! switches to it (`viscosity.laminar.nu=1e-6`, `resolution.spacing=1e-4`).
+//! A `*` step reaches every item of a list (`walls.*.friction=0.3`).
 //! Values are JSON (`0.1`, `true`, `[1e-4, 0]`, `"text"`); a bare word is a
 //! string, which is how unit variants are given (`density=summation`), and
 //! `( … )` may stand for `[ … ]`.
@@ -71,6 +72,15 @@ fn set_in(node: &mut Value, path: &[&str], value: Value, create: bool) -> Result
         return Ok(());
     };
     match node {
+        Value::Array(items) if *head == "*" => {
+            if items.is_empty() {
+                return Err("`*` reaches into an empty list".into());
+            }
+            for item in items.iter_mut() {
+                set_in(item, rest, value.clone(), create)?;
+            }
+            Ok(())
+        }
         Value::Array(items) => {
             let idx: usize = head
                 .parse()
@@ -117,6 +127,78 @@ fn set_in(node: &mut Value, path: &[&str], value: Value, create: bool) -> Result
     }
 }
 
+/// The number at a dotted path of the scene (the same paths as [`apply`],
+/// through enum variants; a `*` step must find the same number in every
+/// item). Errors are `(key, reason)`.
+pub fn get_number(scene: &Scene, key: &str) -> Result<f64, (String, String)> {
+    let tree = serde_json::to_value(scene).map_err(|e| {
+        (
+            key.to_string(),
+            format!("the scene has non-finite values: {e}"),
+        )
+    })?;
+    let path: Vec<&str> = key.split('.').collect();
+    let mut found = Vec::new();
+    get_in(&tree, &path, &mut found).map_err(|m| (key.to_string(), m))?;
+    let first = *found
+        .first()
+        .ok_or_else(|| (key.to_string(), "the path reaches no value".to_string()))?;
+    if found.iter().any(|v| v.to_bits() != first.to_bits()) {
+        return Err((
+            key.to_string(),
+            format!("`*` reaches different values ({found:?}); name one item"),
+        ));
+    }
+    Ok(first)
+}
+
+fn get_in(node: &Value, path: &[&str], found: &mut Vec<f64>) -> Result<(), String> {
+    let Some((head, rest)) = path.split_first() else {
+        return match node.as_f64() {
+            Some(v) => {
+                found.push(v);
+                Ok(())
+            }
+            None => Err(format!("the value there is not a number: {node}")),
+        };
+    };
+    match node {
+        Value::Array(items) if *head == "*" => {
+            for item in items {
+                get_in(item, rest, found)?;
+            }
+            Ok(())
+        }
+        Value::Array(items) => {
+            let idx: usize = head
+                .parse()
+                .map_err(|_| format!("`{head}` is not an index into a list"))?;
+            let item = items.get(idx).ok_or_else(|| {
+                format!("index {idx} is out of range (the list has {})", items.len())
+            })?;
+            get_in(item, rest, found)
+        }
+        Value::Object(map) => {
+            if let Some(child) = map.get(*head) {
+                return get_in(child, rest, found);
+            }
+            // Through an enum variant (a single-key object).
+            if map.len() == 1
+                && let Some(Value::Object(fields)) = map.values().next()
+                && fields.contains_key(*head)
+            {
+                return get_in(map.values().next().expect("one entry"), path, found);
+            }
+            let known: Vec<&str> = map.keys().map(|k| k.as_str()).collect();
+            Err(format!(
+                "unknown key `{head}` (expected one of: {})",
+                known.join(", ")
+            ))
+        }
+        _ => Err(format!("`{head}` reaches into a value that has no fields")),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -147,6 +229,31 @@ mod tests {
         assert_eq!(s.probes.bins, Some(12));
         let s = over(&["fluid.0.max=[0.01, 0.01]"]).unwrap();
         assert_eq!(s.fluid[0].max, [0.01, 0.01]);
+    }
+
+    #[test]
+    fn wildcards_and_reading_numbers_back() {
+        let base = Scene::parse(crate::cases::get("tube").unwrap(), "tube").unwrap();
+        let s = apply(&base, &["walls.*.friction=0.25".to_string()]).unwrap();
+        assert!(s.walls.iter().all(|w| w.friction == 0.25));
+        assert_eq!(get_number(&s, "walls.*.friction").unwrap(), 0.25);
+        assert_eq!(get_number(&s, "viscosity.alpha").unwrap(), 0.1);
+        assert_eq!(get_number(&s, "walls.1.friction").unwrap(), 0.25);
+        let s = apply(&s, &["walls.0.friction=0.5".to_string()]).unwrap();
+        let e = get_number(&s, "walls.*.friction").unwrap_err();
+        assert!(e.1.contains("different values"), "{}", e.1);
+        assert!(
+            get_number(&s, "viscosity.nu")
+                .unwrap_err()
+                .1
+                .contains("unknown key")
+        );
+        assert!(
+            get_number(&s, "name")
+                .unwrap_err()
+                .1
+                .contains("not a number")
+        );
     }
 
     #[test]

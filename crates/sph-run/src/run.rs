@@ -856,19 +856,29 @@ fn write_outputs(
         }
         if scene.output.plots {
             let title = format!(
-                "{}: velocity profile, N = {}, t = {:.3e} s",
-                scene.name, sim.derived.particles, sim.time
+                "{}: profiles across the channel, N = {}, t = {} s",
+                scene.name,
+                sim.derived.particles,
+                crate::plots::log_tick(sim.time)
             );
-            let svg = output::profile_svg(bins, analytic, &title).map_err(io(out))?;
+            let svg =
+                crate::plots::profile_svg(bins, analytic, analytic_p, &title).map_err(io(out))?;
             put("profile.svg", svg.as_bytes())?;
         }
     }
     if scene.output.plots {
         let title = format!(
+            "{}: particles at t = {} s, coloured by speed",
+            scene.name,
+            crate::plots::log_tick(sim.time)
+        );
+        let svg = crate::plots::particles_svg(sim, &title).map_err(io(out))?;
+        put("particles.svg", svg.as_bytes())?;
+        let title = format!(
             "{}: centre velocity, N = {}",
             scene.name, sim.derived.particles
         );
-        let svg = output::settling_svg(
+        let svg = crate::plots::settling_svg(
             samples,
             scene.time.settle_band,
             summary.settling.map(|s| s.time),

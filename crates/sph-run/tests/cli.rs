@@ -401,13 +401,27 @@ fn a_run_writes_every_output_whole() {
         assert!(summary["phases"][key].as_f64().unwrap() >= 0.0, "{key}");
     }
     assert!(summary["scene"]["timestep"]["cfl"].as_f64().unwrap() > 0.0);
-    for svg in ["profile.svg", "settling.svg"] {
+    for svg in ["profile.svg", "settling.svg", "particles.svg"] {
         let text = std::fs::read_to_string(out.join(svg)).unwrap();
         assert!(
             text.starts_with("<svg") && text.trim_end().ends_with("</svg>"),
             "{svg}"
         );
     }
+    // The profile figure has its velocity and its pressure panel; the
+    // particle picture one dot per particle of particles.csv.
+    let profile = std::fs::read_to_string(out.join("profile.svg")).unwrap();
+    assert!(profile.contains("mean axial velocity") && profile.contains("mean pressure"));
+    let dots = std::fs::read_to_string(out.join("particles.svg"))
+        .unwrap()
+        .matches("<circle")
+        .count();
+    let rows = std::fs::read_to_string(out.join("particles.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(dots, rows);
     // VTK: frames at 0, 0.0025 and 0.005 s, and the collection naming them,
     // each frame read back; the last one holds the state of particles.csv.
     let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
@@ -489,6 +503,56 @@ fn cases_and_check_describe_the_run() {
         text.contains("particles    3003") || text.contains("particles    30"),
         "{text}"
     );
+}
+
+#[test]
+fn a_calibration_table_sets_the_value_of_its_count() {
+    let dir = temp("calibration");
+    let table = r#"{"version": 1, "scene": "tube", "params": ["viscosity.alpha"],
+        "reference_particles": 3000, "matching": "profile",
+        "entries": [{"particles": 300, "values": [0.0421], "mismatch": 0.01}]}"#;
+    std::fs::write(dir.join("calibration.json"), table).unwrap();
+    let d = dir.to_str().unwrap();
+    let o = sph()
+        .args(["check", "tube", "--particles", "300", "--calibration", d])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(text.contains("alpha = 0.0421"), "{text}");
+    // `--set` wins over the table.
+    let o = sph()
+        .args(["check", "tube", "--particles", "300", "--calibration", d])
+        .args(["--set", "viscosity.alpha=0.05"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&o.stdout).contains("alpha = 0.0500"));
+    // A count the table does not hold, another scene, or no table: exit 2,
+    // the file named.
+    for args in [
+        vec!["check", "tube", "--particles", "600"],
+        vec!["check", "poiseuille", "--particles", "300"],
+    ] {
+        let o = sph()
+            .args(&args)
+            .args(["--calibration", d])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("calibration.json"), "{err}");
+    }
+    let o = sph()
+        .args([
+            "check",
+            "tube",
+            "--calibration",
+            dir.join("none").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
