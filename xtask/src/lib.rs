@@ -12,6 +12,15 @@
 //!   time step, and its observed order.
 //! - [`validation`]: every case with an analytic reference over counts,
 //!   wall models and kernels: the tables of `docs/validation.md`.
+//!
+//! The sweep's observed convergence order, from `(particles, error)` pairs:
+//! an error that falls as `dx²` (`dx ∝ N^(-1/2)`) has order 2.
+//!
+//! ```
+//! let pts: Vec<(f64, f64)> = [300.0, 1000.0, 3000.0].iter().map(|&n| (n, 0.5 / n)).collect();
+//! let p = xtask::sweep::observed_order(&pts).unwrap();
+//! assert!((p - 2.0).abs() < 1e-9);
+//! ```
 #![warn(missing_docs)]
 
 pub mod bench;

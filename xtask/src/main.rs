@@ -208,9 +208,9 @@ struct SweepArgs {
     /// Run only slice i of n (0-based), e.g. 0/4.
     #[arg(long, global = true)]
     shard: Option<String>,
-    /// Runs at once; the cores are shared out among them. Two runs of one
-    /// thread each beat one run of two threads here (47 s against 62 s on
-    /// a 300–1000-particle slice of the matrix), hence the default.
+    /// Runs at once; the cores are shared out among them. At the paper's
+    /// counts two runs of one thread each finish a matrix sooner than one
+    /// run of two threads, hence the default.
     #[arg(long, global = true, default_value_t = 2)]
     jobs: usize,
     /// With several neighbour strategies: run the matrix to the end with

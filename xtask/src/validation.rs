@@ -269,6 +269,40 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
                 r.wall_time
             );
         }
+        // The convergence figure: L2 against the particle count per model.
+        let series: Vec<crate::plot::Series> = ["penalty", "mirror", "dummy"]
+            .iter()
+            .map(|walls| {
+                (
+                    walls.to_string(),
+                    ok.iter()
+                        .filter(|(s, _)| s.table == table && s.walls == *walls)
+                        .map(|(_, r)| {
+                            (
+                                r.derived.particles as f64,
+                                100.0 * r.reference_errors.as_ref().map_or(f64::NAN, |e| e.l2),
+                            )
+                        })
+                        .filter(|p| p.1 > 0.0)
+                        .collect(),
+                )
+            })
+            .filter(|s: &crate::plot::Series| !s.1.is_empty())
+            .collect();
+        if !series.is_empty() {
+            let name = format!("{table}_convergence.svg");
+            let svg = crate::plot::chart(
+                &format!("{title}: error at t = 1 s"),
+                "particles",
+                "L2 at the particles (% of the steady scale)",
+                &series,
+                true,
+                true,
+            )?;
+            sph_run::output::write_atomic(&out.join(&name), svg.as_bytes())
+                .map_err(|e| format!("{}: {e}", out.join(&name).display()))?;
+            let _ = writeln!(md, "\n![{title}: L2 against particle count]({name})");
+        }
         for walls in ["penalty", "mirror", "dummy"] {
             let rows: Vec<(f64, f64)> = ok
                 .iter()

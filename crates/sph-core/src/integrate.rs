@@ -37,14 +37,8 @@ use sph_neighbors::Domain;
 ///   system, one pass over the pairs per step, growth factor 1.0011 at
 ///   `z = 0.25`, 1.027 at 0.5, 1.52 at 1 (from the step's amplification
 ///   matrix), which only the viscosity holds back, so its margin above the
-///   step rule is smaller. Measured (`cargo xtask stress`): the same density
-///   noise as Verlet at the step rule, far more at larger steps.
-///
-/// (Before 2026-12-15 the Verlet form kicked the density like a velocity,
-/// `ρ^{n+½} = ρ^n + dt/2 dρ^{n}/dt` with the previous evaluation's rate at
-/// that step's predicted velocity: growth 1.0005 / 1.009 / 1.14 per step at
-/// `z` = 0.25 / 0.5 / 1, unstable at four times the step rule in the stress
-/// study, where the midpoint form is stable.)
+///   step rule is smaller: `cargo xtask stress` compares the two
+///   (`docs/studies.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Integrator {

@@ -516,10 +516,9 @@ pub(crate) fn row_sum<L: Lanes, S: RowSum<L>>(s: &S, list: &NeighborList, i: usi
 /// a branch whose outcome varies with the row's length; with one row at a
 /// time the processor waits at every row's end for that chain (square
 /// root, division, additions) before the next row's loads can overlap it.
-/// Two rows keep the arithmetic units busy through those waits (the
-/// 3,003-particle tube: continuity pass 123 → 92–101, force pass 150 → 131–140
-/// ns per particle-step). Three rows measured the same as two, four
-/// slower (sixteen AVX2 registers: four rows' own values spill).
+/// Two rows keep the arithmetic units busy through those waits. More rows
+/// gain nothing: with sixteen AVX2 registers, four rows' own values spill
+/// (`docs/performance.md`).
 #[inline(always)]
 pub(crate) fn row_sums2<L: Lanes, S: RowSum<L>>(
     s: &S,

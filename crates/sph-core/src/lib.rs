@@ -28,6 +28,27 @@
 //! Every per-particle loop is gather-style: particle `i` writes only its own
 //! entries, reading its neighbours in ascending order, so results are
 //! bit-identical whatever the thread count.
+//!
+//! Summation density (8) on a doubly periodic lattice of water: every
+//! particle gets `ρ0` to within the kernel's lattice error.
+//!
+//! ```
+//! use sph_core::{CubicSpline, DVec2, Domain, Kernel, NeighborList, density};
+//! use sph_neighbors::{NeighborSearch, UniformGrid};
+//!
+//! let (n, dx, rho0) = (20, 1e-3, 1000.0);
+//! let domain = Domain::new(DVec2::ZERO, DVec2::splat(n as f64 * dx), [true, true]);
+//! let x: Vec<DVec2> = (0..n * n)
+//!     .map(|k| DVec2::new((k % n) as f64 + 0.5, (k / n) as f64 + 0.5) * dx)
+//!     .collect();
+//! let m = vec![rho0 * dx * dx; x.len()];
+//! let kernel = CubicSpline::new(1.3 * dx);
+//! let mut list = NeighborList::default();
+//! UniformGrid::default().build(&x, kernel.support(), &domain, &mut list).unwrap();
+//! let mut rho = vec![0.0; x.len()];
+//! density::summation(&kernel, &list, &domain, &x, &m, &mut rho);
+//! assert!(rho.iter().all(|r| (r / rho0 - 1.0).abs() < 0.01));
+//! ```
 #![warn(missing_docs)]
 
 pub mod analytic;

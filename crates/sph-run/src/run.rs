@@ -433,9 +433,8 @@ fn run_here(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
 /// A step is three or four parallel passes with a little serial work
 /// between them; at a few thousand particles each pass lasts tens of
 /// microseconds, and a worker that fell asleep between two passes costs a
-/// wake-up (a context switch) per pass: measured, the 990-particle tube ran
-/// only 1.09× faster on two threads than on one, with 23% of the samples
-/// in the kernel's scheduler. Only where every thread has a core of its
+/// wake-up (a context switch) per pass, which at that size costs as much
+/// as the second thread gains. Only where every thread has a core of its
 /// own; an idle waiter also yields to the operating system, so other
 /// processes still get their turn. Results do not depend on it (the passes
 /// are the same; only who runs them changes).

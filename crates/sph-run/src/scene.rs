@@ -40,7 +40,8 @@ pub struct Scene {
     pub density: DensityMode,
     /// How a continuity step couples density and velocity: `verlet` (two
     /// passes over the neighbour pairs, no acoustic growth) or `heun` (one
-    /// pass, about 1.5× faster, less stability margin above the step rule).
+    /// pass over the pairs, so cheaper per step, with less stability margin
+    /// above the step rule).
     pub integrator: Integrator,
     /// Smoothing kernel.
     pub kernel: KernelKind,

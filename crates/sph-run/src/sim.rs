@@ -1327,9 +1327,8 @@ impl Simulation {
     /// passes in proportion to the pairs within `R (1 + s)`, `(1 + s)²`, and
     /// a build every `k = s R / (2 g)` steps, `g` being how fast the
     /// particles moved apart since the last build. With a build worth `β`
-    /// pair passes' work (`β ≈ 4 / passes per step`, measured: a build of
-    /// the 3,000-particle tube costs about two of its Verlet steps' pair
-    /// passes), the minimum of `P [(1 + s)² + 2 β g / (s R)]` solves
+    /// pair passes' work (`β ≈ 4 / passes per step`: a build costs about
+    /// two Verlet steps' pair passes), the minimum of `P [(1 + s)² + 2 β g / (s R)]` solves
     /// `s² (1 + s) = β g / R`. Only how often the list is built and how
     /// many zero terms it holds depend on this; explicit results do not
     /// (tested). Between 0.01 and 0.5 (or what the shortest periodic
