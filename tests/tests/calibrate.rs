@@ -61,3 +61,36 @@ fn the_fit_recovers_the_viscosity_of_the_reference_run() {
     assert_eq!(again.fits[0].best().values[0].to_bits(), nu(0).to_bits());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn bad_calibrations_are_refused_before_any_run() {
+    let out = sph_tests::temp_dir("calibrate-bad");
+    let text = sph_run::cases::get("poiseuille").unwrap().to_string();
+    let cfg = |params: Vec<&str>, start: Option<Vec<f64>>| CalibrateConfig {
+        scene: (text.clone(), "poiseuille".into()),
+        overrides: vec![],
+        reference: 289,
+        particles: vec![289],
+        matching: Match::Profile,
+        params: params.into_iter().map(String::from).collect(),
+        start,
+        tolerance: 0.02,
+        xtol: 1e-3,
+        ftol: 0.0,
+        max_runs: 5,
+        out: out.clone(),
+        jobs: 1,
+    };
+    // A path the scene does not have, a number-less path, a start value
+    // per parameter missing: each named, and nothing run.
+    let e = calibrate::calibrate(&cfg(vec!["viscosity.alpha"], None)).unwrap_err();
+    assert!(
+        e.contains("viscosity.alpha") && e.contains("unknown key"),
+        "{e}"
+    );
+    let e = calibrate::calibrate(&cfg(vec!["name"], None)).unwrap_err();
+    assert!(e.contains("not a number"), "{e}");
+    let e = calibrate::calibrate(&cfg(vec!["viscosity.nu"], Some(vec![1e-6, 2e-6]))).unwrap_err();
+    assert!(e.contains("--start"), "{e}");
+    assert!(!out.join("runs").exists());
+}

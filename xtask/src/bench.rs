@@ -29,6 +29,10 @@ pub struct BenchConfig {
     /// Scene overrides (`key=value`) applied to every run, e.g.
     /// `integrator=heun`.
     pub set: Vec<String>,
+    /// Variants of every scene: a label and its overrides, crossed with the
+    /// other axes (kernels × wall models, say); one empty variant for the
+    /// scene as it is.
+    pub variants: Vec<(String, Vec<String>)>,
     /// The `sph` binary.
     pub sph: PathBuf,
 }
@@ -76,14 +80,26 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn run_one(
     cfg: &BenchConfig,
     scene: &str,
+    variant: &(String, Vec<String>),
     n: usize,
     strategy: &str,
     threads: usize,
     rep: usize,
 ) -> Result<Sample, String> {
     let steps = ((cfg.work / n as f64).round() as u64).clamp(10, 2000);
+    let tag: String = variant
+        .0
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
     let dir = cfg.out.join("runs").join(format!(
-        "{}-{n}-{strategy}-{threads}-{rep}",
+        "{}{tag}-{n}-{strategy}-{threads}-{rep}",
         Path::new(scene)
             .file_stem()
             .map_or(scene.into(), |s| s.to_string_lossy().into_owned())
@@ -101,6 +117,7 @@ fn run_one(
         ])
         .args(["--set", "probes.sample_interval=1e9"])
         .args(cfg.set.iter().flat_map(|o| ["--set", o.as_str()]))
+        .args(variant.1.iter().flat_map(|o| ["--set", o.as_str()]))
         .arg("--out")
         .arg(&dir)
         .env("RUST_LOG", "warn")
@@ -123,7 +140,11 @@ fn run_one(
     let loop_time: f64 = phases.iter().sum::<f64>() * steps as f64;
     let particles = v["derived"]["particles"].as_u64().unwrap_or(0);
     Ok(Sample {
-        scene: v["scene"]["name"].as_str().unwrap_or("?").to_string(),
+        scene: format!(
+            "{}{}",
+            v["scene"]["name"].as_str().unwrap_or("?"),
+            variant.0
+        ),
         particles,
         strategy: strategy.to_string(),
         threads,
@@ -142,26 +163,34 @@ fn run_one(
 pub fn run(cfg: &BenchConfig) -> Result<(), String> {
     std::fs::create_dir_all(&cfg.out).map_err(|e| format!("{}: {e}", cfg.out.display()))?;
     let mut samples = Vec::new();
+    let plain = vec![(String::new(), Vec::new())];
+    let variants = if cfg.variants.is_empty() {
+        &plain
+    } else {
+        &cfg.variants
+    };
     for scene in &cfg.scenes {
-        for &n in &cfg.particles {
-            for strategy in &cfg.neighbors {
-                if strategy == "brute" && n > 10_000 {
-                    continue;
-                }
-                for &t in &cfg.threads {
-                    for rep in 0..cfg.repeats {
-                        let s = run_one(cfg, scene, n, strategy, t, rep)?;
-                        println!(
-                            "{:<10} {:>8} {:<5} {} thr #{}: {:.3e} particle-steps/s, {:.0} B/particle peak",
-                            s.scene,
-                            s.particles,
-                            s.strategy,
-                            s.threads,
-                            rep,
-                            s.rate,
-                            s.peak_memory / s.particles as f64
-                        );
-                        samples.push(s);
+        for variant in variants {
+            for &n in &cfg.particles {
+                for strategy in &cfg.neighbors {
+                    if strategy == "brute" && n > 10_000 {
+                        continue;
+                    }
+                    for &t in &cfg.threads {
+                        for rep in 0..cfg.repeats {
+                            let s = run_one(cfg, scene, variant, n, strategy, t, rep)?;
+                            println!(
+                                "{:<10} {:>8} {:<5} {} thr #{}: {:.3e} particle-steps/s, {:.0} B/particle peak",
+                                s.scene,
+                                s.particles,
+                                s.strategy,
+                                s.threads,
+                                rep,
+                                s.rate,
+                                s.peak_memory / s.particles as f64
+                            );
+                            samples.push(s);
+                        }
                     }
                 }
             }
@@ -251,7 +280,40 @@ pub fn run(cfg: &BenchConfig) -> Result<(), String> {
             .or_default()
             .push((*n as f64, 1e9 / med));
     }
-    md.push_str("\nPhase columns are nanoseconds per particle-step.\n\n![](bench.svg)\n");
+    md.push_str("\nPhase columns are nanoseconds per particle-step.\n");
+    // Thread scaling: each configuration's median against its one-thread run.
+    let med_of = |scene: &str, n: u64, st: &str, t: usize| {
+        median(
+            samples
+                .iter()
+                .filter(|s| {
+                    s.scene == scene && s.particles == n && s.strategy == st && s.threads == t
+                })
+                .map(|s| s.rate)
+                .collect(),
+        )
+    };
+    let mut scaling = String::new();
+    for (scene, n, st, t) in &keys {
+        if *t == 1 {
+            continue;
+        }
+        let one = med_of(scene, *n, st, 1);
+        if one.is_finite() {
+            let _ = writeln!(
+                scaling,
+                "| {scene} | {n} | {st} | {t} | {:.2}× |",
+                med_of(scene, *n, st, *t) / one
+            );
+        }
+    }
+    if !scaling.is_empty() {
+        let _ = write!(
+            md,
+            "\n| scene | particles | strategy | threads | throughput over one thread |\n|---|---|---|---|---|\n{scaling}"
+        );
+    }
+    md.push_str("\n![](bench.svg)\n");
     let series: Vec<Series> = series.into_iter().collect();
     let svg = chart(
         "Cost per particle-step",

@@ -156,6 +156,15 @@ enum Command {
         /// `--set integrator=heun`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Kernels to cross, each with its `h/dx`, e.g.
+        /// `cubic_spline:1.3,wendland_c2:1.5,quintic_spline:1.0` (default:
+        /// the scene's).
+        #[arg(long, value_delimiter = ',')]
+        kernels: Vec<String>,
+        /// Wall models to cross, e.g. `penalty,mirror,dummy` (default: the
+        /// scene's).
+        #[arg(long, value_delimiter = ',')]
+        walls: Vec<WallModel>,
     },
 }
 
@@ -344,9 +353,18 @@ fn main() -> ExitCode {
             work,
             out,
             set,
+            kernels,
+            walls,
         } => {
+            let variants = match bench_variants(&kernels, &walls) {
+                Ok(v) => v,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
             return bench(
-                scenes, particles, neighbors, threads, repeats, work, out, set,
+                scenes, particles, neighbors, threads, repeats, work, out, set, variants,
             );
         }
     };
@@ -429,6 +447,57 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     Ok((i, n))
 }
 
+/// The bench's variants: every kernel (with its `h/dx`) crossed with every
+/// wall model, each a label and its overrides.
+fn bench_variants(
+    kernels: &[String],
+    walls: &[WallModel],
+) -> Result<Vec<(String, Vec<String>)>, String> {
+    let mut ks: Vec<(String, Vec<String>)> = Vec::new();
+    for k in kernels {
+        let (name, ratio) = k
+            .split_once(':')
+            .ok_or_else(|| format!("--kernels {k}: expected KERNEL:H_OVER_DX"))?;
+        let r: f64 = ratio
+            .parse()
+            .map_err(|_| format!("--kernels {k}: `{ratio}` is not a number"))?;
+        ks.push((
+            format!(" {name} {r}"),
+            vec![format!("kernel={name}"), format!("h_over_dx={r}")],
+        ));
+    }
+    if ks.is_empty() {
+        ks.push((String::new(), Vec::new()));
+    }
+    let ws: Vec<(String, Vec<String>)> = if walls.is_empty() {
+        vec![(String::new(), Vec::new())]
+    } else {
+        walls
+            .iter()
+            .map(|w| {
+                (
+                    format!(" {}", w.name()),
+                    vec![format!("wall_model={}", w.name())],
+                )
+            })
+            .collect()
+    };
+    Ok(if kernels.is_empty() && walls.is_empty() {
+        Vec::new()
+    } else {
+        ks.iter()
+            .flat_map(|k| {
+                ws.iter().map(move |w| {
+                    (
+                        format!("{}{}", k.0, w.0),
+                        k.1.iter().chain(&w.1).cloned().collect(),
+                    )
+                })
+            })
+            .collect()
+    })
+}
+
 /// Builds the `sph` binary (release) and runs the bench with it.
 #[allow(clippy::too_many_arguments)]
 fn bench(
@@ -440,6 +509,7 @@ fn bench(
     work: f64,
     out: PathBuf,
     set: Vec<String>,
+    variants: Vec<(String, Vec<String>)>,
 ) -> ExitCode {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = std::process::Command::new(cargo)
@@ -464,6 +534,7 @@ fn bench(
         work,
         out,
         set,
+        variants,
         sph,
     };
     match xtask::bench::run(&cfg) {

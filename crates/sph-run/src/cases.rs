@@ -15,6 +15,10 @@ pub const CASES: &[(&str, &str)] = &[
         "hydrostatic",
         include_str!("../../../cases/hydrostatic.ron"),
     ),
+    (
+        "pysph_poiseuille",
+        include_str!("../../../cases/pysph_poiseuille.ron"),
+    ),
 ];
 
 /// The default scene: the paper's tube.
