@@ -2,8 +2,9 @@
 //! (`sph_run::plots`): engineering notation on linear axes, every tick
 //! labelled on log axes, the legend in the emptiest corner.
 
+use plotters::coord::combinators::BindKeyPoints;
 use plotters::prelude::*;
-use sph_run::plots::{engineering, legend_corner, log_tick, tick};
+use sph_run::plots::{engineering, legend_place, log_tick, tick};
 
 /// One named series of points.
 pub type Series = (String, Vec<(f64, f64)>);
@@ -42,6 +43,28 @@ fn bounds(series: &[Series], axis: usize, log: bool) -> (f64, f64) {
     }
 }
 
+/// The labelled ticks of a log axis over `[lo, hi]`: 1, 2 and 5 times each
+/// power of ten inside it, or every digit where that gives fewer than
+/// three; and the light mesh lines, every digit.
+pub fn log_keys(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    let of = |mantissas: &[f64]| -> Vec<f64> {
+        if !(lo > 0.0 && hi > lo && lo.is_finite() && hi.is_finite()) {
+            return Vec::new();
+        }
+        let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+        (k0..=k1)
+            .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
+            .filter(|v| *v >= lo && *v <= hi)
+            .collect()
+    };
+    let digits: Vec<f64> = (1..10).map(f64::from).collect();
+    let mut bold = of(&[1.0, 2.0, 5.0]);
+    if bold.len() < 3 {
+        bold = of(&digits);
+    }
+    (bold, of(&digits))
+}
+
 /// A line chart with markers, one line per series, as SVG text.
 pub fn chart(
     title: &str,
@@ -56,7 +79,26 @@ pub fn chart(
         let root = SVGBackend::with_string(&mut out, (760, 500)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (x0, x1) = bounds(series, 0, log_x);
-        let (y0, y1) = bounds(series, 1, log_y);
+        let (y0, mut y1) = bounds(series, 1, log_y);
+        // The legend's box: about 20 px per entry on a plot of about 430.
+        let legend_h = ((series.len() as f64 * 20.0 + 16.0) / 430.0).min(0.6);
+        let (mut corner, covered) = legend_place(
+            series.iter().flat_map(|s| s.1.iter().copied()),
+            (x0, x1),
+            (y0, y1),
+            (log_x, log_y),
+            (0.32, legend_h),
+        );
+        if covered > 0 {
+            // No corner is free: raise the top so the data stay below the
+            // legend, which goes upper right.
+            y1 = if log_y {
+                y0 * (y1 / y0).powf(1.0 / (1.0 - legend_h))
+            } else {
+                y0 + (y1 - y0) / (1.0 - legend_h)
+            };
+            corner = SeriesLabelPosition::UpperRight;
+        }
         let (fx, sx) = if log_x {
             (1.0, String::new())
         } else {
@@ -82,12 +124,6 @@ pub fn chart(
                 tick(v * fy, spy)
             }
         };
-        let corner = legend_corner(
-            series.iter().flat_map(|s| s.1.iter().copied()),
-            (x0, x1),
-            (y0, y1),
-            (log_x, log_y),
-        );
         macro_rules! draw {
             ($chart:expr) => {{
                 let mut chart = $chart;
@@ -142,6 +178,14 @@ pub fn chart(
                     .y_label_area_size(80)
             };
         }
+        let (bx, lx) = log_keys(x0, x1);
+        let (by, ly) = log_keys(y0, y1);
+        let log_range = |a: f64, b: f64, bold: Vec<f64>, light: Vec<f64>| {
+            (a..b)
+                .log_scale()
+                .with_key_points(bold)
+                .with_light_points(light)
+        };
         match (log_x, log_y) {
             (false, false) => draw!(
                 builder!()
@@ -150,21 +194,39 @@ pub fn chart(
             ),
             (true, false) => draw!(
                 builder!()
-                    .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                    .build_cartesian_2d(log_range(x0, x1, bx, lx), y0..y1)
                     .map_err(|e| e.to_string())?
             ),
             (false, true) => draw!(
                 builder!()
-                    .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                    .build_cartesian_2d(x0..x1, log_range(y0, y1, by, ly))
                     .map_err(|e| e.to_string())?
             ),
             (true, true) => draw!(
                 builder!()
-                    .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                    .build_cartesian_2d(log_range(x0, x1, bx, lx), log_range(y0, y1, by, ly))
                     .map_err(|e| e.to_string())?
             ),
         }
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_axes_get_labelled_ticks() {
+        // Over a decade and a half: 1, 2, 5 of each power of ten.
+        let (bold, light) = log_keys(250.0, 3500.0);
+        assert_eq!(bold, vec![500.0, 1000.0, 2000.0]);
+        assert_eq!(light.len(), 10);
+        // Within less than a decade: every digit.
+        let (bold, _) = log_keys(0.031, 0.089);
+        assert_eq!(bold.len(), 5);
+        assert!((bold[0] - 0.04).abs() < 1e-15);
+        assert!(log_keys(-1.0, 2.0).0.is_empty());
+    }
 }

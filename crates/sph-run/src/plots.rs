@@ -99,10 +99,23 @@ pub fn log_tick(v: f64) -> String {
 /// where the legend covers the least data.
 pub fn legend_corner(
     points: impl Iterator<Item = (f64, f64)>,
+    x: (f64, f64),
+    y: (f64, f64),
+    log: (bool, bool),
+) -> SeriesLabelPosition {
+    legend_place(points, x, y, log, (0.3, 0.2)).0
+}
+
+/// The corner whose box of `size` (fractions of the width and height)
+/// holds the fewest of `points`, and how many it holds: upper right, upper
+/// left, lower right, lower left, the first of equals.
+pub fn legend_place(
+    points: impl Iterator<Item = (f64, f64)>,
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
     log: (bool, bool),
-) -> SeriesLabelPosition {
+    (w, h): (f64, f64),
+) -> (SeriesLabelPosition, usize) {
     let frac = |v: f64, a: f64, b: f64, log: bool| {
         if log {
             (v.ln() - a.ln()) / (b.ln() - a.ln())
@@ -116,10 +129,10 @@ pub fn legend_corner(
         if !(fx.is_finite() && fy.is_finite()) {
             continue;
         }
-        let left = fx <= 0.3;
-        let right = fx >= 0.7;
-        let low = fy <= 0.2;
-        let high = fy >= 0.8;
+        let left = fx <= w;
+        let right = fx >= 1.0 - w;
+        let low = fy <= h;
+        let high = fy >= 1.0 - h;
         for (k, hit) in [high && right, high && left, low && right, low && left]
             .into_iter()
             .enumerate()
@@ -128,13 +141,14 @@ pub fn legend_corner(
         }
     }
     let k = (0..4).min_by_key(|&k| count[k]).unwrap_or(0);
-    [
+    let pos = [
         SeriesLabelPosition::UpperRight,
         SeriesLabelPosition::UpperLeft,
         SeriesLabelPosition::LowerRight,
         SeriesLabelPosition::LowerLeft,
     ][k]
-        .clone()
+        .clone();
+    (pos, count[k])
 }
 
 /// The padded range of finite values.
