@@ -1935,7 +1935,6 @@ fn cell_order(x: &[DVec2], domain: &Domain, cell: f64) -> Vec<u32> {
     order
 }
 
-
 /// Iterates kept by the Anderson acceleration of the dummy-wall fixed point.
 const ANDERSON_DEPTH: usize = 5;
 
@@ -1952,8 +1951,12 @@ fn anderson_step(history: &std::collections::VecDeque<(Vec<DVec2>, Vec<DVec2>)>)
     }
     let dot = |a: &[DVec2], b: &[DVec2]| a.iter().zip(b).map(|(a, b)| a.dot(*b)).sum::<f64>();
     let diff = |a: &[DVec2], b: &[DVec2]| a.iter().zip(b).map(|(a, b)| *a - *b).collect::<Vec<_>>();
-    let df: Vec<Vec<DVec2>> = (0..k).map(|j| diff(&history[j + 1].0, &history[j].0)).collect();
-    let dg: Vec<Vec<DVec2>> = (0..k).map(|j| diff(&history[j + 1].1, &history[j].1)).collect();
+    let df: Vec<Vec<DVec2>> = (0..k)
+        .map(|j| diff(&history[j + 1].0, &history[j].0))
+        .collect();
+    let dg: Vec<Vec<DVec2>> = (0..k)
+        .map(|j| diff(&history[j + 1].1, &history[j].1))
+        .collect();
     let mut a = vec![vec![0.0; k]; k];
     let mut rhs = vec![0.0; k];
     for i in 0..k {
@@ -2007,14 +2010,14 @@ fn solve_small(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
 
 #[cfg(test)]
 mod tests {
-    use crate::scene::Scene;
     use super::{ANDERSON_DEPTH, anderson_step, solve_small};
+    use crate::scene::Scene;
     use glam::DVec2;
 
     #[test]
     fn anderson_reaches_an_affine_fixed_point_in_a_few_steps() {
         // g(x) = A x + b on two particles (four unknowns), A a contraction
-X
+        // like the dummy walls' map; the plain iteration needs dozens of
         // steps for 1e-12, Anderson with a depth of five at most five plus
         // one (on an affine map it is GMRES).
         let a = [
