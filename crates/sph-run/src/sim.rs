@@ -1987,15 +1987,16 @@ fn solve_small(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     let n = b.len();
     for c in 0..n {
         let p = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-        if !(a[p][c].abs() > 0.0) || !a[p][c].is_finite() {
+        if a[p][c] == 0.0 || !a[p][c].is_finite() {
             return None;
         }
         a.swap(c, p);
         b.swap(c, p);
+        let pivot = a[c].clone();
         for r in c + 1..n {
-            let m = a[r][c] / a[c][c];
-            for k in c..n {
-                a[r][k] -= m * a[c][k];
+            let m = a[r][c] / pivot[c];
+            for (x, y) in a[r][c..].iter_mut().zip(&pivot[c..]) {
+                *x -= m * y;
             }
             b[r] -= m * b[c];
         }
