@@ -286,12 +286,9 @@ fn main() -> ExitCode {
             jobs,
             out,
         } => {
-            let source = match sph_run::read_scene_source(scene.as_deref()) {
+            let source = match scene_source(scene.as_deref()) {
                 Ok(s) => s,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
+                Err(code) => return code,
             };
             for (flag, v) in [
                 ("--tolerance", tolerance),
@@ -368,12 +365,9 @@ fn main() -> ExitCode {
             );
         }
     };
-    let scene = match sph_run::read_scene_source(args.scene.as_deref()) {
+    let scene = match scene_source(args.scene.as_deref()) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let name = sph_run::Scene::parse(&scene.0, &scene.1)
         .map(|s| s.name)
@@ -435,6 +429,15 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// The scene's text and name from a file or built-in case, or the exit
+/// code of a bad one (its error printed).
+fn scene_source(arg: Option<&str>) -> Result<(String, String), ExitCode> {
+    sph_run::read_scene_source(arg).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize), String> {

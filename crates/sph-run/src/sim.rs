@@ -1252,34 +1252,41 @@ impl Simulation {
                     let scale = rhs.iter().map(|v| v.length()).fold(0.0, f64::max);
                     let tol = 1e-6 * scale.max(f64::MIN_POSITIVE);
                     let mut x = rhs.clone();
+                    // The ghosts extrapolated from velocities `v` and the
+                    // walls' constant they give.
+                    let (domain, wall_velocity, body, eos) =
+                        (&self.domain, &self.wall_velocity, self.body, &self.eos);
+                    let refresh = |d: &mut DummyParticles,
+                                   solver: &mut ImplicitViscosity,
+                                   p: &Particles,
+                                   v: &[DVec2]| {
+                        extrapolate_dummies(
+                            kernel,
+                            d,
+                            domain,
+                            &p.x,
+                            v,
+                            &p.rho_eval,
+                            &p.pr2,
+                            wall_velocity,
+                            body,
+                            eos,
+                        );
+                        let term = AdamiDummies {
+                            kernel,
+                            viscosity: visc,
+                            domain,
+                            x: &p.x,
+                            dummies: d,
+                            wall_velocity,
+                        };
+                        solver.refresh_wall_constant(&term, &Fields::of(p, v), nu);
+                    };
                     // (g(x_i) − x_i, g(x_i)) of the last iterates.
                     let mut history: std::collections::VecDeque<(Vec<DVec2>, Vec<DVec2>)> =
                         std::collections::VecDeque::new();
                     for _ in 0..200 {
-                        {
-                            let p = &self.particles;
-                            extrapolate_dummies(
-                                kernel,
-                                d,
-                                &self.domain,
-                                &p.x,
-                                &x,
-                                &p.rho_eval,
-                                &p.pr2,
-                                &self.wall_velocity,
-                                self.body,
-                                &self.eos,
-                            );
-                            let term = AdamiDummies {
-                                kernel,
-                                viscosity: visc,
-                                domain: &self.domain,
-                                x: &p.x,
-                                dummies: d,
-                                wall_velocity: &self.wall_velocity,
-                            };
-                            solver.refresh_wall_constant(&term, &Fields::of(p, &x), nu);
-                        }
+                        refresh(d, &mut solver, &self.particles, &x);
                         self.particles.v.clone_from(&rhs);
                         solver.solve(theta, dt, &self.particles.m, &mut self.particles.v)?;
                         self.implicit_iterations += 1;
@@ -1297,28 +1304,7 @@ impl Simulation {
                     }
                     // The ghosts and the walls' constant of the velocities
                     // kept, for the explicit half of the next step.
-                    let p = &self.particles;
-                    extrapolate_dummies(
-                        kernel,
-                        d,
-                        &self.domain,
-                        &p.x,
-                        &p.v,
-                        &p.rho_eval,
-                        &p.pr2,
-                        &self.wall_velocity,
-                        self.body,
-                        &self.eos,
-                    );
-                    let term = AdamiDummies {
-                        kernel,
-                        viscosity: visc,
-                        domain: &self.domain,
-                        x: &p.x,
-                        dummies: d,
-                        wall_velocity: &self.wall_velocity,
-                    };
-                    solver.refresh_wall_constant(&term, &Fields::of(p, &p.v), nu);
+                    refresh(d, &mut solver, &self.particles, &self.particles.v);
                 } else {
                     solver.solve(theta, dt, &self.particles.m, &mut self.particles.v)?;
                     self.implicit_iterations += 1;
