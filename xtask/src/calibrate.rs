@@ -30,7 +30,7 @@
 //! value and the comparison the report draws.
 
 use crate::plot::{Series, chart};
-use crate::sweep::{RunResult, read_result};
+use crate::sweep::{RunResult, read_result, run_dir, run_key};
 use sph_run::calibration::{Calibration, CalibrationEntry};
 use sph_run::scene::{Resolution, ViscositySpec};
 use sph_run::{RunOptions, Scene};
@@ -261,13 +261,6 @@ pub struct Calibrated {
     pub has_rule: bool,
 }
 
-fn key_of(scene: &Scene) -> String {
-    format!(
-        "{:016x}",
-        sph_run::fnv1a(format!("{}\n{}", scene.to_ron(), sph_run::SOURCE_HASH).as_bytes())
-    )
-}
-
 /// Whether a folder holds a failed run of exactly this scene and code.
 fn failed_before(dir: &Path, scene: &Scene) -> bool {
     let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) else {
@@ -287,8 +280,8 @@ fn failed_before(dir: &Path, scene: &Scene) -> bool {
 /// `root/runs/<key>`; `Ok(None)` where the run failed (its folder keeps
 /// the failed run's outputs).
 fn run_cached(root: &Path, scene: &Scene) -> Result<(String, Option<RunResult>), String> {
-    let key = key_of(scene);
-    let dir = root.join("runs").join(&key);
+    let key = run_key(scene);
+    let dir = run_dir(root, &key);
     if let Some(r) = read_result(&dir, scene) {
         return Ok((key, Some(r)));
     }
@@ -303,7 +296,7 @@ fn run_cached(root: &Path, scene: &Scene) -> Result<(String, Option<RunResult>),
     match sph_run::run(scene, &opts) {
         Ok(_) => {}
         Err(sph_run::RunError::Simulation(e)) => {
-            note(&format!("{}: failed: {e}", scene.name));
+            println!("  {}: failed: {e}", scene.name);
             return Ok((key, None));
         }
         Err(e) => return Err(format!("{}: {e}", scene.name)),
@@ -311,10 +304,6 @@ fn run_cached(root: &Path, scene: &Scene) -> Result<(String, Option<RunResult>),
     let r = read_result(&dir, scene)
         .ok_or_else(|| format!("{}: the run left no readable summary", dir.display()))?;
     Ok((key, Some(r)))
-}
-
-fn note(s: &str) {
-    println!("  {s}");
 }
 
 /// The scene at `n` particles with the calibration's common settings.
@@ -601,12 +590,11 @@ pub fn brent_minimise(
         if m.evals >= max_evals {
             return Ok(false);
         }
-        (a, fa) = (b, fb);
+        a = b;
         (b, fb) = (c, fc);
         c = b + GOLD * (b - a);
         fc = m.at(c)?;
     }
-    let _ = fa;
     let (mut lo, mut hi) = if a < c { (a, c) } else { (c, a) };
     let (mut x, mut fx) = (b, fb);
     let (mut w, mut fw) = (b, fb);

@@ -120,7 +120,11 @@ pub struct RunSpec {
     pub check: bool,
 }
 
-fn fnv1a(text: &str) -> String {
+/// The folder name of a run: a hash of its resolved scene and of the code
+/// that runs it ([`sph_run::SOURCE_HASH`]), so that a code change runs it
+/// again.
+pub fn run_key(scene: &Scene) -> String {
+    let text = format!("{}\n{}", scene.to_ron(), sph_run::SOURCE_HASH);
     format!("{:016x}", sph_run::fnv1a(text.as_bytes()))
 }
 
@@ -251,7 +255,7 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                     );
                     s.validate("<sweep>").map_err(|e| e.to_string())?;
                     // Keyed by the scene and the code that runs it.
-                    let key = fnv1a(&format!("{}\n{}", s.to_ron(), sph_run::SOURCE_HASH));
+                    let key = run_key(&s);
                     specs.push(RunSpec {
                         particles: n,
                         neighbors: strategy,
@@ -279,7 +283,8 @@ pub fn observed_order(pts: &[(f64, f64)]) -> Option<f64> {
     sph_run::fit::observed_order(&in_dx)
 }
 
-fn run_dir(root: &Path, key: &str) -> PathBuf {
+/// Where a run of key `key` lives under a study's folder `root`.
+pub fn run_dir(root: &Path, key: &str) -> PathBuf {
     root.join("runs").join(key)
 }
 
