@@ -414,12 +414,7 @@ fn balance(s: &Spec, r: &Summary) -> Option<f64> {
     if s.case != "poiseuille" || g == 0.0 {
         return None;
     }
-    let fluid: f64 = r
-        .scene
-        .fluid
-        .iter()
-        .map(|f| (f.max[0] - f.min[0]) * (f.max[1] - f.min[1]))
-        .sum();
+    let fluid: f64 = r.scene.fluid.iter().map(|f| f.area()).sum();
     let drive = r.scene.material.rho0 * fluid * g;
     Some(
         r.wall_loads

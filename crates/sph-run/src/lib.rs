@@ -38,7 +38,10 @@
 pub mod calibration;
 pub mod cases;
 pub mod checkpoint;
+pub mod expr;
+pub mod fill;
 pub mod fit;
+pub mod initial;
 pub mod outdir;
 pub mod output;
 pub mod overrides;

@@ -228,7 +228,7 @@ mod tests {
         assert_eq!(s.body_force, [1e-4, 0.0]);
         assert_eq!(s.probes.bins, Some(12));
         let s = over(&["fluid.0.max=[0.01, 0.01]"]).unwrap();
-        assert_eq!(s.fluid[0].max, [0.01, 0.01]);
+        assert_eq!(s.fluid[0].bounds().1, [0.01, 0.01]);
     }
 
     #[test]

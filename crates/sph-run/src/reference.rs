@@ -90,17 +90,6 @@ impl Channel {
                 format!("the upper wall (y = {y1}) must lie above the lower one (y = {y0})"),
             ));
         }
-        let tol = 1e-9 * (y1 - y0);
-        for (i, r) in scene.fluid.iter().enumerate() {
-            if r.min[1] < y0 - tol || r.max[1] > y1 + tol {
-                return Err((
-                    format!("fluid[{i}]"),
-                    format!(
-                        "reaches outside the channel between the walls at y = {y0} and y = {y1}"
-                    ),
-                ));
-            }
-        }
         Ok(Channel {
             lower: lo,
             upper: hi,
@@ -201,12 +190,12 @@ impl Analytic {
                 let bottom = scene
                     .fluid
                     .iter()
-                    .map(|r| r.min[1])
+                    .map(|r| r.bounds().0[1])
                     .fold(f64::INFINITY, f64::min);
                 let top = scene
                     .fluid
                     .iter()
-                    .map(|r| r.max[1])
+                    .map(|r| r.bounds().1[1])
                     .fold(f64::NEG_INFINITY, f64::max);
                 let tol = 1e-9 * (top - bottom);
                 // The floor: the highest upward-facing plane or box bottom

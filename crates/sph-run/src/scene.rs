@@ -24,8 +24,16 @@ pub struct Scene {
     pub description: String,
     /// The rectangle the particles live in and its periodic axes.
     pub domain: DomainSpec,
-    /// Rectangles filled with fluid on a regular lattice at the start.
+    /// Regions filled with fluid on a regular lattice at the start. The
+    /// liquid is every lattice site inside a region, outside every shape of
+    /// `subtract`, and on the fluid side of every wall at least half a
+    /// spacing from it (so a region may overlap the walls and obstacles).
     pub fluid: Vec<Region>,
+    /// Shapes cut out of the fluid regions (lattice sites inside them are
+    /// removed): holes without a wall, e.g. a bubble of empty space.
+    pub subtract: Vec<Region>,
+    /// The initial velocity (and optionally pressure) field.
+    pub initial: crate::initial::InitialSpec,
     /// How finely the fluid is sampled.
     pub resolution: Resolution,
     /// The liquid.
@@ -101,14 +109,112 @@ pub struct DomainSpec {
     pub periodic: [bool; 2],
 }
 
-/// A rectangle of fluid.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Region {
-    /// Lower-left corner (m).
-    pub min: [f64; 2],
-    /// Upper-right corner (m).
-    pub max: [f64; 2],
+/// A region of fluid (or of space cut out of it).
+///
+/// A rectangle gets its own lattice, `round(width/dx) × round(height/dx)`
+/// sites filling it exactly (so its spacing may differ slightly from `dx`
+/// along each axis, and a periodic domain filled by one rectangle has no
+/// seam). A circle or polygon is sampled by the square lattice of spacing
+/// `dx` anchored at the domain's lower-left corner, sites at
+/// `min + (i + ½, j + ½) dx`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Region {
+    /// Axis-aligned rectangle (`Region(min: …, max: …)` is the same).
+    #[serde(alias = "Region")]
+    Rect {
+        /// Lower-left corner (m).
+        min: [f64; 2],
+        /// Upper-right corner (m).
+        max: [f64; 2],
+    },
+    /// Disc.
+    Circle {
+        /// Centre (m).
+        center: [f64; 2],
+        /// Radius (m).
+        radius: f64,
+    },
+    /// Simple closed polygon, vertices in either orientation.
+    Polygon {
+        /// Vertices (m), at least three.
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+impl Region {
+    /// A rectangle.
+    pub fn rect(min: [f64; 2], max: [f64; 2]) -> Region {
+        Region::Rect { min, max }
+    }
+
+    /// The bounding box `(min, max)`.
+    pub fn bounds(&self) -> ([f64; 2], [f64; 2]) {
+        match self {
+            Region::Rect { min, max } => (*min, *max),
+            Region::Circle { center, radius } => (
+                [center[0] - radius, center[1] - radius],
+                [center[0] + radius, center[1] + radius],
+            ),
+            Region::Polygon { vertices } => {
+                let mut lo = [f64::INFINITY; 2];
+                let mut hi = [f64::NEG_INFINITY; 2];
+                for v in vertices {
+                    for a in 0..2 {
+                        lo[a] = lo[a].min(v[a]);
+                        hi[a] = hi[a].max(v[a]);
+                    }
+                }
+                (lo, hi)
+            }
+        }
+    }
+
+    /// The area (m²).
+    pub fn area(&self) -> f64 {
+        match self {
+            Region::Rect { min, max } => (max[0] - min[0]) * (max[1] - min[1]),
+            Region::Circle { radius, .. } => std::f64::consts::PI * radius * radius,
+            Region::Polygon { vertices } => {
+                let n = vertices.len();
+                0.5 * (0..n)
+                    .map(|i| {
+                        let (a, b) = (vertices[i], vertices[(i + 1) % n]);
+                        a[0] * b[1] - b[0] * a[1]
+                    })
+                    .sum::<f64>()
+                    .abs()
+            }
+        }
+    }
+
+    /// Whether `p` lies inside (boundary included).
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        match self {
+            Region::Rect { min, max } => {
+                p[0] >= min[0] && p[0] <= max[0] && p[1] >= min[1] && p[1] <= max[1]
+            }
+            Region::Circle { center, radius } => {
+                let (dx, dy) = (p[0] - center[0], p[1] - center[1]);
+                dx * dx + dy * dy <= radius * radius
+            }
+            Region::Polygon { vertices } => {
+                // Even-odd rule on a horizontal ray.
+                let n = vertices.len();
+                let mut inside = false;
+                for i in 0..n {
+                    let (a, b) = (vertices[i], vertices[(i + n - 1) % n]);
+                    if (a[1] > p[1]) != (b[1] > p[1]) {
+                        let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+                        if p[0] < x {
+                            inside = !inside;
+                        }
+                    }
+                }
+                inside
+            }
+        }
+    }
 }
 
 /// Lattice spacing, given directly or through a particle count.
@@ -433,10 +539,9 @@ impl Default for Scene {
             name: "scene".into(),
             description: String::new(),
             domain: DomainSpec::default(),
-            fluid: vec![Region {
-                min: [0.0, 0.0],
-                max: [0.02, 0.01],
-            }],
+            fluid: vec![Region::rect([0.0, 0.0], [0.02, 0.01])],
+            subtract: Vec::new(),
+            initial: Default::default(),
             resolution: Resolution::Particles(1000),
             material: Material::default(),
             viscosity: ViscositySpec::Artificial {

@@ -165,6 +165,15 @@ pub enum StepError {
     /// The implicit viscous solve failed.
     #[error("{0}")]
     Implicit(#[from] ImplicitError),
+    /// The scene cannot be built (a scene that passed validation is
+    /// always built).
+    #[error("field `{field}`: {message}")]
+    Scene {
+        /// Field path.
+        field: String,
+        /// Reason.
+        message: String,
+    },
 }
 
 /// What the watchdog saw when it stopped a run.
@@ -390,38 +399,6 @@ pub struct Simulation {
     pub contact_impulse: Vec<WallLoad>,
 }
 
-/// Fills the regions with a lattice; returns positions, masses, per-region
-/// spacings and the rows of the first region.
-pub(crate) fn lattice(scene: &Scene) -> (Vec<DVec2>, Vec<f64>, Vec<[f64; 2]>, usize) {
-    let rho0 = scene.material.rho0;
-    let mut x = Vec::new();
-    let mut m = Vec::new();
-    let mut spacing = Vec::new();
-    let mut rows = 0;
-    // The counts validation bounded (one formula for both).
-    let counts = crate::validate::lattice_counts(scene);
-    for (k, (r, &(nx, ny))) in scene.fluid.iter().zip(&counts).enumerate() {
-        let (nx, ny) = (nx as usize, ny as usize);
-        let w = r.max[0] - r.min[0];
-        let hgt = r.max[1] - r.min[1];
-        let (dx, dy) = (w / nx as f64, hgt / ny as f64);
-        if k == 0 {
-            rows = ny;
-        }
-        spacing.push([dx, dy]);
-        for j in 0..ny {
-            for i in 0..nx {
-                x.push(DVec2::new(
-                    r.min[0] + (i as f64 + 0.5) * dx,
-                    r.min[1] + (j as f64 + 0.5) * dy,
-                ));
-                m.push(rho0 * dx * dy);
-            }
-        }
-    }
-    (x, m, spacing, rows)
-}
-
 fn dvec(p: [f64; 2]) -> DVec2 {
     DVec2::new(p[0], p[1])
 }
@@ -502,15 +479,13 @@ macro_rules! with_wall_term {
 /// kernel support deep behind every wall, within the domain along periodic
 /// axes and up to a support beyond it along open ones.
 fn dummy_particles(
-    scene: &Scene,
     walls: &[BoundarySurface],
+    origin: DVec2,
+    sp: DVec2,
     domain: &Domain,
     support: f64,
     eos: &Tait,
 ) -> DummyParticles {
-    let (_, _, spacing, _) = lattice(scene);
-    let sp = DVec2::new(spacing[0][0], spacing[0][1]);
-    let origin = dvec(scene.fluid[0].min) + 0.5 * sp;
     let mut lo = domain.min;
     let mut hi = domain.max;
     for axis in 0..2 {
@@ -527,14 +502,11 @@ impl Simulation {
     /// Builds the run of a validated scene.
     pub fn new(scene: &Scene) -> Result<Self, StepError> {
         let scene = scene.clone();
-        let (x, masses, region_spacing, rows) = lattice(&scene);
+        let filled = crate::fill::fill(&scene);
+        let lattice_origin = dvec(filled.origin[0]);
+        let (x, masses, region_spacing, rows) = (filled.x, filled.m, filled.spacing, filled.rows);
         let n = x.len();
-        let area: f64 = scene
-            .fluid
-            .iter()
-            .map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1]))
-            .sum();
-        let dx = (area / n as f64).sqrt();
+        let dx = (filled.area / n as f64).sqrt();
         let h = scene.h_over_dx * dx;
         let support = h * scene.kernel.support_factor();
         let mat = scene.material;
@@ -665,6 +637,8 @@ impl Simulation {
         };
         let mut particles = Particles::at_rest(x, mass, rho0);
         particles.m = masses;
+        let initial = crate::initial::InitialField::of(&scene, reference)
+            .map_err(|(field, message)| StepError::Scene { field, message })?;
         if let Some(r) = reference
             && r.pressure(0.0).is_some()
         {
@@ -672,6 +646,19 @@ impl Simulation {
             for i in 0..n {
                 let p = r.pressure(particles.x[i].y).expect("pressure reference");
                 particles.rho[i] = eos.density(p);
+            }
+        }
+        if !initial.at_rest() {
+            for i in 0..n {
+                let u = initial.velocity(particles.x[i]);
+                particles.v[i] = u;
+                particles.v_eval[i] = u;
+            }
+        }
+        for i in 0..n {
+            if let Some(p) = initial.pressure(particles.x[i]) {
+                particles.rho[i] = eos.density(p);
+                particles.rho_eval[i] = particles.rho[i];
             }
         }
         if scene.wall_model != WallModel::Penalty && !walls.is_empty() && eos.background != 0.0 {
@@ -682,7 +669,7 @@ impl Simulation {
             );
         }
         let dummies = (scene.wall_model == WallModel::Dummy && !walls.is_empty())
-            .then(|| dummy_particles(&scene, &walls, &domain, support, &eos));
+            .then(|| dummy_particles(&walls, lattice_origin, spacing, &domain, support, &eos));
         let wall_velocity: Vec<DVec2> = walls.iter().map(|w| w.velocity).collect();
         let faces: Vec<(Shape, usize)> = if scene.wall_model == WallModel::Mirror {
             walls

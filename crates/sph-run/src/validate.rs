@@ -56,6 +56,71 @@ fn rect(field: &str, min: [f64; 2], max: [f64; 2]) -> Check {
     Ok(())
 }
 
+/// A fluid or `subtract` region: finite, of positive size, and inside the
+/// domain.
+fn region(f: &str, r: &Region, d: &DomainSpec, tol: f64) -> Check {
+    match r {
+        Region::Rect { min, max } => rect(f, *min, *max)?,
+        Region::Circle { center, radius } => {
+            point(&format!("{f}.center"), *center)?;
+            positive(&format!("{f}.radius"), *radius)?;
+        }
+        Region::Polygon { vertices } => {
+            for (k, v) in vertices.iter().enumerate() {
+                point(&format!("{f}.vertices[{k}]"), *v)?;
+            }
+            let verts = vertices.iter().map(|v| glam::DVec2::from(*v)).collect();
+            sph_boundary::Polygon::new(verts, true)
+                .map_err(|e| (format!("{f}.vertices"), e.to_string()))?;
+        }
+    }
+    let (lo, hi) = r.bounds();
+    for axis in 0..2 {
+        if !(hi[axis] - lo[axis]).is_finite() {
+            return fail(f, "its extent overflows to infinity");
+        }
+        if lo[axis] < d.min[axis] - tol || hi[axis] > d.max[axis] + tol {
+            return fail(
+                f,
+                format!(
+                    "region with bounds [{lo:?}, {hi:?}] extends outside the domain [{:?}, {:?}]",
+                    d.min, d.max
+                ),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Whether two rectangles overlap by more than `tol` along both axes (other
+/// shapes are checked site by site once the lattice is built).
+fn overlap(a: &Region, b: &Region, tol: f64) -> bool {
+    let (Region::Rect { min: a0, max: a1 }, Region::Rect { min: b0, max: b1 }) = (a, b) else {
+        return false;
+    };
+    let w = a1[0].min(b1[0]) - a0[0].max(b0[0]);
+    let h = a1[1].min(b1[1]) - a0[1].max(b0[1]);
+    w > tol && h > tol
+}
+
+/// The regions' lattices at spacing `dx` must be within the particle limit
+/// before they are built.
+fn lattice_total(s: &Scene, dx: f64) -> Check {
+    let total = crate::fill::lattice_counts(s, dx)
+        .iter()
+        .map(|(a, b)| a.saturating_mul(*b))
+        .fold(0u128, u128::saturating_add);
+    if total > MAX_PARTICLES as u128 {
+        return fail(
+            "fluid",
+            format!(
+                "the regions' lattices hold {total} particles, more than the {MAX_PARTICLES} a run accepts (each region gets at least one row and one column)"
+            ),
+        );
+    }
+    check_count("fluid", total as usize)
+}
+
 /// Most fluid particles a run accepts, whatever the memory.
 pub const MAX_PARTICLES: usize = 50_000_000;
 
@@ -91,33 +156,6 @@ pub fn available_memory() -> Option<u64> {
 
 /// The largest `probes.bins` a scene may ask for.
 pub const MAX_BINS: usize = 1_000_000;
-
-/// Each region's lattice `(nx, ny)` as `Simulation` fills it (every region
-/// gets at least one row and one column), in `u128` so that no count
-/// overflows before it is bounded.
-pub fn lattice_counts(s: &Scene) -> Vec<(u128, u128)> {
-    let area: f64 = s
-        .fluid
-        .iter()
-        .map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1]))
-        .sum();
-    let target = match s.resolution {
-        Resolution::Particles(n) => (area / n as f64).sqrt(),
-        Resolution::Spacing(dx) => dx,
-    };
-    let count = |len: f64| -> u128 {
-        let c = (len / target).round();
-        if c.is_finite() && c < 1e30 {
-            (c as u128).max(1)
-        } else {
-            u128::MAX / 4
-        }
-    };
-    s.fluid
-        .iter()
-        .map(|r| (count(r.max[0] - r.min[0]), count(r.max[1] - r.min[1])))
-        .collect()
-}
 
 /// The scene name must be a plain file name: it names the default output
 /// folder `out/<name>/`.
@@ -155,19 +193,10 @@ pub fn validate(s: &Scene) -> Check {
     }
     let tol = 1e-9 * (d.max[0] - d.min[0]).max(d.max[1] - d.min[1]);
     for (i, r) in s.fluid.iter().enumerate() {
-        let f = format!("fluid[{i}]");
-        rect(&f, r.min, r.max)?;
-        for axis in 0..2 {
-            if r.min[axis] < d.min[axis] - tol || r.max[axis] > d.max[axis] + tol {
-                return fail(
-                    f,
-                    format!(
-                        "region [{:?}, {:?}] extends outside the domain [{:?}, {:?}]",
-                        r.min, r.max, d.min, d.max
-                    ),
-                );
-            }
-        }
+        region(&format!("fluid[{i}]"), r, d, tol)?;
+    }
+    for (i, r) in s.subtract.iter().enumerate() {
+        region(&format!("subtract[{i}]"), r, d, tol)?;
     }
     match s.resolution {
         Resolution::Particles(n) => {
@@ -178,11 +207,7 @@ pub fn validate(s: &Scene) -> Check {
         }
         Resolution::Spacing(dx) => {
             positive("resolution", dx)?;
-            let area: f64 = s
-                .fluid
-                .iter()
-                .map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1]))
-                .sum();
+            let area: f64 = s.fluid.iter().map(Region::area).sum();
             let n = area / (dx * dx);
             if n > MAX_PARTICLES as f64 {
                 check_count("resolution", MAX_PARTICLES + 1)?;
@@ -192,24 +217,10 @@ pub fn validate(s: &Scene) -> Check {
     }
     // The lattice as it will be built: every region gets at least a row
     // and a column, so tiny or many regions can hold more than asked.
-    let total = lattice_counts(s)
-        .iter()
-        .map(|(a, b)| a.saturating_mul(*b))
-        .fold(0u128, u128::saturating_add);
-    if total > MAX_PARTICLES as u128 {
-        return fail(
-            "fluid",
-            format!(
-                "the regions' lattices hold {total} particles, more than the {MAX_PARTICLES} a run accepts (each region gets at least one row and one column)"
-            ),
-        );
-    }
-    check_count("fluid", total as usize)?;
+    lattice_total(s, crate::fill::nominal_spacing(s))?;
     for (j, b) in s.fluid.iter().enumerate() {
         for (i, a) in s.fluid[..j].iter().enumerate() {
-            let w = a.max[0].min(b.max[0]) - a.min[0].max(b.min[0]);
-            let h = a.max[1].min(b.max[1]) - a.min[1].max(b.min[1]);
-            if w > tol && h > tol {
+            if overlap(a, b, tol) {
                 return fail(
                     format!("fluid[{j}]"),
                     format!("overlaps fluid[{i}]: the liquid there would be counted twice"),
@@ -254,15 +265,7 @@ pub fn validate(s: &Scene) -> Check {
     point("body_force", s.body_force)?;
     // The list radius must fit twice into every periodic length (minimum
     // image): with the lattice spacing this scene implies.
-    let area: f64 = s
-        .fluid
-        .iter()
-        .map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1]))
-        .sum();
-    let dx = match s.resolution {
-        Resolution::Particles(n) => (area / n as f64).sqrt(),
-        Resolution::Spacing(dx) => dx,
-    };
+    let dx = crate::fill::nominal_spacing(s);
     let reach = s.h_over_dx * dx * s.kernel.support_factor() * (1.0 + s.neighbor_skin.max(0.0));
     for (axis, name) in ["x", "y"].iter().enumerate() {
         let len = d.max[axis] - d.min[axis];
@@ -480,8 +483,10 @@ fn wall(f: &str, w: &WallSpec) -> Check {
     point(&format!("{f}.velocity"), w.velocity)
 }
 
-/// Walls that bound no part of the domain, and liquid that starts behind a
-/// wall, are refused.
+/// Walls that bound no part of the domain are refused, and so are regions
+/// the walls and `subtract` leave empty, `subtract` shapes that cut
+/// nothing, obstacles inside the liquid too small to cut it, and regions
+/// that share lattice sites.
 fn geometry(s: &Scene) -> Check {
     use sph_boundary::Surface;
     let d = &s.domain;
@@ -529,28 +534,109 @@ fn geometry(s: &Scene) -> Check {
             );
         }
     }
-    if shapes.is_empty() {
-        return Ok(());
-    }
-    let (x, _, _, _) = crate::sim::lattice(s);
-    let counts = lattice_counts(s);
-    let mut region = 0;
-    let mut end = (counts[0].0 * counts[0].1) as usize;
-    for (i, p) in x.iter().enumerate() {
-        while i >= end && region + 1 < counts.len() {
-            region += 1;
-            end += (counts[region].0 * counts[region].1) as usize;
+    // The lattice at the refined spacing is bounded before it is built.
+    let dx = crate::fill::spacing(s);
+    lattice_total(s, dx)?;
+    let f = crate::fill::sample(s, dx, &shapes);
+    for k in 0..s.fluid.len() {
+        if f.kept[k] > 0 {
+            continue;
         }
-        for (k, shape) in shapes.iter().enumerate() {
-            if shape.project(*p).distance < 0.0 {
+        let why = if f.sites[k] == 0 {
+            "holds no lattice site (it is smaller than the spacing): enlarge it or use more particles".to_string()
+        } else {
+            let worst = |v: &[usize]| {
+                v.iter()
+                    .enumerate()
+                    .max_by_key(|(_, n)| **n)
+                    .filter(|(_, n)| **n > 0)
+                    .map(|(i, _)| i)
+            };
+            match (worst(&f.removed_by_wall), worst(&f.removed_by_subtract)) {
+                (Some(w), _) => format!(
+                    "keeps no liquid: all its {} lattice sites lie behind a wall or within half a spacing of one (walls[{w}] removes the most); move the region or the wall",
+                    f.sites[k]
+                ),
+                (None, Some(q)) => format!(
+                    "keeps no liquid: subtract[{q}] removes all its {} lattice sites",
+                    f.sites[k]
+                ),
+                (None, None) => "keeps no liquid".to_string(),
+            }
+        };
+        return fail(format!("fluid[{k}]"), why);
+    }
+    for (q, n) in f.removed_by_subtract.iter().enumerate() {
+        if *n == 0 {
+            return fail(
+                format!("subtract[{q}]"),
+                "removes no liquid: it lies outside every fluid region (or between its lattice sites); move it or remove it",
+            );
+        }
+    }
+    // An obstacle inside the liquid must cut it: one that removes nothing is
+    // finer than the lattice.
+    for (k, w) in s.walls.iter().enumerate() {
+        let obstacle = matches!(
+            &w.shape,
+            ShapeSpec::Circle {
+                fluid_inside: false,
+                ..
+            } | ShapeSpec::Polygon {
+                fluid_inside: false,
+                ..
+            }
+        );
+        if !obstacle || f.removed_by_wall[k] > 0 {
+            continue;
+        }
+        let probe = match &w.shape {
+            ShapeSpec::Circle { center, .. } => *center,
+            ShapeSpec::Polygon { vertices, .. } => vertices[0],
+            _ => unreachable!("obstacles are circles and polygons"),
+        };
+        if let Some(i) = s.fluid.iter().position(|r| r.contains(probe)) {
+            return fail(
+                format!("walls[{k}].shape"),
+                format!(
+                    "is an obstacle inside fluid[{i}] that removes no lattice site: it is smaller than the spacing {dx:.3e} m; enlarge it or use more particles"
+                ),
+            );
+        }
+    }
+    // Circles and polygons share the domain's lattice: a site two regions
+    // both hold is counted twice.
+    let mut start = 0;
+    for (j, kept) in f.kept.iter().enumerate() {
+        for p in &f.x[start..start + kept] {
+            if let Some(i) = s.fluid[..j].iter().position(|r| r.contains([p.x, p.y])) {
                 return fail(
-                    format!("fluid[{region}]"),
-                    format!(
-                        "starts with liquid behind walls[{k}] (the lattice site ({:.6e}, {:.6e}) is on the wall's far side): move the region or the wall",
-                        p.x, p.y
-                    ),
+                    format!("fluid[{j}]"),
+                    format!("overlaps fluid[{i}]: the liquid there would be counted twice"),
                 );
             }
+        }
+        start += kept;
+    }
+    // The initial fields, at every particle.
+    let reference = crate::reference::Analytic::of(s, 1.0)?;
+    let init = crate::initial::InitialField::of(s, reference)?;
+    init.check(&f.x)?;
+    let m = &s.material;
+    let stiffness = m.rho0 * m.sound_speed * m.sound_speed / m.gamma;
+    for p in &f.x {
+        if let Some(q) = init.pressure(*p)
+            && q - m.background_pressure <= -stiffness
+        {
+            return fail(
+                "initial.pressure",
+                format!(
+                    "{q:.6e} Pa at the particle ({:.6e}, {:.6e}) is below the equation of state's floor {:.6e} Pa (p_b − ρ0 c²/γ): no density gives it",
+                    p.x,
+                    p.y,
+                    m.background_pressure - stiffness
+                ),
+            );
         }
     }
     Ok(())

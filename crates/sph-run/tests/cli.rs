@@ -221,9 +221,59 @@ fn bad_scenes_are_refused_with_their_field_named() {
             "field `fluid[1]`: overlaps fluid[0]",
         ),
         (
-            "fluid behind a wall",
-            Box::new(|s| s.replace("point: (0.0, 0.0), normal", "point: (0.0, 0.002), normal")),
-            "field `fluid[0]`: starts with liquid behind walls[0]",
+            "fluid all behind a wall",
+            Box::new(|s| s.replace("point: (0.0, 0.0), normal", "point: (0.0, 0.0101), normal")),
+            "field `fluid[0]`: keeps no liquid: all its 200 lattice sites lie behind a wall",
+        ),
+        (
+            "a subtract shape that cuts nothing",
+            Box::new(|s| {
+                s.replace(
+                    "    resolution:",
+                    "    subtract: [circle(center: (0.01, 0.005), radius: 1e-6)],\n    resolution:",
+                )
+            }),
+            "field `subtract[0]`: removes no liquid",
+        ),
+        (
+            "an obstacle finer than the lattice",
+            Box::new(|s| {
+                s.replace(
+                    "    ],\n    material",
+                    "        WallSpec(shape: circle(center: (0.01, 0.005), radius: 1e-6, fluid_inside: false)),\n    ],\n    material",
+                )
+            }),
+            "field `walls[2].shape`: is an obstacle inside fluid[0] that removes no lattice site",
+        ),
+        (
+            "an initial field with an unknown name",
+            Box::new(|s| {
+                s.replace(
+                    "    resolution:",
+                    "    initial: InitialSpec(velocity: expression(u: \"U*y\", v: \"0\")),\n    resolution:",
+                )
+            }),
+            "field `initial.velocity.u`: \"U*y\" uses the unknown name `U`",
+        ),
+        (
+            "an initial field that is not finite",
+            Box::new(|s| {
+                s.replace(
+                    "    resolution:",
+                    "    initial: InitialSpec(constants: {\"a\": 0.004}, velocity: expression(u: \"1/(y-a)^0.5\", v: \"0\")),\n    resolution:",
+                )
+            }),
+            "field `initial.velocity`: is not finite at the particle",
+        ),
+        (
+            "an initial pressure under summation density",
+            Box::new(|s| {
+                s.replace(
+                    "    resolution:",
+                    "    density: summation,\n    initial: InitialSpec(pressure: Some(\"0\")),\n    resolution:",
+                )
+            }),
+            "field `initial.pressure`: needs `density: continuity`",
         ),
         (
             "wall outside the domain",
@@ -269,7 +319,7 @@ fn bad_scenes_are_refused_with_their_field_named() {
         (
             "zero-width channel between the walls",
             Box::new(|s| s.replace("point: (0.0, 0.01), normal", "point: (0.0, 0.0), normal")),
-            "starts with liquid behind walls[",
+            "field `fluid[0]`: keeps no liquid",
         ),
         (
             "a domain whose width overflows",

@@ -9,11 +9,9 @@ use sph_run::{Scene, Simulation, cases};
 fn try_build(scene: &Scene) {
     let n_est = match scene.resolution {
         sph_run::scene::Resolution::Particles(n) => n as f64,
-        sph_run::scene::Resolution::Spacing(dx) => scene
-            .fluid
-            .iter()
-            .map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1]) / (dx * dx))
-            .sum(),
+        sph_run::scene::Resolution::Spacing(dx) => {
+            scene.fluid.iter().map(|r| r.area() / (dx * dx)).sum()
+        }
     };
     if n_est < 5000.0 {
         let _ = Simulation::new(scene);
