@@ -22,8 +22,8 @@
 //! - [`walls`]: wall models that give particles beside a wall the part of
 //!   their support the wall hides: mirror ghosts on analytic surfaces and
 //!   Adami's dummy particles.
-//! - [`analytic`]: plane Poiseuille and Couette flows, the references runs
-//!   are checked against.
+//! - [`analytic`]: plane Poiseuille and Couette flows and the Taylor–Green
+//!   vortex, the references runs are checked against.
 //!
 //! Every per-particle loop is gather-style: particle `i` writes only its own
 //! entries, reading its neighbours in ascending order, so results are
@@ -63,6 +63,7 @@ pub mod kernel;
 pub mod lanes;
 mod par;
 pub mod particles;
+pub mod shifting;
 pub mod timestep;
 pub mod viscosity;
 pub mod walls;

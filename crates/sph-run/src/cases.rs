@@ -19,6 +19,10 @@ pub const CASES: &[(&str, &str)] = &[
         "pysph_poiseuille",
         include_str!("../../../cases/pysph_poiseuille.ron"),
     ),
+    (
+        "taylor_green",
+        include_str!("../../../cases/taylor_green.ron"),
+    ),
 ];
 
 /// The default scene: the paper's tube.

@@ -142,7 +142,7 @@ impl InitialField {
                 }
             }
             VelocityField::Poiseuille => match reference {
-                Some(r) if r.is_flow() => Velocity::Profile(Box::new(r)),
+                Some(r) if r.is_channel() => Velocity::Profile(Box::new(r)),
                 _ => {
                     return Err((
                         "initial.velocity".into(),

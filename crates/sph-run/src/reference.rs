@@ -8,7 +8,7 @@
 //! reference that does not fit its scene.
 
 use crate::scene::{Reference, Scene, ShapeSpec};
-use sph_core::analytic::{ChannelFlow, Hydrostatic};
+use sph_core::analytic::{ChannelFlow, Hydrostatic, TaylorGreen};
 
 /// A resolved analytic reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,6 +18,9 @@ pub enum Analytic {
     Channel(ChannelFlow, f64),
     /// Hydrostatic pressure below the initial free surface.
     Hydrostatic(Hydrostatic),
+    /// The Taylor–Green vortex, `x, y` measured from the domain's corner
+    /// (the second field).
+    TaylorGreen(TaylorGreen, [f64; 2]),
 }
 
 /// The channel of a scene: two plane walls across `y` (normals `±y`), the
@@ -180,6 +183,54 @@ impl Analytic {
                     ch.y0,
                 )))
             }
+            Reference::TaylorGreen => {
+                let crate::initial::VelocityField::TaylorGreen { speed, length } =
+                    scene.initial.velocity
+                else {
+                    return refuse(
+                        "reference",
+                        "`taylor_green` needs `initial: InitialSpec(velocity: taylor_green(speed: U, length: L))`",
+                    );
+                };
+                let d = &scene.domain;
+                if d.periodic != [true, true] {
+                    return refuse(
+                        "domain.periodic",
+                        "`taylor_green` needs a domain periodic along x and y",
+                    );
+                }
+                for (axis, name) in ["x", "y"].iter().enumerate() {
+                    let periods = (d.max[axis] - d.min[axis]) / length;
+                    if (periods - periods.round()).abs() > 1e-9 * periods.max(1.0)
+                        || periods.round() < 1.0
+                    {
+                        return refuse(
+                            "initial.velocity.length",
+                            format!(
+                                "the domain's {name} length must be a whole number of vortex periods L = {length}, got {periods} periods"
+                            ),
+                        );
+                    }
+                }
+                if !scene.walls.is_empty() {
+                    return refuse("walls", "the Taylor–Green vortex is exact without walls");
+                }
+                if g != [0.0, 0.0] {
+                    return refuse(
+                        "body_force",
+                        "the Taylor–Green vortex decays without a body force",
+                    );
+                }
+                Ok(Some(Analytic::TaylorGreen(
+                    TaylorGreen {
+                        speed,
+                        length,
+                        nu,
+                        rho0: scene.material.rho0,
+                    },
+                    d.min,
+                )))
+            }
             Reference::Hydrostatic => {
                 if g[1] >= 0.0 || g[0] != 0.0 {
                     return refuse(
@@ -241,12 +292,26 @@ impl Analytic {
     pub fn velocity(&self, y: f64, t: f64) -> Option<f64> {
         match self {
             Analytic::Channel(c, y0) => Some(c.transient(y - y0, t)),
+            _ => None,
+        }
+    }
+
+    /// The velocity vector at `p` and time `t`, for flow references.
+    pub fn velocity_at(&self, p: [f64; 2], t: f64) -> Option<[f64; 2]> {
+        match self {
+            Analytic::Channel(c, y0) => Some([c.transient(p[1] - y0, t), 0.0]),
+            Analytic::TaylorGreen(v, o) => Some(v.velocity(p[0] - o[0], p[1] - o[1], t)),
             Analytic::Hydrostatic(_) => None,
         }
     }
 
     /// Whether this is a flow (velocity) reference.
     pub fn is_flow(&self) -> bool {
+        !matches!(self, Analytic::Hydrostatic(..))
+    }
+
+    /// Whether this is a plane channel flow (with a profile across `y`).
+    pub fn is_channel(&self) -> bool {
         matches!(self, Analytic::Channel(..))
     }
 
@@ -254,7 +319,7 @@ impl Analytic {
     pub fn centre_velocity(&self, t: f64) -> Option<f64> {
         match self {
             Analytic::Channel(c, _) => Some(c.transient(0.5 * c.width, t)),
-            Analytic::Hydrostatic(_) => None,
+            _ => None,
         }
     }
 
@@ -273,6 +338,7 @@ impl Analytic {
         match self {
             Analytic::Channel(c, _) => c.steady_scale(),
             Analytic::Hydrostatic(h) => h.floor_pressure(),
+            Analytic::TaylorGreen(v, _) => v.speed,
         }
     }
 
@@ -283,6 +349,7 @@ impl Analytic {
         match self {
             Analytic::Channel(c, _) => c.scale_at(t),
             Analytic::Hydrostatic(h) => h.floor_pressure(),
+            Analytic::TaylorGreen(v, _) => v.speed_at(t),
         }
     }
 
@@ -290,7 +357,7 @@ impl Analytic {
     pub fn settling_time(&self, band: f64) -> Option<f64> {
         match self {
             Analytic::Channel(c, _) => Some(c.settling_time(band)),
-            Analytic::Hydrostatic(_) => None,
+            _ => None,
         }
     }
 
@@ -298,6 +365,7 @@ impl Analytic {
     pub fn reynolds(&self) -> Option<f64> {
         match self {
             Analytic::Channel(c, _) => Some(c.reynolds()),
+            Analytic::TaylorGreen(v, _) => Some(v.reynolds()),
             Analytic::Hydrostatic(_) => None,
         }
     }

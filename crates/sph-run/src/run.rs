@@ -281,6 +281,10 @@ pub struct Summary {
     pub reference_errors: Option<ReferenceErrors>,
     /// Errors against the reference's transient at `probes.error_times`.
     pub reference_errors_at: Vec<ReferenceErrors>,
+    /// The kinetic energy's decay against the reference's, for a decaying
+    /// flow (the Taylor–Green vortex).
+    #[serde(default)]
+    pub decay: Option<Decay>,
     /// What the implicit viscous solver did (implicit schemes only).
     pub implicit: Option<crate::sim::ImplicitCounts>,
     /// Largest `max |ρ/ρ0 − 1|` over the run.
@@ -380,6 +384,10 @@ fn errors_against(sim: &Simulation, r: Analytic, probes: &Probes) -> ReferenceEr
         let e = match r {
             Analytic::Channel(..) if probes.in_slab(x.x) => {
                 p.v[i].x - r.velocity(x.y, sim.time).unwrap_or(f64::NAN)
+            }
+            Analytic::TaylorGreen(..) => {
+                let u = r.velocity_at([x.x, x.y], sim.time).unwrap_or([f64::NAN; 2]);
+                (p.v[i] - glam::DVec2::from(u)).length()
             }
             Analytic::Hydrostatic(h) if x.y < top => sim.pressure(i) - h.pressure(x.y),
             _ => continue,
@@ -716,6 +724,12 @@ fn run_loop(
     let reference_errors = reference
         .filter(|_| !bins.is_empty())
         .map(|r| errors_against(&sim, r, &probes));
+    let decay = match reference {
+        Some(Analytic::TaylorGreen(v, _)) if failure.is_none() => {
+            Decay::fit(&samples, v.energy_decay_rate())
+        }
+        _ => None,
+    };
     let wall_bins: Vec<f64> = [bins.first(), bins.last()]
         .into_iter()
         .flatten()
@@ -757,6 +771,7 @@ fn run_loop(
         profile_fit,
         reference_errors,
         reference_errors_at: std::mem::take(&mut st.errors_at),
+        decay,
         implicit: sim.implicit_counts(),
         max_density_deviation: sim.max_density_deviation,
         final_density_deviation: sim.extremes.density_dev,
@@ -785,6 +800,59 @@ fn run_loop(
     match failure {
         Some(e) => Err(RunError::Simulation(e)),
         None => Ok(summary),
+    }
+}
+
+/// How fast the kinetic energy decayed, against the analytic rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct Decay {
+    /// The rate `λ` of the least-squares fit `ln E(t) = ln E0 − λ t` over
+    /// the time series (1/s).
+    pub rate: f64,
+    /// The analytic rate (1/s).
+    pub expected_rate: f64,
+    /// `rate / expected_rate − 1`.
+    pub relative_error: f64,
+    /// `E(t_end) / E(0)` measured, and analytic.
+    pub final_ratio: f64,
+    /// `exp(−expected_rate · t_end)`.
+    pub expected_final_ratio: f64,
+    /// Samples in the fit.
+    pub samples: usize,
+}
+
+impl Decay {
+    /// Fits the kinetic energy series; `None` with fewer than three samples
+    /// of positive energy.
+    pub fn fit(samples: &[Sample], expected_rate: f64) -> Option<Decay> {
+        let pts: Vec<(f64, f64)> = samples
+            .iter()
+            .filter(|s| s.kinetic_energy > 0.0 && s.kinetic_energy.is_finite())
+            .map(|s| (s.t, s.kinetic_energy.ln()))
+            .collect();
+        if pts.len() < 3 {
+            return None;
+        }
+        let n = pts.len() as f64;
+        let (mt, me) = (
+            pts.iter().map(|p| p.0).sum::<f64>() / n,
+            pts.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let stt: f64 = pts.iter().map(|p| (p.0 - mt).powi(2)).sum();
+        let ste: f64 = pts.iter().map(|p| (p.0 - mt) * (p.1 - me)).sum();
+        if stt <= 0.0 {
+            return None;
+        }
+        let rate = -ste / stt;
+        let (first, last) = (pts[0], pts[pts.len() - 1]);
+        Some(Decay {
+            rate,
+            expected_rate,
+            relative_error: rate / expected_rate - 1.0,
+            final_ratio: (last.1 - first.1).exp(),
+            expected_final_ratio: (-expected_rate * (last.0 - first.0)).exp(),
+            samples: pts.len(),
+        })
     }
 }
 
@@ -833,7 +901,7 @@ fn write_outputs(
         )?;
     }
     let t_end = sim.time;
-    let flow = reference.filter(|r| r.is_flow());
+    let flow = reference.filter(|r| r.is_channel());
     let steady = flow.map(|r| move |y: f64| r.velocity(y, t_end).unwrap_or(f64::NAN));
     let centre = flow.map(|r| move |t: f64| r.centre_velocity(t).unwrap_or(f64::NAN));
     let analytic = steady.as_ref().map(|f| f as &dyn Fn(f64) -> f64);

@@ -46,6 +46,13 @@ pub struct Scene {
     pub viscous_scheme: ViscousScheme,
     /// Density by summation (8) or by the continuity equation (10).
     pub density: DensityMode,
+    /// Particle regularisation: `none`, or `fickian(coefficient: A,
+    /// max_shift: f)`, the shifting of Lind et al. (2012) with `D = A h |v|
+    /// dt` (Skillen et al. 2013), each step's shift at most `f` spacings
+    /// (`sph_core::shifting`). Keeps sheared and straining flows (vortices,
+    /// cavities, flow past obstacles) from gathering their particles into
+    /// lines; works with every wall model.
+    pub particle_shifting: ShiftingSpec,
     /// How a continuity step couples density and velocity: `verlet` (two
     /// passes over the neighbour pairs, no acoustic growth) or `heun` (one
     /// pass over the pairs, so cheaper per step, with less stability margin
@@ -267,6 +274,23 @@ pub enum ViscositySpec {
     Laminar {
         /// Kinematic viscosity (m²/s).
         nu: f64,
+    },
+}
+
+/// Particle shifting.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShiftingSpec {
+    /// Particles move with the flow only.
+    #[default]
+    None,
+    /// Fickian shifting down the concentration gradient (Lind et al. 2012,
+    /// Skillen et al. 2013).
+    Fickian {
+        /// `A` in `D = A h |v| dt` (1–6 in the literature; 2 is usual).
+        coefficient: f64,
+        /// Largest shift per step, in lattice spacings.
+        max_shift: f64,
     },
 }
 
@@ -530,6 +554,11 @@ pub enum Reference {
     /// the top of the fluid regions, with `g = −body_force.y`. The liquid
     /// starts at the hydrostatic density.
     Hydrostatic,
+    /// The decaying Taylor–Green vortex of `initial.velocity:
+    /// taylor_green(…)` in a doubly periodic domain without walls: the
+    /// velocity field at the end, and the decay rate of the kinetic energy
+    /// against `16π²ν/L²`.
+    TaylorGreen,
 }
 
 impl Default for Scene {
@@ -550,6 +579,7 @@ impl Default for Scene {
             },
             viscous_scheme: ViscousScheme::Explicit,
             density: DensityMode::Continuity,
+            particle_shifting: ShiftingSpec::None,
             integrator: Integrator::Verlet,
             kernel: KernelKind::CubicSpline,
             h_over_dx: 1.3,

@@ -392,6 +392,8 @@ pub struct Simulation {
     torque_centres: Vec<DVec2>,
     /// The step the last contact pass was taken for (its friction cap).
     contact_dt: f64,
+    /// Each particle's concentration and its gradient, for shifting.
+    shift_buf: Vec<(f64, DVec2)>,
     /// Each wall's contact load integrated over the steps so far,
     /// `Σ dt F` (N·s/m and N·m·s/m): its mean over an interval is exact,
     /// where sampled values of a contact that changes from step to step
@@ -742,6 +744,7 @@ impl Simulation {
             contact_impulse: vec![WallLoad::default(); torque_centres.len()],
             torque_centres,
             contact_dt: 0.0,
+            shift_buf: Vec::new(),
         };
         sim.evaluate(0.0)?;
         Ok(sim)
@@ -800,6 +803,13 @@ impl Simulation {
         }
         let half = 0.5 * dt;
         let t0 = Instant::now();
+        if let ShiftingSpec::Fickian {
+            coefficient,
+            max_shift,
+        } = self.scene.particle_shifting
+        {
+            self.shift(dt, coefficient, max_shift);
+        }
         let kick_density = self.one_pass();
         let p = &mut self.particles;
         let (moved, outside, finite) = fused::begin_step(
@@ -844,6 +854,54 @@ impl Simulation {
         self.steps += 1;
         self.watch(outside)?;
         Ok(dt)
+    }
+
+    /// Particle shifting (`sph_core::shifting`) before the step's drift, on
+    /// the neighbour list of the current positions; the drift's
+    /// displacement check then covers the shift too.
+    fn shift(&mut self, dt: f64, coefficient: f64, max_shift: f64) {
+        let (h, dx, support) = (self.derived.h, self.derived.dx, self.derived.support);
+        let p = &mut self.particles;
+        let buf = &mut self.shift_buf;
+        with_kernel!(self.scene.kernel, h, |k| sph_core::shifting::concentration(
+            &k,
+            &self.list,
+            &self.domain,
+            sph_core::shifting::Volumes {
+                x: &p.x,
+                m: &p.m,
+                rho: &p.rho
+            },
+            dx,
+            buf
+        ));
+        let cap = max_shift * dx;
+        let walls = &self.walls;
+        let domain = &self.domain;
+        use rayon::prelude::*;
+        let shift_one = |x: &mut DVec2, g: &(f64, DVec2), v: &DVec2| {
+            let mut d = -(coefficient * h * dt * v.length()) * g.1;
+            let mut near = false;
+            for w in walls {
+                let proj = w.project(*x);
+                if proj.distance < support {
+                    near = true;
+                    d -= d.dot(proj.normal) * proj.normal;
+                }
+            }
+            if !near && g.0 < sph_core::shifting::FREE_SURFACE_CONCENTRATION {
+                return;
+            }
+            let len = d.length();
+            if len > cap {
+                d *= cap / len;
+            }
+            *x = domain.wrap(*x + d);
+        };
+        p.x.par_iter_mut()
+            .zip(buf.par_iter())
+            .zip(p.v.par_iter())
+            .for_each(|((x, g), v)| shift_one(x, g, v));
     }
 
     /// The watchdog: the bounds of `scene.watchdog`, checked from the

@@ -250,6 +250,20 @@ pub fn validate(s: &Scene) -> Check {
         }
         ViscositySpec::Laminar { nu } => positive("viscosity.nu", nu)?,
     }
+    if let ShiftingSpec::Fickian {
+        coefficient,
+        max_shift,
+    } = s.particle_shifting
+    {
+        positive("particle_shifting.coefficient", coefficient)?;
+        positive("particle_shifting.max_shift", max_shift)?;
+        if max_shift > 0.5 {
+            return fail(
+                "particle_shifting.max_shift",
+                format!("must be at most 0.5 spacings per step, got {max_shift}"),
+            );
+        }
+    }
     finite("h_over_dx", s.h_over_dx)?;
     let (lo, hi) = s.kernel.h_over_dx_range();
     if s.h_over_dx < lo || s.h_over_dx > hi {

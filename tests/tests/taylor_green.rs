@@ -1,0 +1,73 @@
+//! The Taylor–Green vortex: a doubly periodic flow without walls, started
+//! from the exact solution, decays at the analytic rate and converges to it
+//! with resolution.
+//!
+//! The run's reported decay rate and field error are checked against values
+//! computed here from `timeseries.csv` and `particles.csv` with the formula
+//! written out again.
+
+use sph_tests::{case, run};
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// Columns of a CSV by name.
+fn columns(path: &Path, names: &[&str]) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let idx: Vec<usize> = names
+        .iter()
+        .map(|n| head.iter().position(|h| h == n).unwrap())
+        .collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    idx.iter()
+        .map(|&k| rows.iter().map(|r| r[k]).collect())
+        .collect()
+}
+
+#[test]
+fn the_vortex_decays_at_its_analytic_rate_and_converges() {
+    // U = 1, L = 1, ν = 0.01: energy rate 16π²ν.
+    let rate = 16.0 * PI * PI * 0.01;
+    let mut errors = Vec::new();
+    for n in [900, 2500] {
+        let scene = case("taylor_green", &[&format!("resolution.particles={n}")]);
+        let (s, out) = run(&scene, &format!("tg{n}"));
+        let d = s.decay.expect("a decay fit");
+        // The fit, redone from the time series.
+        let c = columns(&out.join("timeseries.csv"), &["t", "kinetic_energy"]);
+        let (t, e): (Vec<f64>, Vec<f64>) = (c[0].clone(), c[1].iter().map(|e| e.ln()).collect());
+        let k = t.len() as f64;
+        let (mt, me) = (t.iter().sum::<f64>() / k, e.iter().sum::<f64>() / k);
+        let stt: f64 = t.iter().map(|t| (t - mt).powi(2)).sum();
+        let ste: f64 = t.iter().zip(&e).map(|(t, e)| (t - mt) * (e - me)).sum();
+        let fitted = -ste / stt;
+        assert!(
+            (fitted - d.rate).abs() < 1e-9 * rate,
+            "{fitted} vs {}",
+            d.rate
+        );
+        assert!((d.expected_rate - rate).abs() < 1e-12 * rate);
+        // The velocity field at the end against the formula.
+        let p = columns(&out.join("particles.csv"), &["x", "y", "vx", "vy"]);
+        let a = (-0.5 * rate * s.end_time).exp();
+        let mut se = 0.0;
+        for i in 0..p[0].len() {
+            let (x, y) = (2.0 * PI * p[0][i], 2.0 * PI * p[1][i]);
+            let (u, v) = (a * x.sin() * y.cos(), -a * x.cos() * y.sin());
+            se += (p[2][i] - u).powi(2) + (p[3][i] - v).powi(2);
+        }
+        let l2 = (se / p[0].len() as f64).sqrt() / a;
+        let reported = s.reference_errors.as_ref().unwrap().l2_at_time;
+        assert!((l2 - reported).abs() < 1e-6, "{l2} vs {reported}");
+        errors.push((d.relative_error.abs(), l2));
+    }
+    // The target: the decay rate within 0.5% at 2,500 particles, and both
+    // errors smaller than at 900 (first order in the spacing or better).
+    let ((r900, l900), (r2500, l2500)) = (errors[0], errors[1]);
+    assert!(r2500 < 0.005, "decay rate error {r2500} at 2,500 particles");
+    assert!(r2500 < r900 && l2500 < l900, "no convergence: {errors:?}");
+    assert!(l2500 < 0.015, "velocity L2 {l2500} at 2,500 particles");
+}
