@@ -23,6 +23,10 @@ pub const CASES: &[(&str, &str)] = &[
         "taylor_green",
         include_str!("../../../cases/taylor_green.ron"),
     ),
+    (
+        "tube_cylinder",
+        include_str!("../../../cases/tube_cylinder.ron"),
+    ),
 ];
 
 /// The default scene: the paper's tube.

@@ -255,6 +255,27 @@ fn describe(sim: &Simulation) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "scene        {} — {}", s.name, s.description);
     let _ = writeln!(o, "particles    {}", d.particles);
+    if d.lattice_sites != d.particles {
+        let cuts: Vec<String> = d
+            .removed_by_wall
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| **n > 0)
+            .map(|(k, n)| format!("walls[{k}] {n}"))
+            .chain(
+                d.removed_by_subtract
+                    .iter()
+                    .enumerate()
+                    .map(|(k, n)| format!("subtract[{k}] {n}")),
+            )
+            .collect();
+        let _ = writeln!(
+            o,
+            "             of {} lattice sites in the regions; removed: {}",
+            d.lattice_sites,
+            cuts.join(", ")
+        );
+    }
     let _ = writeln!(
         o,
         "dx           {:.4e} m  (regions: {:?})",
@@ -403,7 +424,19 @@ fn report(s: &sph_run::Summary, out: &std::path::Path) -> String {
         }
         o.push('\n');
     }
-    if let Some(f) = s.profile_fit {
+    let decaying = s.decay.is_some();
+    if let Some(d) = s.decay {
+        let _ = writeln!(
+            o,
+            "kinetic energy decay rate {:.5e} 1/s, analytic {:.5e} 1/s ({:+.3}%); E(t)/E(0) = {:.4e}, analytic {:.4e}",
+            d.rate,
+            d.expected_rate,
+            100.0 * d.relative_error,
+            d.final_ratio,
+            d.expected_final_ratio
+        );
+    }
+    if let Some(f) = s.profile_fit.filter(|_| !decaying) {
         let _ = writeln!(
             o,
             "profile: parabola explains {:.4}% of the variance, asymmetry {:.2e}",
@@ -412,11 +445,19 @@ fn report(s: &sph_run::Summary, out: &std::path::Path) -> String {
         );
     }
     if let Some(r) = &s.reference_errors {
-        let _ = writeln!(
-            o,
-            "against the analytic {} profile: L2 {:.3e}, max {:.3e} (relative to {:.4e})",
-            r.quantity, r.l2, r.max, r.scale
-        );
+        let _ = if decaying {
+            writeln!(
+                o,
+                "against the analytic velocity field at the end: L2 {:.3e}, max {:.3e} (relative to the peak speed then, {:.4e} m/s)",
+                r.l2_at_time, r.max_at_time, r.scale_at_time
+            )
+        } else {
+            writeln!(
+                o,
+                "against the analytic {} profile: L2 {:.3e}, max {:.3e} (relative to {:.4e})",
+                r.quantity, r.l2, r.max, r.scale
+            )
+        };
     }
     for r in &s.reference_errors_at {
         let _ = writeln!(

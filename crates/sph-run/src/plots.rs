@@ -389,6 +389,66 @@ pub fn settling_svg(
     Ok(out)
 }
 
+/// `decay.svg`: the kinetic energy over its initial value against time, with
+/// the analytic exponential `exp(−rate t)`.
+pub fn decay_svg(samples: &[Sample], rate: f64, title: &str) -> std::io::Result<String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (760, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let e0 = samples.first().map_or(1.0, |s| s.kinetic_energy);
+        let pts: Vec<(f64, f64)> = samples
+            .iter()
+            .map(|s| (s.t, s.kinetic_energy / e0))
+            .filter(|p| p.1 > 0.0 && p.1.is_finite())
+            .collect();
+        let t0 = 0.0;
+        let t1 = pts.last().map_or(1.0, |p| p.0).max(f64::MIN_POSITIVE);
+        let curve: Vec<(f64, f64)> = (0..=200)
+            .map(|k| {
+                let t = t0 + (t1 - t0) * k as f64 / 200.0;
+                (t, (-rate * t).exp())
+            })
+            .collect();
+        let (ft, st) = engineering(t0, t1);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(t0..t1, 0.0..1.05)
+            .map_err(plot_err)?;
+        let spt = (t1 - t0) * ft;
+        chart
+            .configure_mesh()
+            .x_desc(format!("simulated time t (s){st}"))
+            .y_desc("kinetic energy E(t) / E(0)")
+            .x_label_formatter(&|v| tick(v * ft, spt))
+            .y_label_formatter(&|v| tick(*v, 1.05))
+            .draw()
+            .map_err(plot_err)?;
+        chart
+            .draw_series(LineSeries::new(curve.clone(), RED.stroke_width(2)))
+            .map_err(plot_err)?
+            .label("analytic exp(−16π²νt/L²)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+        chart
+            .draw_series(LineSeries::new(pts.clone(), BLUE.stroke_width(2)))
+            .map_err(plot_err)?
+            .label("SPH")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(plotters::chart::SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(out)
+}
+
 /// A colour of the viridis-like map for `t` in `[0, 1]`.
 pub fn speed_colour(t: f64) -> RGBColor {
     const STOPS: [(f64, [f64; 3]); 5] = [

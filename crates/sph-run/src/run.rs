@@ -954,6 +954,14 @@ fn write_outputs(
         )
         .map_err(io(out))?;
         put("settling.svg", svg.as_bytes())?;
+        if let Some(d) = summary.decay {
+            let title = format!(
+                "{}: kinetic energy decay, N = {}",
+                scene.name, sim.derived.particles
+            );
+            let svg = crate::plots::decay_svg(samples, d.expected_rate, &title).map_err(io(out))?;
+            put("decay.svg", svg.as_bytes())?;
+        }
     }
     let json = serde_json::to_string_pretty(summary).map_err(|e| RunError::Io {
         path: out.join("summary.json"),

@@ -108,6 +108,14 @@ impl WallLoads {
 pub struct Derived {
     /// Fluid particle count.
     pub particles: usize,
+    /// Lattice sites in the fluid regions before the walls' and
+    /// `subtract`'s cuts.
+    pub lattice_sites: usize,
+    /// Sites each wall removed from the regions (inside it or within half a
+    /// spacing of it).
+    pub removed_by_wall: Vec<usize>,
+    /// Sites each `subtract` shape removed.
+    pub removed_by_subtract: Vec<usize>,
     /// Nominal lattice spacing `sqrt(area/N)` (m).
     pub dx: f64,
     /// Lattice spacing of each region along x and y (m).
@@ -506,6 +514,9 @@ impl Simulation {
         let scene = scene.clone();
         let filled = crate::fill::fill(&scene);
         let lattice_origin = dvec(filled.origin[0]);
+        let lattice_sites = filled.sites.iter().sum();
+        let (removed_by_wall, removed_by_subtract) =
+            (filled.removed_by_wall, filled.removed_by_subtract);
         let (x, masses, region_spacing, rows) = (filled.x, filled.m, filled.spacing, filled.rows);
         let n = x.len();
         let dx = (filled.area / n as f64).sqrt();
@@ -618,6 +629,9 @@ impl Simulation {
         let predicted_steps = scene.time.end / limits.dt();
         let derived = Derived {
             particles: n,
+            lattice_sites,
+            removed_by_wall,
+            removed_by_subtract,
             dx,
             region_spacing,
             rows,
@@ -947,12 +961,17 @@ impl Simulation {
                     .map(|wall| -wall.signed_distance(p.x[i]))
                     .fold(f64::NEG_INFINITY, f64::max)
             });
+            let advice = if self.scene.wall_model == WallModel::Dummy {
+                "the particle is leaking through the wall: the dummy particles behind it did not hold it back (this model has no contact to stiffen); use more particles (a curved wall wants a radius of four spacings or more) or a shorter step (timestep.cfl)"
+            } else {
+                "the particle is leaking through the wall: the contact is too soft for this impact (raise the contact frequency or stiffness, keeping the contact time-step limit in mind)"
+            };
             return trip(
                 i,
                 "wall penetration / dx",
                 self.step_penetration,
                 w.max_penetration,
-                "the particle is leaking through the wall: the contact is too soft for this impact (raise the contact frequency or stiffness, keeping the contact time-step limit in mind)",
+                advice,
             );
         }
         if outside > 0.5 * dx {

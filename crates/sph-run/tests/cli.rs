@@ -716,3 +716,34 @@ fn read_vtu(path: &Path) -> std::collections::HashMap<String, Vec<f64>> {
     assert_eq!(out["types"], vec![1.0; n]);
     out
 }
+
+#[test]
+fn check_prints_what_the_walls_cut_from_the_regions() {
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/tube_cylinder.ron");
+    let o = sph().arg("check").arg(&case).output().unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.contains("lattice sites in the regions"))
+        .unwrap_or_else(|| panic!("no cut line in {text}"));
+    // The cylinder (walls[2], radius 2 mm) removes the sites inside it and
+    // within half a spacing: about π (r + dx/2)² / dx² of them.
+    let removed: usize = line
+        .split("walls[2] ")
+        .nth(1)
+        .and_then(|s| s.split(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no walls[2] count in {line}"));
+    let particles: usize = text
+        .lines()
+        .find_map(|l| l.strip_prefix("particles"))
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap();
+    let dx = (0.02 * 0.01 / (particles + removed) as f64).sqrt();
+    let hole = std::f64::consts::PI * (0.002 + 0.5 * dx).powi(2) / (dx * dx);
+    assert!(
+        (removed as f64 - hole).abs() < 0.1 * hole,
+        "{removed} removed, about {hole:.0} expected"
+    );
+}
