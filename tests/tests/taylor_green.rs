@@ -54,10 +54,10 @@ fn the_vortex_decays_at_its_analytic_rate_and_converges() {
         let p = columns(&out.join("particles.csv"), &["x", "y", "vx", "vy"]);
         let a = (-0.5 * rate * s.end_time).exp();
         let mut se = 0.0;
-        for i in 0..p[0].len() {
-            let (x, y) = (2.0 * PI * p[0][i], 2.0 * PI * p[1][i]);
+        for (((x, y), vx), vy) in p[0].iter().zip(&p[1]).zip(&p[2]).zip(&p[3]) {
+            let (x, y) = (2.0 * PI * x, 2.0 * PI * y);
             let (u, v) = (a * x.sin() * y.cos(), -a * x.cos() * y.sin());
-            se += (p[2][i] - u).powi(2) + (p[3][i] - v).powi(2);
+            se += (vx - u).powi(2) + (vy - v).powi(2);
         }
         let l2 = (se / p[0].len() as f64).sqrt() / a;
         let reported = s.reference_errors.as_ref().unwrap().l2_at_time;
