@@ -69,26 +69,15 @@ impl Expr {
     /// The value at `vars` (in the order given to [`parse`](Self::parse));
     /// `NaN` where the formula cannot be evaluated.
     pub fn eval(&self, vars: &[f64]) -> f64 {
-        let mut buf = [0.0f64; 16];
-        let n = self.slots.len().min(16);
-        for (b, s) in buf.iter_mut().zip(&self.slots) {
-            *b = match *s {
+        let values: Vec<f64> = self
+            .slots
+            .iter()
+            .map(|s| match *s {
                 Slot::Var(i) => vars[i],
                 Slot::Const(c) => c,
-            };
-        }
-        if self.slots.len() > 16 {
-            let all: Vec<f64> = self
-                .slots
-                .iter()
-                .map(|s| match *s {
-                    Slot::Var(i) => vars[i],
-                    Slot::Const(c) => c,
-                })
-                .collect();
-            return self.flat.eval(&all).unwrap_or(f64::NAN);
-        }
-        self.flat.eval(&buf[..n]).unwrap_or(f64::NAN)
+            })
+            .collect();
+        self.flat.eval(&values).unwrap_or(f64::NAN)
     }
 
     /// The text it was parsed from.
