@@ -36,5 +36,5 @@ mod wall_lattice;
 
 pub use contact::{Contact, ContactSpec};
 pub use shapes::{BoxInterior, Circle, HalfPlane, Polygon, Polyline, Shape, ShapeError};
-pub use surface::{BoundarySurface, Projection, Surface};
+pub use surface::{BoundarySurface, Projection, RigidMotion, Surface};
 pub use wall_lattice::wall_lattice;

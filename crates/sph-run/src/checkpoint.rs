@@ -82,6 +82,13 @@ struct Header {
     /// Wall displacements at the last list build.
     #[serde(default)]
     wall_ref_offsets: Vec<[f64; 2]>,
+    /// Wall angles now and at the last list build.
+    #[serde(default)]
+    wall_angles: Vec<[f64; 2]>,
+    /// Each wall's motion now: velocity, angular velocity, acceleration,
+    /// angular acceleration.
+    #[serde(default)]
+    wall_motions: Vec<[f64; 6]>,
     phases: PhaseTimes,
     /// The walls' contact impulses so far.
     #[serde(default)]
@@ -108,6 +115,23 @@ pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()
         step_penetration: sim.step_penetration,
         wall_offsets: sim.walls.iter().map(|w| [w.offset.x, w.offset.y]).collect(),
         wall_ref_offsets: sim.wall_ref_offsets.iter().map(|o| [o.x, o.y]).collect(),
+        wall_angles: (sim.walls.iter().zip(&sim.wall_ref_angles))
+            .map(|(w, r)| [w.angle, *r])
+            .collect(),
+        wall_motions: sim
+            .walls
+            .iter()
+            .map(|w| {
+                [
+                    w.velocity.x,
+                    w.velocity.y,
+                    w.angular_velocity,
+                    w.acceleration.x,
+                    w.acceleration.y,
+                    w.angular_acceleration,
+                ]
+            })
+            .collect(),
         phases: sim.phases,
         contact_impulse: sim.contact_impulse.clone(),
         run: run.clone(),
@@ -311,9 +335,23 @@ pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), 
     for (r, o) in sim.wall_ref_offsets.iter_mut().zip(&h.wall_ref_offsets) {
         *r = DVec2::new(o[0], o[1]);
     }
+    for ((w, r), a) in sim
+        .walls
+        .iter_mut()
+        .zip(&mut sim.wall_ref_angles)
+        .zip(&h.wall_angles)
+    {
+        (w.angle, *r) = (a[0], a[1]);
+    }
+    for (w, m) in sim.walls.iter_mut().zip(&h.wall_motions) {
+        w.velocity = DVec2::new(m[0], m[1]);
+        w.angular_velocity = m[2];
+        w.acceleration = DVec2::new(m[3], m[4]);
+        w.angular_acceleration = m[5];
+    }
+    sim.refresh_face_motions();
     if let Some(d) = &mut sim.dummies {
-        let offsets: Vec<DVec2> = sim.walls.iter().map(|w| w.offset).collect();
-        d.place(&offsets, &sim.domain);
+        d.place(&sim.walls, &sim.domain);
     }
     sim.stale = h.stale;
     sim.steps_at_build = h.steps_at_build;

@@ -86,6 +86,35 @@ impl Expr {
     }
 }
 
+/// Checks a scene's named constants (`field` is where they sit, e.g.
+/// `initial.constants`): each a finite number with a name of letters,
+/// digits and `_` that shadows no variable or built-in constant.
+pub fn check_constants(
+    field: &str,
+    constants: &BTreeMap<String, f64>,
+) -> Result<(), (String, String)> {
+    for (name, v) in constants {
+        if !v.is_finite() {
+            return Err((
+                format!("{field}.{name}"),
+                format!("must be a finite number, got {v}"),
+            ));
+        }
+        let ok = name
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_alphabetic() || c == '_')
+            && name.chars().all(|c| c.is_alphanumeric() || c == '_');
+        if !ok || ["x", "y", "t", "PI", "TAU", "E"].contains(&name.as_str()) {
+            return Err((
+                format!("{field}.{name}"),
+                "must be a name of letters, digits and `_`, starting with a letter, and not x, y, t, PI, TAU or E".into(),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl PartialEq for Expr {
     fn eq(&self, other: &Self) -> bool {
         self.text == other.text && self.slots == other.slots

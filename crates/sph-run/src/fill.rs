@@ -231,6 +231,7 @@ mod tests {
             contact_radius: None,
             velocity: [0.0, 0.0],
             torque_centre: None,
+            motion: Default::default(),
         }
     }
 

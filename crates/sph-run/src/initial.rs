@@ -89,25 +89,7 @@ impl InitialField {
         reference: Option<crate::reference::Analytic>,
     ) -> Result<InitialField, (String, String)> {
         let spec = &scene.initial;
-        for (name, v) in &spec.constants {
-            if !v.is_finite() {
-                return Err((
-                    format!("initial.constants.{name}"),
-                    format!("must be a finite number, got {v}"),
-                ));
-            }
-            let ok = name
-                .chars()
-                .next()
-                .is_some_and(|c| c.is_alphabetic() || c == '_')
-                && name.chars().all(|c| c.is_alphanumeric() || c == '_');
-            if !ok || ["x", "y", "t", "PI", "TAU", "E"].contains(&name.as_str()) {
-                return Err((
-                    format!("initial.constants.{name}"),
-                    "must be a name of letters, digits and `_`, starting with a letter, and not x, y, t, PI, TAU or E".into(),
-                ));
-            }
-        }
+        crate::expr::check_constants("initial.constants", &spec.constants)?;
         let parse = |field: &str, text: &str| {
             Expr::parse(text, &["x", "y"], &spec.constants).map_err(|m| (field.to_string(), m))
         };

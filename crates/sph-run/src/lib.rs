@@ -42,6 +42,7 @@ pub mod expr;
 pub mod fill;
 pub mod fit;
 pub mod initial;
+pub mod motion;
 pub mod outdir;
 pub mod output;
 pub mod overrides;

@@ -532,7 +532,7 @@ pub fn particles_svg(sim: &Simulation, title: &str) -> std::io::Result<String> {
             .map_err(plot_err)?;
         // The walls where they are now.
         for wall in &sim.walls {
-            for line in wall_lines(&wall.shape, wall.offset, lo, hi) {
+            for line in wall_lines(wall, lo, hi) {
                 chart
                     .draw_series(LineSeries::new(line, BLACK.stroke_width(2)))
                     .map_err(plot_err)?;
@@ -587,18 +587,20 @@ pub fn particles_svg(sim: &Simulation, title: &str) -> std::io::Result<String> {
 
 /// The wall's outline inside the domain, as polylines.
 fn wall_lines(
-    shape: &Shape,
-    offset: glam::DVec2,
+    wall: &sph_boundary::BoundarySurface,
     lo: glam::DVec2,
     hi: glam::DVec2,
 ) -> Vec<Vec<(f64, f64)>> {
-    let at = |p: glam::DVec2| ((p + offset).x, (p + offset).y);
-    match shape {
+    let at = |p: glam::DVec2| {
+        let q = wall.to_world(p);
+        (q.x, q.y)
+    };
+    match &wall.shape {
         Shape::HalfPlane(pl) => {
             // The line through the point along the tangent, clipped to the
             // domain's box by its parameter range.
-            let t = glam::DVec2::new(-pl.normal.y, pl.normal.x);
-            let p0 = pl.point + offset;
+            let p0 = wall.to_world(pl.point);
+            let t = wall.to_world(pl.point + glam::DVec2::new(-pl.normal.y, pl.normal.x)) - p0;
             let (mut a, mut b) = (f64::NEG_INFINITY, f64::INFINITY);
             for k in 0..2 {
                 let (o, d, l, u) = (p0[k], t[k], lo[k], hi[k]);

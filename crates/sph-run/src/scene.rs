@@ -6,6 +6,7 @@
 //! validates, and the error of a bad scene names the file, the line and
 //! column (syntax) or the field (values) and what is wrong.
 
+pub use crate::motion::{MotionSpec, Signal};
 use crate::overrides;
 use serde::{Deserialize, Serialize};
 pub use sph_core::implicit::ViscousScheme;
@@ -379,6 +380,10 @@ pub struct WallSpec {
     /// wall; default a circle's centre, else the origin.
     #[serde(default)]
     pub torque_centre: Option<[f64; 2]>,
+    /// Rigid motion in time: a translation and a rotation about a centre,
+    /// each component a constant, ramp, sinusoid or formula of `t`.
+    #[serde(default, skip_serializing_if = "MotionSpec::is_rest")]
+    pub motion: MotionSpec,
 }
 
 /// Surface geometry.

@@ -9,12 +9,13 @@
 //! when there are walls, and the continuity or summation density is picked
 //! the same way.
 
+use crate::motion::{Motion, MotionState};
 use crate::scene::*;
 use glam::DVec2;
 use serde::Serialize;
 use sph_boundary::{
     BoundarySurface, BoxInterior, Circle, Contact, ContactSpec, HalfPlane, Polygon, Polyline,
-    Shape, Surface, wall_lattice,
+    RigidMotion, Shape, Surface, wall_lattice,
 };
 use sph_core::forces::Fields;
 use sph_core::fused;
@@ -364,13 +365,17 @@ pub struct Simulation {
     /// Wall displacements at the last list build (model 3: its particles
     /// move with their walls).
     pub(crate) wall_ref_offsets: Vec<DVec2>,
-    /// Each wall's rigid velocity.
-    wall_velocity: Vec<DVec2>,
+    /// Wall angles at the last list build.
+    pub(crate) wall_ref_angles: Vec<f64>,
+    /// Each wall's motion in time.
+    motions: Vec<Motion>,
+    /// Whether every wall is at rest.
+    walls_at_rest: bool,
     /// Model 2's mirror faces (a box's sides, a polygon's edges), each with
     /// the wall it belongs to.
     faces: Vec<(Shape, usize)>,
-    /// Each face's rigid velocity.
-    face_velocity: Vec<DVec2>,
+    /// Each face's rigid motion now.
+    face_motions: Vec<RigidMotion>,
     /// The implicit viscous solver and its `θ` (implicit schemes only).
     implicit: Option<(f64, ImplicitViscosity)>,
     /// The list build the implicit solver's pattern was taken from.
@@ -464,7 +469,7 @@ macro_rules! with_wall_term {
                     m: $m,
                     frames: &$sim.frames,
                     near: &$sim.near,
-                    wall_velocity: &$sim.face_velocity,
+                    motions: &$sim.face_motions,
                     body_force: $sim.body,
                     eos: &$sim.eos,
                 };
@@ -477,7 +482,6 @@ macro_rules! with_wall_term {
                     domain: &$sim.domain,
                     x: $x,
                     dummies: $sim.dummies.as_ref().expect("model 3 has wall particles"),
-                    wall_velocity: &$sim.wall_velocity,
                 };
                 $e
             }
@@ -506,6 +510,14 @@ fn dummy_particles(
     }
     let points = wall_lattice(walls, origin, sp, lo, hi, support);
     DummyParticles::new(&points, sp.x * sp.y, eos)
+}
+
+/// Sets a surface's motion to `m`.
+fn set_motion(w: &mut BoundarySurface, m: MotionState) {
+    w.velocity = m.velocity;
+    w.angular_velocity = m.angular_velocity;
+    w.acceleration = m.acceleration;
+    w.angular_acceleration = m.angular_acceleration;
 }
 
 impl Simulation {
@@ -560,6 +572,7 @@ impl Simulation {
             ),
         };
         let mut walls = Vec::new();
+        let mut motions = Vec::new();
         let mut infos = Vec::new();
         for w in &scene.walls {
             let spec = match w.contact {
@@ -583,7 +596,21 @@ impl Simulation {
                 .with_friction(friction, slip_eps)
                 .with_radius(radius);
             let mut surface = BoundarySurface::fixed(shape(&w.shape), contact);
-            surface.velocity = dvec(w.velocity);
+            let pivot = match (w.torque_centre, &w.shape) {
+                (_, ShapeSpec::Circle { center, .. }) => dvec(*center),
+                (Some(c), _) => dvec(c),
+                _ => DVec2::ZERO,
+            };
+            let motion = Motion::of(
+                &w.motion,
+                w.velocity,
+                pivot,
+                &format!("walls[{}].motion", walls.len()),
+            )
+            .map_err(|(field, message)| StepError::Scene { field, message })?;
+            surface.centre = motion.centre;
+            set_motion(&mut surface, motion.at(0.0, 0.0));
+            motions.push(motion);
             infos.push(WallInfo {
                 k_s: contact.k_s,
                 b_s: contact.b_s,
@@ -686,7 +713,10 @@ impl Simulation {
         }
         let dummies = (scene.wall_model == WallModel::Dummy && !walls.is_empty())
             .then(|| dummy_particles(&walls, lattice_origin, spacing, &domain, support, &eos));
-        let wall_velocity: Vec<DVec2> = walls.iter().map(|w| w.velocity).collect();
+        let walls_at_rest = motions
+            .iter()
+            .zip(&walls)
+            .all(|(m, w)| m.is_steady() && w.velocity == DVec2::ZERO && w.angular_velocity == 0.0);
         let faces: Vec<(Shape, usize)> = if scene.wall_model == WallModel::Mirror {
             walls
                 .iter()
@@ -696,7 +726,7 @@ impl Simulation {
         } else {
             Vec::new()
         };
-        let face_velocity: Vec<DVec2> = faces.iter().map(|f| wall_velocity[f.1]).collect();
+        let face_motions: Vec<RigidMotion> = faces.iter().map(|f| walls[f.1].motion()).collect();
         let torque_centres: Vec<DVec2> = scene
             .walls
             .iter()
@@ -739,10 +769,12 @@ impl Simulation {
             dummies,
             x_all: Vec::new(),
             list_all: NeighborList::default(),
-            wall_ref_offsets: vec![DVec2::ZERO; wall_velocity.len()],
-            wall_velocity,
+            wall_ref_offsets: vec![DVec2::ZERO; motions.len()],
+            wall_ref_angles: vec![0.0; motions.len()],
+            motions,
+            walls_at_rest,
             faces,
-            face_velocity,
+            face_motions,
             implicit: scene_theta.map(|t| (t, ImplicitViscosity::default())),
             pattern_of_build: 0,
             a_visc: Vec::new(),
@@ -760,6 +792,9 @@ impl Simulation {
             contact_dt: 0.0,
             shift_buf: Vec::new(),
         };
+        if let Some(d) = &mut sim.dummies {
+            d.place(&sim.walls, &sim.domain);
+        }
         sim.evaluate(0.0)?;
         Ok(sim)
     }
@@ -844,19 +879,20 @@ impl Simulation {
             return Err(self.first_non_finite());
         }
         let skin = self.list_radius - self.derived.support;
-        for w in &mut self.walls {
-            w.advance(dt);
-        }
         let mut moved = moved;
-        if let Some(d) = &mut self.dummies {
-            if self.wall_velocity.iter().any(|v| *v != DVec2::ZERO) {
-                let offsets: Vec<DVec2> = self.walls.iter().map(|w| w.offset).collect();
-                d.place(&offsets, &self.domain);
-            }
-            // Wall particles are in the list too, moving with their wall
-            // (or not at all): their displacements join the fluid's.
-            for (w, r) in self.walls.iter().zip(&self.wall_ref_offsets) {
-                moved = fused::Displacement::merge(moved, fused::Displacement::of(w.offset - *r));
+        if !self.walls_at_rest {
+            self.move_walls(dt);
+            if let Some(d) = &mut self.dummies {
+                d.place(&self.walls, &self.domain);
+                // Wall particles are in the list too, moving with their
+                // wall (or not at all): their displacements join the
+                // fluid's.
+                for k in 0..self.walls.len() {
+                    if !self.walls[k].motion_is_tangential() {
+                        let shift = DVec2::new(self.wall_shift(k), 0.0);
+                        moved = fused::Displacement::merge(moved, fused::Displacement::of(shift));
+                    }
+                }
             }
         }
         self.stale = moved.exceeds_half(skin);
@@ -868,6 +904,55 @@ impl Simulation {
         self.steps += 1;
         self.watch(outside)?;
         Ok(dt)
+    }
+
+    /// Advances every wall's pose over the step `dt` from the current time
+    /// (midpoint rule; a steady motion by `v dt`, `ω dt` exactly) and sets
+    /// the motion of the step's end; refreshes the mirror faces' motions.
+    fn move_walls(&mut self, dt: f64) {
+        let t = self.time;
+        for (w, m) in self.walls.iter_mut().zip(&self.motions) {
+            if m.is_steady() {
+                w.advance(dt);
+            } else {
+                let mid = m.at(t + 0.5 * dt, dt);
+                w.offset += mid.velocity * dt;
+                w.angle += mid.angular_velocity * dt;
+                set_motion(w, m.at(t + dt, dt));
+            }
+        }
+        self.refresh_face_motions();
+    }
+
+    /// Takes each mirror face's motion from its wall.
+    pub(crate) fn refresh_face_motions(&mut self) {
+        for (fm, f) in self.face_motions.iter_mut().zip(&self.faces) {
+            *fm = self.walls[f.1].motion();
+        }
+    }
+
+    /// The farthest any point within the domain (or a support beyond it)
+    /// fixed to wall `k` has moved since the last list build: the
+    /// displacement plus the turn times the largest distance from the
+    /// centre (a turn that leaves the shape as it is moves none of it).
+    fn wall_shift(&self, k: usize) -> f64 {
+        let w = &self.walls[k];
+        let mut shift = (w.offset - self.wall_ref_offsets[k]).length();
+        let turn = (w.angle - self.wall_ref_angles[k]).abs();
+        if turn > 0.0 && !w.turn_is_invisible() {
+            let c = w.centre + w.offset;
+            let s = self.derived.support;
+            let (lo, hi) = (
+                self.domain.min - DVec2::splat(s),
+                self.domain.max + DVec2::splat(s),
+            );
+            let far = [lo, hi, DVec2::new(lo.x, hi.y), DVec2::new(hi.x, lo.y)]
+                .iter()
+                .map(|q| (*q - c).length())
+                .fold(0.0, f64::max);
+            shift += turn.min(std::f64::consts::PI) * far;
+        }
+        shift
     }
 
     /// Particle shifting (`sph_core::shifting`) before the step's drift, on
@@ -1144,7 +1229,6 @@ impl Simulation {
                 &p.v_eval,
                 &p.rho_eval,
                 &p.pr2,
-                &self.wall_velocity,
                 self.body,
                 &self.eos,
             );
@@ -1318,8 +1402,7 @@ impl Simulation {
                     let mut x = rhs.clone();
                     // The ghosts extrapolated from velocities `v` and the
                     // walls' constant they give.
-                    let (domain, wall_velocity, body, eos) =
-                        (&self.domain, &self.wall_velocity, self.body, &self.eos);
+                    let (domain, body, eos) = (&self.domain, self.body, &self.eos);
                     let refresh = |d: &mut DummyParticles,
                                    solver: &mut ImplicitViscosity,
                                    p: &Particles,
@@ -1332,7 +1415,6 @@ impl Simulation {
                             v,
                             &p.rho_eval,
                             &p.pr2,
-                            wall_velocity,
                             body,
                             eos,
                         );
@@ -1342,7 +1424,6 @@ impl Simulation {
                             domain,
                             x: &p.x,
                             dummies: d,
-                            wall_velocity,
                         };
                         solver.refresh_wall_constant(&term, &Fields::of(p, v), nu);
                     };
@@ -1484,6 +1565,9 @@ impl Simulation {
         for (r, w) in self.wall_ref_offsets.iter_mut().zip(&self.walls) {
             *r = w.offset;
         }
+        for (r, w) in self.wall_ref_angles.iter_mut().zip(&self.walls) {
+            *r = w.angle;
+        }
         self.stale = false;
         self.moved_abs = 0.0;
         self.wall_near_slack = None;
@@ -1496,17 +1580,25 @@ impl Simulation {
     pub(crate) fn rebuild_as_before(&mut self) -> Result<(), StepError> {
         let stale = self.stale;
         let x_now = std::mem::replace(&mut self.particles.x, self.x_ref.clone());
-        let ref_offsets = self.wall_ref_offsets.clone();
+        let (ref_offsets, ref_angles) =
+            (self.wall_ref_offsets.clone(), self.wall_ref_angles.clone());
+        let poses: Vec<(DVec2, f64)> = self.walls.iter().map(|w| (w.offset, w.angle)).collect();
+        for (k, w) in self.walls.iter_mut().enumerate() {
+            (w.offset, w.angle) = (ref_offsets[k], ref_angles[k]);
+        }
         if let Some(d) = &mut self.dummies {
-            d.place(&ref_offsets, &self.domain);
+            d.place(&self.walls, &self.domain);
         }
         let r = self.rebuild();
         self.particles.x = x_now;
-        let offsets: Vec<DVec2> = self.walls.iter().map(|w| w.offset).collect();
+        for (w, pose) in self.walls.iter_mut().zip(&poses) {
+            (w.offset, w.angle) = *pose;
+        }
         if let Some(d) = &mut self.dummies {
-            d.place(&offsets, &self.domain);
+            d.place(&self.walls, &self.domain);
         }
         self.wall_ref_offsets = ref_offsets;
+        self.wall_ref_angles = ref_angles;
         self.stale = stale;
         let domain = &self.domain;
         self.moved_abs = (self.particles.x.iter().zip(&self.x_ref))
@@ -1556,10 +1648,8 @@ impl Simulation {
                     .map(|w| w.contact.radius)
                     .fold(if mirror { support } else { 0.0 }, f64::max);
                 let margin = support;
-                let shift = walls
-                    .iter()
-                    .zip(&self.wall_ref_offsets)
-                    .map(|(w, r)| (w.offset - *r).length())
+                let shift = (0..walls.len())
+                    .map(|k| self.wall_shift(k))
                     .fold(0.0, f64::max);
                 let periodic = self.domain.periodic;
                 let lipschitz = walls.iter().all(|w| match &w.shape {
@@ -1583,7 +1673,8 @@ impl Simulation {
                         closest = closest.min(proj.distance);
                         let delta = w.contact.radius - proj.distance;
                         if delta > 0.0 {
-                            f += w.contact.force_stepped(&proj, v[i] - w.velocity, m[i], dt);
+                            let vw = w.velocity_at(proj.point);
+                            f += w.contact.force_stepped(&proj, v[i] - vw, m[i], dt);
                             pen = pen.max(-proj.distance);
                         }
                         // Within a support of a wall: a face of it may be.
@@ -1692,7 +1783,7 @@ impl Simulation {
                         .for_each(|(slot, fr)| {
                             let i = near_list[slot] as usize;
                             for (k, (face, w)) in faces.iter().enumerate() {
-                                let proj = face.project(x[i] - walls[*w].offset);
+                                let proj = walls[*w].project_face(face, x[i]);
                                 fr[k] = Frame::new(proj.distance, proj.normal, support);
                             }
                         });
@@ -1827,7 +1918,7 @@ impl Simulation {
     /// Sums the loads `share(i)` (point of action and force on the wall)
     /// over the particles into wall `w`'s load, in particle order.
     fn load_of(&self, w: usize, share: impl Fn(usize) -> Option<(DVec2, DVec2)>) -> WallLoad {
-        let centre = self.torque_centres[w] + self.walls[w].offset;
+        let centre = self.walls[w].to_world(self.torque_centres[w]);
         let (mut force, mut torque) = (DVec2::ZERO, 0.0);
         for i in 0..self.particles.len() {
             if let Some((point, f)) = share(i) {
@@ -1850,14 +1941,17 @@ impl Simulation {
         if self.active_model() == WallModel::Dummy {
             return WallLoad::default();
         }
-        let centre = self.torque_centres[w] + wall.offset;
+        let centre = wall.to_world(self.torque_centres[w]);
         let (mut force, mut torque) = (DVec2::ZERO, 0.0);
         for i in indices {
             let proj = wall.project(p.x[i]);
             if proj.distance < wall.contact.radius {
-                let f = -wall
-                    .contact
-                    .force_stepped(&proj, p.v_eval[i] - wall.velocity, p.m[i], dt);
+                let f = -wall.contact.force_stepped(
+                    &proj,
+                    p.v_eval[i] - wall.velocity_at(proj.point),
+                    p.m[i],
+                    dt,
+                );
                 force += f;
                 torque += (proj.point - centre).perp_dot(f);
             }

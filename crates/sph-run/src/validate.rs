@@ -494,7 +494,17 @@ fn wall(f: &str, w: &WallSpec) -> Check {
     if let Some(r) = w.contact_radius {
         non_negative(&format!("{f}.contact_radius"), r)?;
     }
-    point(&format!("{f}.velocity"), w.velocity)
+    point(&format!("{f}.velocity"), w.velocity)?;
+    if let Some(c) = w.motion.centre {
+        point(&format!("{f}.motion.centre"), c)?;
+    }
+    crate::motion::Motion::of(
+        &w.motion,
+        w.velocity,
+        glam::DVec2::ZERO,
+        &format!("{f}.motion"),
+    )?;
+    Ok(())
 }
 
 /// Walls that bound no part of the domain are refused, and so are regions

@@ -9,8 +9,9 @@
 //! particles `f` around it
 //!
 //! - the pressure `p_b = (Σ_f p_f W_bf + (g − a_b)·Σ_f ρ_f r_bf W_bf) / Σ_f W_bf`
-//!   (Adami et al. eq. 27, with `r_bf = x_b − x_f` and the wall's
-//!   acceleration `a_b = 0` for walls in uniform motion), and from it the
+//!   (Adami et al. eq. 27, with `r_bf = x_b − x_f` and `a_b` the
+//!   acceleration of the wall's point at `x_b`, zero for a wall at rest or
+//!   in uniform translation, centripetal for a turning one), and from it the
 //!   density `ρ_b` by the inverse of the equation of state;
 //! - the velocity `ṽ_b = Σ_f v_f W_bf / Σ_f W_bf` and the no-slip ghost
 //!   velocity `v_b = 2 v_w − ṽ_b` used in the viscous term (eq. 22–23).
@@ -19,12 +20,20 @@
 //! mass `m_b = ρ0 V_b` of the lattice cell in the summation density, with the
 //! wall's own velocity in the continuity equation, and with `p_b/ρ_b²` and the
 //! ghost velocity in the momentum equation.
+//!
+//! The wall's velocity `v_w` at a wall particle is that of the surface's
+//! point there, `v + ω × (x_b − c)`. A wall whose motion maps it onto
+//! itself (a plane sliding along itself, a circle turning about its
+//! centre) keeps its particles in place, each carrying the surface
+//! velocity, so the layer covers the wall at all times; any other wall
+//! carries its particles with it ([`DummyParticles::place`]).
 
 use super::WallTerm;
 use crate::forces::Fields;
 use crate::viscosity::{Pair, PairViscosity, morris_coefficient};
 use crate::{Kernel, Tait, par};
 use glam::DVec2;
+use sph_boundary::BoundarySurface;
 use sph_neighbors::{Domain, NeighborList};
 
 /// The state of one wall particle that the fluid reads.
@@ -51,6 +60,10 @@ pub struct DummyParticles {
     pub x: Vec<DVec2>,
     /// The wall each particle belongs to.
     pub wall: Vec<u32>,
+    /// The velocity of the wall's point at each particle.
+    pub v_wall: Vec<DVec2>,
+    /// The acceleration of the wall's point at each particle.
+    pub a_wall: Vec<DVec2>,
     /// Mass `ρ0 V_b`.
     pub m: Vec<f64>,
     /// Extrapolated state.
@@ -72,6 +85,8 @@ impl DummyParticles {
             x0: points.iter().map(|p| p.0).collect(),
             x: points.iter().map(|p| p.0).collect(),
             wall: points.iter().map(|p| p.1 as u32).collect(),
+            v_wall: vec![DVec2::ZERO; n],
+            a_wall: vec![DVec2::ZERO; n],
             m: vec![rho0 * volume; n],
             state: vec![
                 DummyState {
@@ -98,10 +113,23 @@ impl DummyParticles {
         self.x.is_empty()
     }
 
-    /// Places every particle at `x0` plus its wall's displacement.
-    pub fn place(&mut self, offsets: &[DVec2], domain: &Domain) {
-        for ((x, x0), w) in self.x.iter_mut().zip(&self.x0).zip(&self.wall) {
-            *x = domain.wrap(*x0 + offsets[*w as usize]);
+    /// Places every particle where its wall's motion has taken it, and
+    /// gives it the velocity and acceleration of the wall's point there.
+    /// The particles of a wall whose motion maps it onto itself
+    /// ([`BoundarySurface::motion_is_tangential`]) stay at `x0`.
+    pub fn place(&mut self, walls: &[BoundarySurface], domain: &Domain) {
+        let motions: Vec<_> = walls.iter().map(|w| w.motion()).collect();
+        let fixed: Vec<bool> = walls.iter().map(|w| w.motion_is_tangential()).collect();
+        for b in 0..self.x.len() {
+            let w = self.wall[b] as usize;
+            let x = if fixed[w] {
+                self.x0[b]
+            } else {
+                walls[w].to_world(self.x0[b])
+            };
+            self.x[b] = domain.wrap(x);
+            self.v_wall[b] = motions[w].velocity_at(x);
+            self.a_wall[b] = motions[w].acceleration_at(x);
         }
     }
 
@@ -109,6 +137,7 @@ impl DummyParticles {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         (self.x0.capacity() + self.x.capacity()) * size_of::<DVec2>()
+            + (self.v_wall.capacity() + self.a_wall.capacity()) * size_of::<DVec2>()
             + self.wall.capacity() * 4
             + self.m.capacity() * 8
             + self.state.capacity() * size_of::<DummyState>()
@@ -120,8 +149,7 @@ impl DummyParticles {
 /// The extrapolation of Adami et al. (2012, eqs. 22–23, 27): each wall
 /// particle's pressure, density and ghost velocity from the fluid around
 /// it. A wall particle with no fluid in reach keeps the rest state and the
-/// wall's velocity. `wall_velocity[w]` is wall `w`'s velocity; `v` the
-/// fluid's predicted velocities; `rho` and `pr2 = p/ρ²` the fluid's
+/// wall's velocity. `v` is the fluid's predicted velocities; `rho` and `pr2 = p/ρ²` the fluid's
 /// densities and pressure fields at which the pair sums are evaluated.
 #[allow(clippy::too_many_arguments)]
 pub fn extrapolate_dummies<K: Kernel>(
@@ -132,13 +160,13 @@ pub fn extrapolate_dummies<K: Kernel>(
     v: &[DVec2],
     rho: &[f64],
     pr2: &[f64],
-    wall_velocity: &[DVec2],
     body_force: DVec2,
     eos: &Tait,
 ) {
     let DummyParticles {
         x: xb,
-        wall,
+        v_wall,
+        a_wall,
         state,
         wall_to_fluid,
         ..
@@ -155,9 +183,9 @@ pub fn extrapolate_dummies<K: Kernel>(
             sr += (rho[f] * w) * r;
             sv += w * v[f];
         }
-        let vw = wall_velocity[wall[b] as usize];
+        let vw = v_wall[b];
         let (pb, v_tilde) = if sw > 0.0 {
-            ((sp + body_force.dot(sr)) / sw, sv / sw)
+            ((sp + (body_force - a_wall[b]).dot(sr)) / sw, sv / sw)
         } else {
             (p_rest, vw)
         };
@@ -185,8 +213,6 @@ pub struct AdamiDummies<'a, K, V> {
     pub x: &'a [DVec2],
     /// The wall particles.
     pub dummies: &'a DummyParticles,
-    /// Each wall's rigid velocity.
-    pub wall_velocity: &'a [DVec2],
 }
 
 impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
@@ -211,7 +237,7 @@ impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
         for &b in d.fluid_to_wall.neighbors(i) {
             let b = b as usize;
             let r = self.domain.min_image(xi - d.x[b]);
-            let vb = self.wall_velocity[d.wall[b] as usize];
+            let vb = d.v_wall[b];
             s += d.m[b] * (vi - vb).dot(self.kernel.grad(r, r.length()));
         }
         s

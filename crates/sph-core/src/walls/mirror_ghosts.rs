@@ -7,8 +7,12 @@
 //! carries `j`'s mass and density, the no-slip velocity `v_j' = 2 v_w − v_j`
 //! (both components reversed relative to the wall, so the wall is
 //! impermeable and sticky) in the viscous term, the free-slip velocity (only
-//! the normal part reversed) in the continuity equation, and the pressure the body force implies at the
-//! ghost's place, `p_j' = p_j + ρ_j g·(x_j' − x_j)`. This is the
+//! the normal part reversed) in the continuity equation, and the pressure the
+//! body force and the wall's acceleration imply at the ghost's place,
+//! `p_j' = p_j + ρ_j (g − a_w)·(x_j' − x_j)` (the normal momentum balance at
+//! a no-slip wall, where the liquid moves with the wall). `v_w` and `a_w`
+//! are those of the wall's point at `j`'s foot `x_j − d_j n_j`: one value
+//! for a wall in uniform translation, `v + ω × (x − c)` for a turning one. This is the
 //! fictitious-particle idea of Libersky et al. (1993) and Morris, Fox & Zhu
 //! (1997, whose boundary particles carry the velocity extrapolated so that
 //! it vanishes on the wall), with the ghosts taken from the surface
@@ -30,6 +34,7 @@ use crate::forces::Fields;
 use crate::viscosity::{Pair, PairViscosity, morris_coefficient};
 use crate::{Kernel, Tait};
 use glam::DVec2;
+use sph_boundary::RigidMotion;
 use sph_neighbors::{Domain, NeighborList};
 
 /// One particle's distance and normal to one wall.
@@ -85,8 +90,8 @@ pub struct MirrorGhosts<'a, K, V> {
     /// Each particle's slot in `frames`; `u32::MAX` for a particle farther
     /// than a support from every wall (its frames would all be far).
     pub near: &'a [u32],
-    /// Each face's rigid velocity (the length gives the face count).
-    pub wall_velocity: &'a [DVec2],
+    /// Each face's rigid motion (the length gives the face count).
+    pub motions: &'a [RigidMotion],
     /// Body force per unit mass (for the ghosts' hydrostatic pressure).
     pub body_force: DVec2,
     /// The equation of state (the ghost density at the corrected pressure).
@@ -100,8 +105,9 @@ struct Image {
     j: usize,
     /// `r_ij' = x_i − x_j'`.
     r: DVec2,
-    /// `x_j' − x_j`.
-    shift: DVec2,
+    /// `(g − a_w)·(x_j' − x_j)`: the ghost's pressure is `p_j + ρ_j` times
+    /// this.
+    lift: f64,
     /// The image's velocity is `sign · v_j + offset`.
     sign: f64,
     /// See `sign`.
@@ -130,7 +136,30 @@ impl Image {
 impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
     #[inline(always)]
     fn walls(&self) -> usize {
-        self.wall_velocity.len()
+        self.motions.len()
+    }
+
+    /// Face `a`'s velocity at the foot of particle `j` (frame `fj`).
+    #[inline(always)]
+    fn velocity_at(&self, a: usize, j: usize, fj: Frame) -> DVec2 {
+        let m = &self.motions[a];
+        if m.angular_velocity == 0.0 {
+            return m.velocity;
+        }
+        let foot = self.domain.min_image(self.x[j] - fj.d * fj.n - m.centre);
+        m.velocity + m.angular_velocity * foot.perp()
+    }
+
+    /// `(g − a_w)·shift` for face `a`'s acceleration at `j`'s foot.
+    #[inline(always)]
+    fn lift(&self, a: usize, j: usize, fj: Frame, shift: DVec2) -> f64 {
+        let m = &self.motions[a];
+        if m.is_uniform() {
+            return self.body_force.dot(shift);
+        }
+        let foot = self.domain.min_image(self.x[j] - fj.d * fj.n - m.centre);
+        let acc = m.acceleration_at(m.centre + foot);
+        (self.body_force - acc).dot(shift)
     }
 
     /// Particle `j`'s frame to face `a`.
@@ -165,16 +194,18 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
                 continue;
             }
             let reach = support - fa.d;
-            let offset = 2.0 * self.wall_velocity[a];
-            let va = self.wall_velocity[a];
-            let one = |j: usize, rij: DVec2, fj: Frame| Image {
-                j,
-                r: rij + 2.0 * fj.d * fj.n,
-                shift: -2.0 * fj.d * fj.n,
-                sign: -1.0,
-                offset,
-                face: a,
-                normals: [(fj.n, va), (DVec2::ZERO, DVec2::ZERO)],
+            let one = |j: usize, rij: DVec2, fj: Frame| {
+                let vw = self.velocity_at(a, j, fj);
+                let shift = -2.0 * fj.d * fj.n;
+                Image {
+                    j,
+                    r: rij + 2.0 * fj.d * fj.n,
+                    lift: self.lift(a, j, fj, shift),
+                    sign: -1.0,
+                    offset: 2.0 * vw,
+                    face: a,
+                    normals: [(fj.n, vw), (DVec2::ZERO, DVec2::ZERO)],
+                }
             };
             f(one(i, DVec2::ZERO, fa));
             for &j in self.list.neighbors(i) {
@@ -188,16 +219,22 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
                 if fb.d == Frame::FAR || fa.n.dot(fb.n).abs() >= 0.1 {
                     continue;
                 }
-                let offset = 2.0 * (self.wall_velocity[b] - self.wall_velocity[a]);
-                let vb = self.wall_velocity[b];
+                let uniform = self.motions[a].is_uniform() && self.motions[b].is_uniform();
                 let two = |j: usize, rij: DVec2, ja: Frame, jb: Frame| {
+                    let (va, vb) = (self.velocity_at(a, j, ja), self.velocity_at(b, j, jb));
                     let shift = -2.0 * (ja.d * ja.n + jb.d * jb.n);
+                    let lift = if uniform {
+                        self.body_force.dot(shift)
+                    } else {
+                        self.lift(a, j, ja, -2.0 * ja.d * ja.n)
+                            + self.lift(b, j, jb, -2.0 * jb.d * jb.n)
+                    };
                     Image {
                         j,
                         r: rij - shift,
-                        shift,
+                        lift,
                         sign: 1.0,
-                        offset,
+                        offset: 2.0 * (vb - va),
                         face: a,
                         normals: [(ja.n, va), (jb.n, vb)],
                     }
@@ -256,8 +293,8 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
             let d = 1.0 / (r * (r2 + eps)).max(f64::MIN_POSITIVE);
             let fij = self.kernel.dw_dr(r) * (r2 + eps) * d;
             let m_j = f.m[j];
-            // p_j' = p_j + ρ_j g·(x_j' − x_j).
-            let dp = f.rho[j] * self.body_force.dot(g.shift);
+            // p_j' = p_j + ρ_j (g − a_w)·(x_j' − x_j).
+            let dp = f.rho[j] * g.lift;
             let (rho_g, inv_rho_g, pr2_g, c_g) = if dp == 0.0 {
                 (f.rho[j], f.inv_rho[j], f.pr2[j], f.c[j])
             } else {
@@ -298,7 +335,7 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
             let r2 = g.r.length_squared();
             let r = r2.sqrt();
             let fij = self.kernel.dw_dr(r) / r.max(f64::MIN_POSITIVE);
-            let dp = f.rho[g.j] * self.body_force.dot(g.shift);
+            let dp = f.rho[g.j] * g.lift;
             let inv_rho_g = if dp == 0.0 {
                 f.inv_rho[g.j]
             } else {
