@@ -4,6 +4,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use glam::DVec2;
+use sph_boundary::RigidMotion;
 use sph_core::density::summation_at;
 use sph_core::forces::{Fields, particle_accel};
 use sph_core::walls::{AdamiDummies, DummyParticles, Frame, MirrorGhosts, WallTerm};
@@ -105,7 +106,7 @@ fn ghosts_and_dummies_complete_the_summation_density() {
     let m_full = vec![RHO0 * DX * DX; s.x_full.len()];
     let fr = frames(&s);
     let near: Vec<u32> = (0..s.x.len() as u32).collect();
-    let wv = [DVec2::ZERO];
+    let wv = [RigidMotion::default()];
     let mirror = MirrorGhosts {
         kernel: &s.kernel,
         viscosity: &Laminar::new(1e-6),
@@ -115,7 +116,7 @@ fn ghosts_and_dummies_complete_the_summation_density() {
         m: &m,
         frames: &fr,
         near: &near,
-        wall_velocity: &wv,
+        motions: &wv,
         body_force: DVec2::ZERO,
         eos: &s.eos,
     };
@@ -126,7 +127,6 @@ fn ghosts_and_dummies_complete_the_summation_density() {
         domain: &s.domain,
         x: &s.x,
         dummies: &d,
-        wall_velocity: &wv,
     };
     for i in 0..4 * NX {
         let want = summation_at(
@@ -200,7 +200,7 @@ fn mirror_ghosts_continue_a_hydrostatic_pressure_and_a_shear_flow() {
     };
     let fr = frames(&s);
     let near: Vec<u32> = (0..s.x.len() as u32).collect();
-    let wv = [DVec2::ZERO];
+    let wv = [RigidMotion::default()];
     let mirror = MirrorGhosts {
         kernel: &s.kernel,
         viscosity: &visc,
@@ -210,7 +210,7 @@ fn mirror_ghosts_continue_a_hydrostatic_pressure_and_a_shear_flow() {
         m: &m,
         frames: &fr,
         near: &near,
-        wall_velocity: &wv,
+        motions: &wv,
         body_force: g,
         eos: &s.eos,
     };
@@ -259,7 +259,6 @@ fn dummy_extrapolation_gives_no_slip_and_the_hydrostatic_wall_pressure() {
         &v,
         &rho,
         &pr2,
-        &[DVec2::ZERO],
         g,
         &s.eos,
     );
@@ -315,7 +314,7 @@ fn corner_images_complete_the_density_in_a_right_angled_corner() {
         })
         .collect();
     let near: Vec<u32> = (0..x.len() as u32).collect();
-    let wv = [DVec2::ZERO; 2];
+    let wv = [RigidMotion::default(); 2];
     let eos = Tait {
         rho0: RHO0,
         c0: 10.0,
@@ -331,7 +330,7 @@ fn corner_images_complete_the_density_in_a_right_angled_corner() {
         m: &m,
         frames: &frames,
         near: &near,
-        wall_velocity: &wv,
+        motions: &wv,
         body_force: DVec2::ZERO,
         eos: &eos,
     };

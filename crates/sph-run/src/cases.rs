@@ -24,6 +24,10 @@ pub const CASES: &[(&str, &str)] = &[
         include_str!("../../../cases/taylor_green.ron"),
     ),
     (
+        "taylor_couette",
+        include_str!("../../../cases/taylor_couette.ron"),
+    ),
+    (
         "tube_cylinder",
         include_str!("../../../cases/tube_cylinder.ron"),
     ),

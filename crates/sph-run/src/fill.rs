@@ -2,15 +2,41 @@
 //! walls and by the scene's `subtract` shapes.
 //!
 //! A site is liquid when it lies inside one of `scene.fluid`, inside none of
-//! `scene.subtract`, and on the fluid side of every wall at least half a
-//! lattice spacing from it (the distance of a lattice row from a wall laid
-//! along the region's edge). So a channel with a cylinder in it is one
-//! rectangle and a circle wall: the sites inside the cylinder, and those
-//! closer to its surface than half a spacing, are not liquid.
+//! `scene.subtract`, and on the fluid side of every wall by at least the
+//! wall model's clearance ([`clearance`]). So a channel with a cylinder in
+//! it is one rectangle and a circle wall: the sites inside the cylinder
+//! (and, under penalty walls, those closer to its surface than half a
+//! spacing) are not liquid.
+//!
+//! The clearance follows from what each wall model puts behind the
+//! surface. Mirror images and dummy particles continue the liquid's
+//! lattice through the wall, so the liquid's lattice cells and theirs tile
+//! the plane only when the sites on the fluid side are liquid: the sites
+//! within half a spacing of a curved or skew wall, left empty, would leave
+//! a void along the wall (on average a quarter of a spacing deep) that the
+//! kernel sums see as missing liquid. Under those models only the sites
+//! within a quarter spacing of a wall are left out, so that no particle
+//! starts pressed against the surface. A penalty wall acts through its
+//! contact radius, half a spacing by default, and liquid starts there.
 
 use crate::scene::{Region, Resolution, Scene};
 use glam::DVec2;
 use sph_boundary::{Shape, Surface};
+
+/// How far from every wall a lattice site of spacing `dx` must lie to be
+/// liquid: half a spacing (the default contact radius) under penalty
+/// walls; a quarter of a spacing under mirror and dummy walls, whose images
+/// and wall particles continue the lattice through the wall (the void left
+/// along a curved wall is then an eighth of a spacing deep on average,
+/// and no particle starts closer to the surface than a quarter spacing).
+/// An aligned lattice's first row, half a spacing from a wall along the
+/// region's edge, is liquid under every model.
+pub fn clearance(scene: &Scene, dx: f64) -> f64 {
+    match scene.wall_model {
+        crate::scene::WallModel::Penalty => 0.5 * dx * (1.0 - 1e-9),
+        _ => 0.25 * dx,
+    }
+}
 
 /// The particles a scene starts with, and how the regions were cut.
 #[derive(Debug, Clone, PartialEq)]
@@ -154,7 +180,7 @@ pub fn sample(s: &Scene, dx: f64, walls: &[Shape]) -> Fill {
         if k == 0 {
             out.rows = rows;
         }
-        let clear = 0.5 * d[0].min(d[1]) * (1.0 - 1e-9);
+        let clear = clearance(s, d[0].min(d[1]));
         let start = out.x.len();
         let mut sites = 0;
         for j in first[1]..first[1] + rows {
@@ -172,7 +198,10 @@ pub fn sample(s: &Scene, dx: f64, walls: &[Shape]) -> Fill {
                     continue;
                 }
                 let pv = DVec2::new(p[0], p[1]);
-                if let Some(w) = walls.iter().position(|w| w.project(pv).distance < clear) {
+                if let Some(w) = walls.iter().position(|w| {
+                    let d = w.project(pv).distance;
+                    d < clear || d <= 0.0
+                }) {
                     out.removed_by_wall[w] += 1;
                     continue;
                 }
@@ -245,8 +274,9 @@ mod tests {
     }
 
     #[test]
-    fn an_obstacle_removes_the_sites_inside_it_and_within_half_a_spacing() {
+    fn an_obstacle_under_penalty_walls_removes_the_sites_within_half_a_spacing() {
         let mut s = channel();
+        s.wall_model = crate::scene::WallModel::Penalty;
         let (c, r) = ([0.01, 0.005], 0.002);
         s.walls.push(wall(ShapeSpec::Circle {
             center: c,
@@ -277,6 +307,38 @@ mod tests {
         let left = 0.02 * 0.01 - hole;
         assert!(((f.area - left) / left).abs() < 0.03, "area {}", f.area);
         assert!((f.area - f.x.len() as f64 * cell).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_obstacle_under_dummy_walls_leaves_the_sites_beyond_a_quarter_spacing_liquid() {
+        let mut s = channel();
+        s.wall_model = crate::scene::WallModel::Dummy;
+        let (c, r) = ([0.01, 0.005], 0.002);
+        s.walls.push(wall(ShapeSpec::Circle {
+            center: c,
+            radius: r,
+            fluid_inside: false,
+        }));
+        s.resolution = Resolution::Spacing(2.5e-4);
+        let f = fill(&s);
+        let dx = 2.5e-4;
+        // The lattice's sites a quarter spacing or more outside the circle,
+        // counted directly.
+        let mut outside = 0;
+        for j in 0..40 {
+            for i in 0..80 {
+                let p = [(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx];
+                if ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt() - r >= 0.25 * dx {
+                    outside += 1;
+                }
+            }
+        }
+        assert_eq!(f.x.len(), outside);
+        // Their cells tile the channel less the circle grown by an eighth
+        // of a spacing (the mean void) to within half a ring of cells.
+        let left = 0.02 * 0.01 - std::f64::consts::PI * (r + 0.125 * dx).powi(2);
+        let ring = 2.0 * std::f64::consts::PI * r * dx;
+        assert!((f.area - left).abs() < 0.5 * ring, "area {}", f.area);
     }
 
     #[test]

@@ -64,8 +64,8 @@ fn num(v: f64) -> String {
 }
 
 /// `profile.csv`: `y,u_mean,count`, plus `u_analytic` when a reference exists.
-pub fn profile_csv(bins: &[Bin], analytic: Option<&dyn Fn(f64) -> f64>) -> String {
-    let mut s = String::from("y,u_mean,count");
+pub fn profile_csv(bins: &[Bin], analytic: Option<&dyn Fn(f64) -> f64>, coord: &str) -> String {
+    let mut s = format!("{coord},u_mean,count");
     if analytic.is_some() {
         s.push_str(",u_analytic");
     }
@@ -82,8 +82,8 @@ pub fn profile_csv(bins: &[Bin], analytic: Option<&dyn Fn(f64) -> f64>) -> Strin
 
 /// `pressure.csv`: `y,p_mean,count`, plus `p_analytic` with a hydrostatic
 /// reference.
-pub fn pressure_csv(bins: &[Bin], analytic: Option<&dyn Fn(f64) -> f64>) -> String {
-    let mut s = String::from("y,p_mean,count");
+pub fn pressure_csv(bins: &[Bin], analytic: Option<&dyn Fn(f64) -> f64>, coord: &str) -> String {
+    let mut s = format!("{coord},p_mean,count");
     if analytic.is_some() {
         s.push_str(",p_analytic");
     }

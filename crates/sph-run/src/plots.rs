@@ -250,6 +250,7 @@ pub fn profile_svg(
     bins: &[Bin],
     analytic_u: Option<&dyn Fn(f64) -> f64>,
     analytic_p: Option<&dyn Fn(f64) -> f64>,
+    radial: bool,
     title: &str,
 ) -> std::io::Result<String> {
     let mut out = String::new();
@@ -263,11 +264,18 @@ pub fn profile_svg(
             // The bins' centres, without the padding.
             (a + (b - a) / 22.0, b - (b - a) / 22.0)
         };
-        let y_desc = "y across the channel (m)";
+        let (y_desc, u_desc) = if radial {
+            (
+                "r, distance from the centre (m)",
+                "mean azimuthal velocity u_θ (m/s)",
+            )
+        } else {
+            ("y across the channel (m)", "mean axial velocity u (m/s)")
+        };
         let u = Panel {
             title: "velocity".into(),
             x_desc: y_desc,
-            y_desc: "mean axial velocity u (m/s)",
+            y_desc: u_desc,
             points: bins
                 .iter()
                 .filter(|b| b.u_mean.is_finite())

@@ -43,6 +43,10 @@ pub struct Probes {
     bins: usize,
     centre_lo: f64,
     centre_hi: f64,
+    /// The centre of an annulus whose profile is binned over the radius
+    /// (`y_lo..y_hi` the radii): the bins then hold the mean azimuthal
+    /// velocity, and the centre velocity is that at mid-gap.
+    ring: Option<glam::DVec2>,
 }
 
 impl Probes {
@@ -50,7 +54,13 @@ impl Probes {
     pub fn new(sim: &Simulation) -> Self {
         let s = &sim.scene;
         let (x0, x1) = (s.domain.min[0], s.domain.max[0]);
-        let (y0, y1) = crate::reference::across(s);
+        let annulus = match crate::reference::Analytic::resolved(s, sim.derived.nu) {
+            Some(crate::reference::Analytic::TaylorCouette(tc, c)) => {
+                Some((glam::DVec2::from(c), tc.inner, tc.outer))
+            }
+            _ => None,
+        };
+        let (y0, y1) = annulus.map_or_else(|| crate::reference::across(s), |a| (a.1, a.2));
         let xc = 0.5 * (x0 + x1);
         let half = 0.5 * s.probes.slab * (x1 - x0);
         let yc = 0.5 * (y0 + y1);
@@ -62,9 +72,39 @@ impl Probes {
             x_hi: xc + half,
             y_lo: y0,
             y_hi: y1,
-            bins: s.probes.bins.unwrap_or(sim.derived.rows).max(1),
+            bins: s
+                .probes
+                .bins
+                .unwrap_or(match annulus {
+                    // One bin per spacing across the gap.
+                    Some(_) => ((y1 - y0) / sim.derived.dx).round() as usize,
+                    None => sim.derived.rows,
+                })
+                .max(1),
             centre_lo: yc - band,
             centre_hi: yc + band,
+            ring: annulus.map(|a| a.0),
+        }
+    }
+
+    /// The name of the coordinate the profile is binned over.
+    pub fn coordinate(&self) -> &'static str {
+        if self.ring.is_some() { "r" } else { "y" }
+    }
+
+    /// The profile coordinate of a particle at `x` and its velocity
+    /// component along the flow: height and axial velocity across a
+    /// channel, radius and azimuthal velocity in an annulus; `None`
+    /// outside the central slab.
+    #[inline]
+    fn coordinate_of(&self, x: glam::DVec2, v: glam::DVec2) -> Option<(f64, f64)> {
+        match self.ring {
+            Some(c) => {
+                let r = x - c;
+                let len = r.length();
+                (len > 0.0).then(|| (len, r.perp_dot(v) / len))
+            }
+            None => self.in_slab(x.x).then_some((x.y, v.x)),
         }
     }
 
@@ -82,12 +122,14 @@ impl Probes {
         let mut sum_p = vec![0.0; self.bins];
         let mut count = vec![0usize; self.bins];
         for i in 0..p.len() {
-            let x = p.x[i];
-            if !self.in_slab(x.x) || x.y < self.y_lo || x.y > self.y_hi {
+            let Some((y, u)) = self.coordinate_of(p.x[i], p.v[i]) else {
+                continue;
+            };
+            if y < self.y_lo || y > self.y_hi {
                 continue;
             }
-            let b = (((x.y - self.y_lo) / width) as usize).min(self.bins - 1);
-            sum_u[b] += p.v[i].x;
+            let b = (((y - self.y_lo) / width) as usize).min(self.bins - 1);
+            sum_u[b] += u;
             sum_p[b] += sim.pressure(i);
             count[b] += 1;
         }
@@ -114,9 +156,11 @@ impl Probes {
         let p = &sim.particles;
         let (mut s, mut n) = (0.0, 0usize);
         for i in 0..p.len() {
-            let x = p.x[i];
-            if self.in_slab(x.x) && x.y >= self.centre_lo && x.y <= self.centre_hi {
-                s += p.v[i].x;
+            if let Some((y, u)) = self.coordinate_of(p.x[i], p.v[i])
+                && y >= self.centre_lo
+                && y <= self.centre_hi
+            {
+                s += u;
                 n += 1;
             }
         }

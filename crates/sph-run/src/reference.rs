@@ -8,7 +8,7 @@
 //! reference that does not fit its scene.
 
 use crate::scene::{Reference, Scene, ShapeSpec};
-use sph_core::analytic::{ChannelFlow, Hydrostatic, TaylorGreen};
+use sph_core::analytic::{ChannelFlow, Hydrostatic, TaylorCouette, TaylorGreen};
 
 /// A resolved analytic reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,6 +21,107 @@ pub enum Analytic {
     /// The Taylor–Green vortex, `x, y` measured from the domain's corner
     /// (the second field).
     TaylorGreen(TaylorGreen, [f64; 2]),
+    /// Circular Couette flow about the centre (the second field).
+    TaylorCouette(TaylorCouette, [f64; 2]),
+}
+
+/// The annulus of a Taylor–Couette scene: two concentric circle walls, the
+/// liquid outside the inner one and inside the outer one, each turning
+/// about the common centre (and not translating).
+fn annulus(scene: &Scene, nu: f64) -> Result<(TaylorCouette, [f64; 2]), (String, String)> {
+    let mut inner = None;
+    let mut outer = None;
+    for (k, w) in scene.walls.iter().enumerate() {
+        let ShapeSpec::Circle {
+            center,
+            radius,
+            fluid_inside,
+        } = w.shape
+        else {
+            return refuse(
+                &format!("walls[{k}].shape"),
+                "`taylor_couette` needs exactly two circle walls and no others",
+            );
+        };
+        let field = format!("walls[{k}].motion");
+        let centre = glam::DVec2::from(center);
+        let m = crate::motion::Motion::of(&w.motion, w.velocity, centre, &field)?;
+        if m.centre != centre {
+            return refuse(
+                &format!("{field}.centre"),
+                "`taylor_couette` needs each circle to turn about its own centre",
+            );
+        }
+        let translates = w.velocity != [0.0, 0.0]
+            || w.motion
+                .velocity
+                .iter()
+                .any(|s| *s != crate::motion::Signal::Constant(0.0));
+        if translates {
+            return refuse(
+                &format!("{field}.velocity"),
+                "`taylor_couette` needs circles that turn in place, without translating",
+            );
+        }
+        let Some(omega) = m.final_angular_velocity() else {
+            return refuse(
+                &format!("{field}.angular_velocity"),
+                "`taylor_couette` is steady: the angular velocity must be a constant or a ramp",
+            );
+        };
+        let slot = if fluid_inside { &mut outer } else { &mut inner };
+        if slot.is_some() {
+            return refuse(
+                &format!("walls[{k}].shape"),
+                "`taylor_couette` needs one circle with the liquid outside (the inner) and one with it inside (the outer)",
+            );
+        }
+        *slot = Some((center, radius, omega));
+    }
+    let (Some(i), Some(o)) = (inner, outer) else {
+        return refuse(
+            "walls",
+            "`taylor_couette` needs one circle with the liquid outside (the inner) and one with it inside (the outer)",
+        );
+    };
+    let d = ((i.0[0] - o.0[0]).powi(2) + (i.0[1] - o.0[1]).powi(2)).sqrt();
+    if d > 1e-9 * o.1 {
+        return refuse(
+            "walls",
+            "the two circles of `taylor_couette` must share their centre",
+        );
+    }
+    if i.1 >= o.1 {
+        return refuse(
+            "walls",
+            format!(
+                "the inner circle (radius {}) must be smaller than the outer one (radius {})",
+                i.1, o.1
+            ),
+        );
+    }
+    if i.2 == o.2 {
+        return refuse(
+            "walls",
+            "`taylor_couette` needs the circles to turn at different angular velocities",
+        );
+    }
+    if scene.body_force != [0.0, 0.0] {
+        return refuse(
+            "body_force",
+            "`taylor_couette` is driven by its walls alone",
+        );
+    }
+    Ok((
+        TaylorCouette {
+            inner: i.1,
+            outer: o.1,
+            omega_inner: i.2,
+            omega_outer: o.2,
+            nu,
+        },
+        o.0,
+    ))
 }
 
 /// The channel of a scene: two plane walls across `y` (normals `±y`), the
@@ -231,6 +332,10 @@ impl Analytic {
                     d.min,
                 )))
             }
+            Reference::TaylorCouette => {
+                let (tc, c) = annulus(scene, nu)?;
+                Ok(Some(Analytic::TaylorCouette(tc, c)))
+            }
             Reference::Hydrostatic => {
                 if g[1] >= 0.0 || g[0] != 0.0 {
                     return refuse(
@@ -296,11 +401,29 @@ impl Analytic {
         }
     }
 
+    /// The profile's velocity at the bin coordinate `s` and time `t`: the
+    /// axial velocity at height `s` across a channel, the (steady)
+    /// azimuthal velocity at radius `s` of circular Couette flow.
+    pub fn profile_velocity(&self, s: f64, t: f64) -> Option<f64> {
+        match self {
+            Analytic::Channel(c, y0) => Some(c.transient(s - y0, t)),
+            Analytic::TaylorCouette(tc, _) => Some(tc.speed(s)),
+            _ => None,
+        }
+    }
+
+    /// Whether the reference has a profile over one coordinate (across a
+    /// channel, or over the radius of an annulus).
+    pub fn has_profile(&self) -> bool {
+        matches!(self, Analytic::Channel(..) | Analytic::TaylorCouette(..))
+    }
+
     /// The velocity vector at `p` and time `t`, for flow references.
     pub fn velocity_at(&self, p: [f64; 2], t: f64) -> Option<[f64; 2]> {
         match self {
             Analytic::Channel(c, y0) => Some([c.transient(p[1] - y0, t), 0.0]),
             Analytic::TaylorGreen(v, o) => Some(v.velocity(p[0] - o[0], p[1] - o[1], t)),
+            Analytic::TaylorCouette(v, o) => Some(v.velocity(p[0] - o[0], p[1] - o[1])),
             Analytic::Hydrostatic(_) => None,
         }
     }
@@ -319,6 +442,7 @@ impl Analytic {
     pub fn centre_velocity(&self, t: f64) -> Option<f64> {
         match self {
             Analytic::Channel(c, _) => Some(c.transient(0.5 * c.width, t)),
+            Analytic::TaylorCouette(tc, _) => Some(tc.speed(0.5 * (tc.inner + tc.outer))),
             _ => None,
         }
     }
@@ -339,6 +463,7 @@ impl Analytic {
             Analytic::Channel(c, _) => c.steady_scale(),
             Analytic::Hydrostatic(h) => h.floor_pressure(),
             Analytic::TaylorGreen(v, _) => v.speed,
+            Analytic::TaylorCouette(v, _) => v.scale(),
         }
     }
 
@@ -350,6 +475,7 @@ impl Analytic {
             Analytic::Channel(c, _) => c.scale_at(t),
             Analytic::Hydrostatic(h) => h.floor_pressure(),
             Analytic::TaylorGreen(v, _) => v.speed_at(t),
+            Analytic::TaylorCouette(v, _) => v.scale(),
         }
     }
 
@@ -366,6 +492,7 @@ impl Analytic {
         match self {
             Analytic::Channel(c, _) => Some(c.reynolds()),
             Analytic::TaylorGreen(v, _) => Some(v.reynolds()),
+            Analytic::TaylorCouette(v, _) => Some(v.reynolds()),
             Analytic::Hydrostatic(_) => None,
         }
     }

@@ -385,7 +385,7 @@ fn errors_against(sim: &Simulation, r: Analytic, probes: &Probes) -> ReferenceEr
             Analytic::Channel(..) if probes.in_slab(x.x) => {
                 p.v[i].x - r.velocity(x.y, sim.time).unwrap_or(f64::NAN)
             }
-            Analytic::TaylorGreen(..) => {
+            Analytic::TaylorGreen(..) | Analytic::TaylorCouette(..) => {
                 let u = r.velocity_at([x.x, x.y], sim.time).unwrap_or([f64::NAN; 2]);
                 (p.v[i] - glam::DVec2::from(u)).length()
             }
@@ -712,7 +712,8 @@ fn run_loop(
     } else {
         Vec::new()
     };
-    let profile_fit = fit(&bins);
+    // A parabola describes a channel's profile only.
+    let profile_fit = fit(&bins).filter(|_| reference.is_none_or(|r| r.is_channel()));
     let peak = bins
         .iter()
         .map(|b| b.u_mean)
@@ -792,7 +793,7 @@ fn run_loop(
         &summary,
         &samples,
         &wall_series,
-        &bins,
+        (&bins, probes.coordinate()),
         reference,
         out,
     )?;
@@ -877,7 +878,7 @@ fn write_outputs(
     summary: &Summary,
     samples: &[Sample],
     wall_series: &[WallSample],
-    bins: &[Bin],
+    (bins, coord): (&[Bin], &str),
     reference: Option<Analytic>,
     out: &Path,
 ) -> Result<(), RunError> {
@@ -901,8 +902,8 @@ fn write_outputs(
         )?;
     }
     let t_end = sim.time;
-    let flow = reference.filter(|r| r.is_channel());
-    let steady = flow.map(|r| move |y: f64| r.velocity(y, t_end).unwrap_or(f64::NAN));
+    let flow = reference.filter(|r| r.has_profile());
+    let steady = flow.map(|r| move |y: f64| r.profile_velocity(y, t_end).unwrap_or(f64::NAN));
     let centre = flow.map(|r| move |t: f64| r.centre_velocity(t).unwrap_or(f64::NAN));
     let analytic = steady.as_ref().map(|f| f as &dyn Fn(f64) -> f64);
     let hydro = reference
@@ -912,24 +913,26 @@ fn write_outputs(
     if !bins.is_empty() {
         put(
             "profile.csv",
-            output::profile_csv(bins, analytic).as_bytes(),
+            output::profile_csv(bins, analytic, coord).as_bytes(),
         )?;
         put(
             "pressure.csv",
-            output::pressure_csv(bins, analytic_p).as_bytes(),
+            output::pressure_csv(bins, analytic_p, coord).as_bytes(),
         )?;
         if scene.output.particles {
             put("particles.csv", output::particles_csv(sim).as_bytes())?;
         }
         if scene.output.plots {
+            let radial = coord == "r";
             let title = format!(
-                "{}: profiles across the channel, N = {}, t = {} s",
+                "{}: profiles across the {}, N = {}, t = {} s",
                 scene.name,
+                if radial { "gap" } else { "channel" },
                 sim.derived.particles,
                 crate::plots::log_tick(sim.time)
             );
-            let svg =
-                crate::plots::profile_svg(bins, analytic, analytic_p, &title).map_err(io(out))?;
+            let svg = crate::plots::profile_svg(bins, analytic, analytic_p, radial, &title)
+                .map_err(io(out))?;
             put("profile.svg", svg.as_bytes())?;
         }
     }

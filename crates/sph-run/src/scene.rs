@@ -564,6 +564,11 @@ pub enum Reference {
     /// velocity field at the end, and the decay rate of the kinetic energy
     /// against `16π²ν/L²`.
     TaylorGreen,
+    /// Steady circular Couette flow between two concentric circle walls,
+    /// the liquid between them, each turning about the common centre at
+    /// its wall's (final) angular velocity: `u_θ = A r + B/r`; the profile
+    /// is binned over the radius.
+    TaylorCouette,
 }
 
 impl Default for Scene {

@@ -578,7 +578,7 @@ fn geometry(s: &Scene) -> Check {
             };
             match (worst(&f.removed_by_wall), worst(&f.removed_by_subtract)) {
                 (Some(w), _) => format!(
-                    "keeps no liquid: all its {} lattice sites lie behind a wall or within half a spacing of one (walls[{w}] removes the most); move the region or the wall",
+                    "keeps no liquid: all its {} lattice sites lie behind a wall (or, under penalty walls, within half a spacing of one) (walls[{w}] removes the most); move the region or the wall",
                     f.sites[k]
                 ),
                 (None, Some(q)) => format!(

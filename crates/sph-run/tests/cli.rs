@@ -276,6 +276,26 @@ fn bad_scenes_are_refused_with_their_field_named() {
             "field `initial.pressure`: needs `density: continuity`",
         ),
         (
+            "a wall motion ramp of no duration",
+            Box::new(|s| {
+                s.replace(
+                    "    ],\n    material",
+                    "        WallSpec(shape: circle(center: (0.01, 0.005), radius: 0.002, fluid_inside: false), motion: (angular_velocity: ramp(to: 1.0, time: 0.0))),\n    ],\n    material",
+                )
+            }),
+            "field `walls[2].motion.angular_velocity.time`: must be a positive duration",
+        ),
+        (
+            "a wall motion formula with an unknown name",
+            Box::new(|s| {
+                s.replace(
+                    "    ],\n    material",
+                    "        WallSpec(shape: circle(center: (0.01, 0.005), radius: 0.002, fluid_inside: false), motion: (velocity: (expression(\"U * t\"), constant(0.0)))),\n    ],\n    material",
+                )
+            }),
+            "field `walls[2].motion.velocity[0]`: \"U * t\" uses the unknown name `U`",
+        ),
+        (
             "wall outside the domain",
             Box::new(|s| {
                 s.replace(

@@ -22,7 +22,10 @@
 //! ghost velocity in the momentum equation.
 //!
 //! The wall's velocity `v_w` at a wall particle is that of the surface's
-//! point there, `v + ω × (x_b − c)`. A wall whose motion maps it onto
+//! point closest to it, `v + ω × (p_c − c)` (the no-slip condition holds on
+//! the surface; for a rigid motion this differs from the particle's own
+//! velocity only tangentially, so the continuity equation sees the same
+//! normal motion). A wall whose motion maps it onto
 //! itself (a plane sliding along itself, a circle turning about its
 //! centre) keeps its particles in place, each carrying the surface
 //! velocity, so the layer covers the wall at all times; any other wall
@@ -33,7 +36,7 @@ use crate::forces::Fields;
 use crate::viscosity::{Pair, PairViscosity, morris_coefficient};
 use crate::{Kernel, Tait, par};
 use glam::DVec2;
-use sph_boundary::BoundarySurface;
+use sph_boundary::{BoundarySurface, Surface};
 use sph_neighbors::{Domain, NeighborList};
 
 /// The state of one wall particle that the fluid reads.
@@ -60,7 +63,10 @@ pub struct DummyParticles {
     pub x: Vec<DVec2>,
     /// The wall each particle belongs to.
     pub wall: Vec<u32>,
-    /// The velocity of the wall's point at each particle.
+    /// The wall velocity each particle's ghost velocity is extrapolated
+    /// about: that of the surface's point closest to it (a turning wall's
+    /// own point at the particle is slower by `ω d`, and the ghost would
+    /// impose it).
     pub v_wall: Vec<DVec2>,
     /// The acceleration of the wall's point at each particle.
     pub a_wall: Vec<DVec2>,
@@ -128,7 +134,12 @@ impl DummyParticles {
                 walls[w].to_world(self.x0[b])
             };
             self.x[b] = domain.wrap(x);
-            self.v_wall[b] = motions[w].velocity_at(x);
+            let foot = if motions[w].angular_velocity == 0.0 {
+                x
+            } else {
+                walls[w].project(x).point
+            };
+            self.v_wall[b] = motions[w].velocity_at(foot);
             self.a_wall[b] = motions[w].acceleration_at(x);
         }
     }
