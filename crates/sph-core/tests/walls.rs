@@ -252,15 +252,7 @@ fn dummy_extrapolation_gives_no_slip_and_the_hydrostatic_wall_pressure() {
     let pr2: Vec<f64> = p.iter().map(|p| p / (RHO0 * RHO0)).collect();
     let v = vec![DVec2::new(0.2, 0.0); s.x.len()];
     sph_core::walls::extrapolate_dummies(
-        &s.kernel,
-        &mut d,
-        &s.domain,
-        &s.x,
-        &v,
-        &rho,
-        &pr2,
-        g,
-        &s.eos,
+        &s.kernel, &mut d, &s.domain, &s.x, &v, &rho, &pr2, g, &s.eos,
     );
     for (b, st) in d.state.iter().enumerate() {
         if d.wall_to_fluid.neighbors(b).is_empty() {

@@ -370,7 +370,8 @@ pub struct WallSpec {
     #[serde(default)]
     pub slip_eps: Option<f64>,
     /// Contact radius (m); default half the lattice spacing, the distance
-    /// of the first lattice row from a wall.
+    /// of the first lattice row from a wall; zero under dummy walls, whose
+    /// contact only guards against particles past the surface.
     #[serde(default)]
     pub contact_radius: Option<f64>,
     /// Rigid velocity of the surface (m/s), e.g. a Couette lid.

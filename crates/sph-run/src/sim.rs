@@ -584,7 +584,16 @@ impl Simulation {
                 },
             };
             let slip_eps = w.slip_eps.unwrap_or(1e-3 * c0);
-            let radius = w.contact_radius.unwrap_or(0.5 * dx);
+            // Model 3's contact is a guard against leaks only: it acts on
+            // particles past the surface, where the dummy particles failed
+            // to hold them.
+            let radius = w
+                .contact_radius
+                .unwrap_or(if scene.wall_model == WallModel::Dummy {
+                    0.0
+                } else {
+                    0.5 * dx
+                });
             // Model 2's ghosts give the no-slip condition; friction would
             // add a second, unphysical wall drag on the first row.
             let friction = if scene.wall_model == WallModel::Penalty {
@@ -623,10 +632,8 @@ impl Simulation {
             });
             walls.push(surface);
         }
-        // Model 3 has no penalty contact, so no contact time-step limit.
         let contact_period = walls
             .iter()
-            .filter(|_| scene.wall_model != WallModel::Dummy)
             .map(|w| w.contact.max_time_step(mass, 1.0))
             .reduce(f64::min);
         let domain = Domain::new(
@@ -1047,7 +1054,7 @@ impl Simulation {
                     .fold(f64::NEG_INFINITY, f64::max)
             });
             let advice = if self.scene.wall_model == WallModel::Dummy {
-                "the particle is leaking through the wall: the dummy particles behind it did not hold it back (this model has no contact to stiffen); use more particles (a curved wall wants a radius of four spacings or more) or a shorter step (timestep.cfl)"
+                "the particle is leaking through the wall: neither the dummy particles behind it nor the contact guard on the surface held it back; use more particles (a curved wall wants a radius of four spacings or more), a stiffer guard (walls[k].contact), or a shorter step (timestep.cfl)"
             } else {
                 "the particle is leaking through the wall: the contact is too soft for this impact (raise the contact frequency or stiffness, keeping the contact time-step limit in mind)"
             };
@@ -1236,7 +1243,7 @@ impl Simulation {
             self.phases.contact += secs(t - t3);
             t3 = t;
         }
-        let has_contact = !self.walls.is_empty() && model != WallModel::Dummy;
+        let has_contact = !self.walls.is_empty();
         let contact = &self.contact_acc;
         let rho0 = self.eos.rho0;
         let Particles {
@@ -1610,8 +1617,9 @@ impl Simulation {
     /// Wall contact accelerations `f_c / m` (25)–(28) for a step `dt` into
     /// `contact_acc` (friction capped at the stick limit, see
     /// `Contact::force_stepped`), model 2's frames into `frames`; returns the
-    /// deepest penetration in `dx`. Model 3 has no contact: only the
-    /// penetration is measured, for the watchdog.
+    /// deepest penetration in `dx`. Under model 3 the contact radius is
+    /// zero by default: the contact guards against leaks, acting only on
+    /// particles past the surface.
     fn contact(&mut self, dt: f64) -> f64 {
         use rayon::prelude::*;
         let walls = &self.walls;
@@ -1620,19 +1628,9 @@ impl Simulation {
         let (x, v, m) = (&p.x, &p.v_eval, &p.m);
         let inv_dx = 1.0 / self.derived.dx;
         let support = self.derived.support;
-        match self.scene.wall_model {
-            WallModel::Dummy => x
-                .par_iter()
-                .with_min_len(512)
-                .map(|&xi| {
-                    walls
-                        .iter()
-                        .map(|w| -w.signed_distance(xi))
-                        .fold(0.0, f64::max)
-                        * inv_dx
-                })
-                .reduce(|| 0.0, f64::max),
-            model => {
+        {
+            let model = self.scene.wall_model;
+            {
                 let faces = &self.faces;
                 let mirror = model == WallModel::Mirror;
                 self.contact_acc.resize(n, DVec2::ZERO);
@@ -1938,9 +1936,6 @@ impl Simulation {
     fn contact_load(&self, w: usize, indices: impl Iterator<Item = usize>, dt: f64) -> WallLoad {
         let p = &self.particles;
         let wall = &self.walls[w];
-        if self.active_model() == WallModel::Dummy {
-            return WallLoad::default();
-        }
         let centre = wall.to_world(self.torque_centres[w]);
         let (mut force, mut torque) = (DVec2::ZERO, 0.0);
         for i in indices {
@@ -1967,7 +1962,7 @@ impl Simulation {
     /// contact pass keeps them, can touch a wall.
     fn integrate_contact_impulse(&mut self) {
         let dt = self.contact_dt;
-        if dt == 0.0 || self.active_model() == WallModel::Dummy {
+        if dt == 0.0 {
             return;
         }
         for w in 0..self.walls.len() {
