@@ -24,6 +24,10 @@ pub const CASES: &[(&str, &str)] = &[
         include_str!("../../../cases/taylor_green.ron"),
     ),
     (
+        "stokes_plate",
+        include_str!("../../../cases/stokes_plate.ron"),
+    ),
+    (
         "taylor_couette",
         include_str!("../../../cases/taylor_couette.ron"),
     ),
