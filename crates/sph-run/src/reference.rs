@@ -8,7 +8,7 @@
 //! reference that does not fit its scene.
 
 use crate::scene::{Reference, Scene, ShapeSpec};
-use sph_core::analytic::{ChannelFlow, Hydrostatic, TaylorCouette, TaylorGreen};
+use sph_core::analytic::{ChannelFlow, Hydrostatic, StokesPlate, TaylorCouette, TaylorGreen};
 
 /// A resolved analytic reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,6 +23,69 @@ pub enum Analytic {
     TaylorGreen(TaylorGreen, [f64; 2]),
     /// Circular Couette flow about the centre (the second field).
     TaylorCouette(TaylorCouette, [f64; 2]),
+    /// Stokes' second problem above the oscillating lower wall at `y0`.
+    StokesPlate(StokesPlate, f64),
+}
+
+/// The oscillating plate of a Stokes-plate scene: the channel's lower wall
+/// sliding along x at a sinusoid about zero, the upper one at rest.
+fn oscillating(scene: &Scene, nu: f64) -> Result<(StokesPlate, f64), (String, String)> {
+    use crate::motion::Signal;
+    if !scene.domain.periodic[0] || scene.domain.periodic[1] {
+        return refuse(
+            "reference",
+            "`stokes_plate` needs a channel periodic along x and not along y",
+        );
+    }
+    let ch = Channel::of(scene).map_err(|(f, m)| (f, format!("reference `stokes_plate`: {m}")))?;
+    if scene.body_force != [0.0, 0.0] {
+        return refuse("body_force", "`stokes_plate` is driven by its wall alone");
+    }
+    let (lo, hi) = (&scene.walls[ch.lower], &scene.walls[ch.upper]);
+    let field = format!("walls[{}].motion", ch.lower);
+    let Signal::Sine {
+        amplitude,
+        frequency,
+        phase,
+        mean,
+    } = lo.motion.velocity[0]
+    else {
+        return refuse(
+            &format!("{field}.velocity[0]"),
+            "`stokes_plate` needs the lower wall to slide at `sine(amplitude, frequency, phase)`",
+        );
+    };
+    if mean != 0.0 || frequency <= 0.0 || amplitude == 0.0 {
+        return refuse(
+            &format!("{field}.velocity[0]"),
+            "`stokes_plate` needs a sinusoid about zero with a positive frequency and an amplitude",
+        );
+    }
+    if lo.motion.velocity[1] != Signal::Constant(0.0)
+        || lo.motion.angular_velocity != Signal::Constant(0.0)
+        || lo.velocity != [0.0, 0.0]
+    {
+        return refuse(
+            &field,
+            "`stokes_plate` needs the lower wall to slide along x only",
+        );
+    }
+    if !hi.motion.is_rest() || hi.velocity != [0.0, 0.0] {
+        return refuse(
+            &format!("walls[{}].motion", ch.upper),
+            "`stokes_plate` needs the upper wall at rest",
+        );
+    }
+    Ok((
+        StokesPlate {
+            amplitude,
+            omega: std::f64::consts::TAU * frequency,
+            phase,
+            depth: ch.width(),
+            nu,
+        },
+        ch.y0,
+    ))
 }
 
 /// The annulus of a Taylor–Couette scene: two concentric circle walls, the
@@ -336,6 +399,10 @@ impl Analytic {
                 let (tc, c) = annulus(scene, nu)?;
                 Ok(Some(Analytic::TaylorCouette(tc, c)))
             }
+            Reference::StokesPlate => {
+                let (sp, y0) = oscillating(scene, nu)?;
+                Ok(Some(Analytic::StokesPlate(sp, y0)))
+            }
             Reference::Hydrostatic => {
                 if g[1] >= 0.0 || g[0] != 0.0 {
                     return refuse(
@@ -397,6 +464,7 @@ impl Analytic {
     pub fn velocity(&self, y: f64, t: f64) -> Option<f64> {
         match self {
             Analytic::Channel(c, y0) => Some(c.transient(y - y0, t)),
+            Analytic::StokesPlate(s, y0) => Some(s.velocity(y - y0, t)),
             _ => None,
         }
     }
@@ -408,6 +476,7 @@ impl Analytic {
         match self {
             Analytic::Channel(c, y0) => Some(c.transient(s - y0, t)),
             Analytic::TaylorCouette(tc, _) => Some(tc.speed(s)),
+            Analytic::StokesPlate(p, y0) => Some(p.velocity(s - y0, t)),
             _ => None,
         }
     }
@@ -415,7 +484,10 @@ impl Analytic {
     /// Whether the reference has a profile over one coordinate (across a
     /// channel, or over the radius of an annulus).
     pub fn has_profile(&self) -> bool {
-        matches!(self, Analytic::Channel(..) | Analytic::TaylorCouette(..))
+        matches!(
+            self,
+            Analytic::Channel(..) | Analytic::TaylorCouette(..) | Analytic::StokesPlate(..)
+        )
     }
 
     /// The velocity vector at `p` and time `t`, for flow references.
@@ -424,6 +496,7 @@ impl Analytic {
             Analytic::Channel(c, y0) => Some([c.transient(p[1] - y0, t), 0.0]),
             Analytic::TaylorGreen(v, o) => Some(v.velocity(p[0] - o[0], p[1] - o[1], t)),
             Analytic::TaylorCouette(v, o) => Some(v.velocity(p[0] - o[0], p[1] - o[1])),
+            Analytic::StokesPlate(s, y0) => Some([s.velocity(p[1] - y0, t), 0.0]),
             Analytic::Hydrostatic(_) => None,
         }
     }
@@ -464,6 +537,7 @@ impl Analytic {
             Analytic::Hydrostatic(h) => h.floor_pressure(),
             Analytic::TaylorGreen(v, _) => v.speed,
             Analytic::TaylorCouette(v, _) => v.scale(),
+            Analytic::StokesPlate(s, _) => s.amplitude.abs(),
         }
     }
 
@@ -476,6 +550,7 @@ impl Analytic {
             Analytic::Hydrostatic(h) => h.floor_pressure(),
             Analytic::TaylorGreen(v, _) => v.speed_at(t),
             Analytic::TaylorCouette(v, _) => v.scale(),
+            Analytic::StokesPlate(s, _) => s.amplitude.abs(),
         }
     }
 
@@ -493,6 +568,7 @@ impl Analytic {
             Analytic::Channel(c, _) => Some(c.reynolds()),
             Analytic::TaylorGreen(v, _) => Some(v.reynolds()),
             Analytic::TaylorCouette(v, _) => Some(v.reynolds()),
+            Analytic::StokesPlate(s, _) => Some(s.reynolds()),
             Analytic::Hydrostatic(_) => None,
         }
     }

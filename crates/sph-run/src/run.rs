@@ -385,6 +385,9 @@ fn errors_against(sim: &Simulation, r: Analytic, probes: &Probes) -> ReferenceEr
             Analytic::Channel(..) if probes.in_slab(x.x) => {
                 p.v[i].x - r.velocity(x.y, sim.time).unwrap_or(f64::NAN)
             }
+            Analytic::StokesPlate(..) if probes.in_slab(x.x) => {
+                p.v[i].x - r.velocity(x.y, sim.time).unwrap_or(f64::NAN)
+            }
             Analytic::TaylorGreen(..) | Analytic::TaylorCouette(..) => {
                 let u = r.velocity_at([x.x, x.y], sim.time).unwrap_or([f64::NAN; 2]);
                 (p.v[i] - glam::DVec2::from(u)).length()

@@ -570,6 +570,11 @@ pub enum Reference {
     /// its wall's (final) angular velocity: `u_θ = A r + B/r`; the profile
     /// is binned over the radius.
     TaylorCouette,
+    /// Stokes' second problem: the channel's lower plane wall sliding
+    /// along itself at `sine(amplitude, frequency, phase)` (`walls[k].motion`),
+    /// the upper one at rest, no body force; the periodic state across the
+    /// channel (start from it with an `initial` formula).
+    StokesPlate,
 }
 
 impl Default for Scene {
