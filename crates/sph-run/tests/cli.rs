@@ -171,12 +171,22 @@ fn bad_scenes_are_refused_with_their_field_named() {
         ),
         (
             "a Stokes-plate reference with a body force",
-            Box::new(|s| s.replace("h_over_dx: 1.3,", "h_over_dx: 1.3,\n    reference: stokes_plate,")),
+            Box::new(|s| {
+                s.replace(
+                    "h_over_dx: 1.3,",
+                    "h_over_dx: 1.3,\n    reference: stokes_plate,",
+                )
+            }),
             "field `body_force`: `stokes_plate` is driven by its wall alone",
         ),
         (
             "a Taylor–Couette reference on plane walls",
-            Box::new(|s| s.replace("h_over_dx: 1.3,", "h_over_dx: 1.3,\n    reference: taylor_couette,")),
+            Box::new(|s| {
+                s.replace(
+                    "h_over_dx: 1.3,",
+                    "h_over_dx: 1.3,\n    reference: taylor_couette,",
+                )
+            }),
             "field `walls[0].shape`: `taylor_couette` needs exactly two circle walls",
         ),
         (
