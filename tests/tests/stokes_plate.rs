@@ -6,7 +6,7 @@
 //! walls, at two resolutions; the run's own error (`reference:
 //! stokes_plate`) is checked against it.
 
-use sph_tests::{case, run};
+use sph_tests::{case, columns, run};
 use std::path::Path;
 
 const U: f64 = 1e-4;
@@ -31,19 +31,13 @@ fn exact(y: f64, t: f64) -> f64 {
 /// L2 over `U` of the error of the velocity along the wall, from
 /// `particles.csv` at time `t`.
 fn error(out: &Path, t: f64) -> f64 {
-    let text = std::fs::read_to_string(out.join("particles.csv")).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
-    let (y, vx, vy) = (col("y"), col("vx"), col("vy"));
-    let (mut se, mut n) = (0.0, 0usize);
-    for l in lines {
-        let c: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
-        assert!(c[vy].abs() < 0.01 * U, "a velocity across the channel");
-        se += (c[vx] - exact(c[y], t)).powi(2);
-        n += 1;
+    let c = columns(&out.join("particles.csv"), &["y", "vx", "vy"]);
+    let mut se = 0.0;
+    for ((y, vx), vy) in c[0].iter().zip(&c[1]).zip(&c[2]) {
+        assert!(vy.abs() < 0.01 * U, "a velocity across the channel");
+        se += (vx - exact(*y, t)).powi(2);
     }
-    (se / n as f64).sqrt() / U
+    (se / c[0].len() as f64).sqrt() / U
 }
 
 #[test]

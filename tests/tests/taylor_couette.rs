@@ -7,9 +7,8 @@
 //! written out again, and the torque the liquid puts on the outer (fixed)
 //! circle is checked against `4π μ B` per unit depth.
 
-use sph_tests::{case, run};
+use sph_tests::{case, columns, run};
 use std::f64::consts::PI;
-use std::path::Path;
 
 const R1: f64 = 5e-4;
 const R2: f64 = 1e-3;
@@ -24,23 +23,6 @@ fn coefficients() -> (f64, f64) {
 fn u_theta(r: f64) -> f64 {
     let (a, b) = coefficients();
     a * r + b / r
-}
-
-/// Columns of a CSV by name.
-fn columns(path: &Path, names: &[&str]) -> Vec<Vec<f64>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let idx: Vec<usize> = names
-        .iter()
-        .map(|n| head.iter().position(|h| h == n).expect(n))
-        .collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-        .collect();
-    idx.iter()
-        .map(|&k| rows.iter().map(|r| r[k]).collect())
-        .collect()
 }
 
 #[test]

@@ -6,26 +6,8 @@
 //! computed here from `timeseries.csv` and `particles.csv` with the formula
 //! written out again.
 
-use sph_tests::{case, run};
+use sph_tests::{case, columns, run};
 use std::f64::consts::PI;
-use std::path::Path;
-
-/// Columns of a CSV by name.
-fn columns(path: &Path, names: &[&str]) -> Vec<Vec<f64>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let idx: Vec<usize> = names
-        .iter()
-        .map(|n| head.iter().position(|h| h == n).unwrap())
-        .collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-        .collect();
-    idx.iter()
-        .map(|&k| rows.iter().map(|r| r[k]).collect())
-        .collect()
-}
 
 #[test]
 fn the_vortex_decays_at_its_analytic_rate_and_converges() {

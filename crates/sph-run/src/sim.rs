@@ -371,6 +371,10 @@ pub struct Simulation {
     motions: Vec<Motion>,
     /// Whether every wall is at rest.
     walls_at_rest: bool,
+    /// Whether some wall's dummy particles change with time: they move
+    /// with a wall that does not map onto itself, or carry a velocity that
+    /// changes (a belt's stay put with a fixed velocity, set once).
+    dummies_follow: bool,
     /// Model 2's mirror faces (a box's sides, a polygon's edges), each with
     /// the wall it belongs to.
     faces: Vec<(Shape, usize)>,
@@ -724,6 +728,10 @@ impl Simulation {
             .iter()
             .zip(&walls)
             .all(|(m, w)| m.is_steady() && w.velocity == DVec2::ZERO && w.angular_velocity == 0.0);
+        let dummies_follow = motions
+            .iter()
+            .zip(&walls)
+            .any(|(m, w)| !m.is_steady() || !w.motion_is_tangential());
         let faces: Vec<(Shape, usize)> = if scene.wall_model == WallModel::Mirror {
             walls
                 .iter()
@@ -780,6 +788,7 @@ impl Simulation {
             wall_ref_angles: vec![0.0; motions.len()],
             motions,
             walls_at_rest,
+            dummies_follow,
             faces,
             face_motions,
             implicit: scene_theta.map(|t| (t, ImplicitViscosity::default())),
@@ -889,7 +898,7 @@ impl Simulation {
         let mut moved = moved;
         if !self.walls_at_rest {
             self.move_walls(dt);
-            if let Some(d) = &mut self.dummies {
+            if let Some(d) = self.dummies.as_mut().filter(|_| self.dummies_follow) {
                 d.place(&self.walls, &self.domain);
                 // Wall particles are in the list too, moving with their
                 // wall (or not at all): their displacements join the
