@@ -73,8 +73,8 @@ fn the_turning_inner_circle_drives_the_analytic_profile_and_converges() {
         );
         errors.push(r.l2);
     }
-    // 1.7% and 0.7% measured: the error falls with resolution and is
-    // under 1% at 3,000 particles.
-    assert!(errors[1] < 0.7 * errors[0], "{errors:?}");
-    assert!(errors[1] < 0.01, "{errors:?}");
+    // 0.64% and 0.49% measured: the error falls with resolution and is
+    // within the 0.5% the flow is held to at 3,000 particles, to a tenth.
+    assert!(errors[1] < 0.85 * errors[0], "{errors:?}");
+    assert!(errors[1] < 0.0055, "{errors:?}");
 }

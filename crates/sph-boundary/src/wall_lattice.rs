@@ -9,10 +9,16 @@
 use crate::{BoundarySurface, Surface};
 use glam::DVec2;
 
-/// Lattice points `origin + (i, j) ∘ spacing` inside `[min, max)` that lie
-/// on the solid side of at least one surface (signed distance below zero)
-/// and no deeper than `depth` behind any surface. Each point comes with the
-/// index of the surface it lies deepest behind (whose velocity it takes).
+/// Lattice points `origin + (i, j) ∘ spacing` inside `[min, max)` whose
+/// signed distance to at least one surface is below `band` (behind it, or
+/// less than `band ≥ 0` in front of it) and that lie no deeper than `depth`
+/// behind any surface. Each point comes with the index of the surface it
+/// lies deepest behind, or closest in front of (whose velocity it takes).
+///
+/// With `band = 0` the points are the solid's. A positive band takes the
+/// lattice sites just in front of a curved or skew surface as well, which
+/// the liquid, kept `band` away from every wall, leaves free: the liquid's
+/// and the wall's particles then tile the plane with no void between them.
 ///
 /// Points are listed row by row (y outer, x inner), so the set and its
 /// order depend only on the arguments.
@@ -33,6 +39,7 @@ use glam::DVec2;
 ///     DVec2::new(0.0, -0.3),
 ///     DVec2::new(1.0, 1.0),
 ///     0.3,
+///     0.0,
 /// );
 /// assert_eq!(pts.len(), 30);
 /// assert!(pts.iter().all(|(p, wall)| p.y < 0.0 && p.y > -0.3 && *wall == 0));
@@ -44,6 +51,7 @@ pub fn wall_lattice(
     min: DVec2,
     max: DVec2,
     depth: f64,
+    band: f64,
 ) -> Vec<(DVec2, usize)> {
     let mut out = Vec::new();
     if surfaces.is_empty() || !(spacing.x > 0.0 && spacing.y > 0.0) {
@@ -68,7 +76,7 @@ pub fn wall_lattice(
                     deepest = (k, d);
                 }
             }
-            if deepest.1 < 0.0 && !too_deep {
+            if deepest.1 < band && !too_deep {
                 out.push((p, deepest.0));
             }
         }

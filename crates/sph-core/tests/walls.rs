@@ -347,3 +347,56 @@ fn corner_images_complete_the_density_in_a_right_angled_corner() {
         );
     }
 }
+
+#[test]
+fn dummy_ghosts_continue_a_shear_flow_behind_a_wall_off_the_lattice() {
+    // The wall y = 0.15 dx sits between lattice rows, so the fluid's first
+    // row is 0.35 dx above it and the wall particles' rows 0.65, 1.65 and
+    // 2.65 dx below. A shear u = γ (y − y_w) then has its no-slip point on
+    // the surface only if each ghost continues the line to its own depth:
+    // v_b = −γ d_b, exactly (the Shepard mean of a linear field is its value
+    // at the weighted centroid, whose height the lever divides by).
+    use sph_boundary::{BoundarySurface, Contact, ContactSpec, HalfPlane, Shape};
+    let s = setup();
+    let mut d = dummies(&s);
+    let y_w = 0.15 * DX;
+    let wall = BoundarySurface::fixed(
+        Shape::HalfPlane(HalfPlane::new(DVec2::new(0.0, y_w), DVec2::Y)),
+        Contact::new(ContactSpec::Stiffness { k_s: 1.0, b_s: 0.0 }, 1.0),
+    );
+    d.place(std::slice::from_ref(&wall), &s.domain);
+    let gamma = 3.0;
+    let v: Vec<DVec2> =
+        s.x.iter()
+            .map(|q| DVec2::new(gamma * (q.y - y_w), 0.0))
+            .collect();
+    let rho = vec![RHO0; s.x.len()];
+    let pr2 = vec![0.0; s.x.len()];
+    sph_core::walls::extrapolate_dummies(
+        &s.kernel,
+        &mut d,
+        &s.domain,
+        &s.x,
+        &v,
+        &rho,
+        &pr2,
+        DVec2::ZERO,
+        &s.eos,
+    );
+    let mut checked = 0;
+    for (b, st) in d.state.iter().enumerate() {
+        if d.wall_to_fluid.neighbors(b).is_empty() {
+            continue;
+        }
+        let want = gamma * (d.x[b].y - y_w);
+        assert!(
+            (st.v_ghost.x - want).abs() < 1e-12 * gamma * DX && st.v_ghost.y.abs() < 1e-12,
+            "wall particle {b} at depth {}: {} vs {want}",
+            y_w - d.x[b].y,
+            st.v_ghost.x
+        );
+        checked += 1;
+    }
+    // Two rows of wall particles reach the fluid (a support is 2.6 dx).
+    assert_eq!(checked, 2 * NX);
+}

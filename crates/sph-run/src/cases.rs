@@ -35,6 +35,10 @@ pub const CASES: &[(&str, &str)] = &[
         "tube_cylinder",
         include_str!("../../../cases/tube_cylinder.ron"),
     ),
+    (
+        "cylinder_array",
+        include_str!("../../../cases/cylinder_array.ron"),
+    ),
 ];
 
 /// The default scene: the paper's tube.

@@ -34,7 +34,8 @@ use sph_boundary::{Shape, Surface};
 pub fn clearance(scene: &Scene, dx: f64) -> f64 {
     match scene.wall_model {
         crate::scene::WallModel::Penalty => 0.5 * dx * (1.0 - 1e-9),
-        _ => 0.25 * dx,
+        crate::scene::WallModel::Mirror => 0.25 * dx,
+        crate::scene::WallModel::Dummy => sph_core::walls::DUMMY_BAND * dx,
     }
 }
 

@@ -437,7 +437,23 @@ fn report(s: &sph_run::Summary, out: &std::path::Path) -> String {
             d.expected_final_ratio
         );
     }
-    if let Some(f) = s.profile_fit.filter(|_| !decaying) {
+    if let Some(d) = s.array_drag {
+        let _ = writeln!(
+            o,
+            "cylinder array (c = {:.4}, a = {:.2} dx): superficial velocity {:.5e} m/s, K = gL²/(νU) = {:.4}, Sangani & Acrivos {:.4} ({:+.2}%); cylinder load / Mg = {:.4}",
+            d.solid_fraction,
+            d.radius_over_dx,
+            d.superficial_velocity,
+            d.drag_coefficient,
+            d.reference_drag_coefficient,
+            100.0 * d.relative_error,
+            d.load_balance
+        );
+    }
+    if let Some(f) = s
+        .profile_fit
+        .filter(|_| !decaying && s.array_drag.is_none())
+    {
         let _ = writeln!(
             o,
             "profile: parabola explains {:.4}% of the variance, asymmetry {:.2e}",

@@ -47,6 +47,9 @@ pub struct Probes {
     /// (`y_lo..y_hi` the radii): the bins then hold the mean azimuthal
     /// velocity, and the centre velocity is that at mid-gap.
     ring: Option<glam::DVec2>,
+    /// `ρ0 L²` of a cylinder array's cell: the centre velocity is then the
+    /// superficial velocity, the liquid's x momentum over `ρ0 L²`.
+    flux: Option<f64>,
 }
 
 impl Probes {
@@ -54,9 +57,16 @@ impl Probes {
     pub fn new(sim: &Simulation) -> Self {
         let s = &sim.scene;
         let (x0, x1) = (s.domain.min[0], s.domain.max[0]);
-        let annulus = match crate::reference::Analytic::resolved(s, sim.derived.nu) {
+        let reference = crate::reference::Analytic::resolved(s, sim.derived.nu);
+        let annulus = match reference {
             Some(crate::reference::Analytic::TaylorCouette(tc, c)) => {
                 Some((glam::DVec2::from(c), tc.inner, tc.outer))
+            }
+            _ => None,
+        };
+        let flux = match reference {
+            Some(crate::reference::Analytic::CylinderArray(a)) => {
+                Some(s.material.rho0 * a.cell * a.cell)
             }
             _ => None,
         };
@@ -84,6 +94,7 @@ impl Probes {
             centre_lo: yc - band,
             centre_hi: yc + band,
             ring: annulus.map(|a| a.0),
+            flux,
         }
     }
 
@@ -151,9 +162,14 @@ impl Probes {
             .collect()
     }
 
-    /// Mean axial velocity of the particles near the centreline of the slab.
+    /// Mean axial velocity of the particles near the centreline of the
+    /// slab; in a cylinder array's cell, the superficial velocity
+    /// `Σ m_i u_i / (ρ0 L²)`.
     pub fn centre_velocity(&self, sim: &Simulation) -> f64 {
         let p = &sim.particles;
+        if let Some(flux) = self.flux {
+            return p.m.iter().zip(&p.v).map(|(m, v)| m * v.x).sum::<f64>() / flux;
+        }
         let (mut s, mut n) = (0.0, 0usize);
         for i in 0..p.len() {
             if let Some((y, u)) = self.coordinate_of(p.x[i], p.v[i])

@@ -9,7 +9,9 @@
 
 use crate::scene::FieldError;
 use crate::scene::{Reference, Scene, ShapeSpec};
-use sph_core::analytic::{ChannelFlow, Hydrostatic, StokesPlate, TaylorCouette, TaylorGreen};
+use sph_core::analytic::{
+    ChannelFlow, CylinderArray, Hydrostatic, StokesPlate, TaylorCouette, TaylorGreen,
+};
 
 /// A resolved analytic reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,6 +28,89 @@ pub enum Analytic {
     TaylorCouette(TaylorCouette, [f64; 2]),
     /// Stokes' second problem above the oscillating lower wall at `y0`.
     StokesPlate(StokesPlate, f64),
+    /// Stokes flow through a square array of cylinders (one per periodic
+    /// cell).
+    CylinderArray(CylinderArray),
+}
+
+/// The cell of a cylinder-array scene: a doubly periodic square domain, one
+/// circle wall at rest inside it with the liquid outside, a body force
+/// along x.
+fn array_cell(scene: &Scene, nu: f64) -> Result<CylinderArray, FieldError> {
+    let d = &scene.domain;
+    if d.periodic != [true, true] {
+        return refuse(
+            "domain.periodic",
+            "`cylinder_array` needs a domain periodic along x and y (one cell of the array)",
+        );
+    }
+    let (lx, ly) = (d.max[0] - d.min[0], d.max[1] - d.min[1]);
+    if (lx - ly).abs() > 1e-9 * lx.max(ly) {
+        return refuse(
+            "domain",
+            format!(
+                "`cylinder_array` compares with the square array: the cell must be square, got {lx} × {ly}"
+            ),
+        );
+    }
+    let [wall] = scene.walls.as_slice() else {
+        return refuse(
+            "walls",
+            format!(
+                "`cylinder_array` needs exactly one wall (the cylinder), got {}",
+                scene.walls.len()
+            ),
+        );
+    };
+    let ShapeSpec::Circle {
+        center,
+        radius,
+        fluid_inside: false,
+    } = wall.shape
+    else {
+        return refuse(
+            "walls[0].shape",
+            "`cylinder_array` needs a circle with the liquid outside (`fluid_inside: false`)",
+        );
+    };
+    for (axis, &x) in center.iter().enumerate() {
+        if x - radius <= d.min[axis] || x + radius >= d.max[axis] {
+            return refuse(
+                "walls[0].shape",
+                "`cylinder_array` needs the circle inside the cell, clear of its edges",
+            );
+        }
+    }
+    if !wall.motion.is_rest() || wall.velocity != [0.0, 0.0] {
+        return refuse(
+            "walls[0].motion",
+            "`cylinder_array` needs the cylinder at rest",
+        );
+    }
+    let g = scene.body_force;
+    if g[0] == 0.0 || g[1] != 0.0 {
+        return refuse(
+            "body_force",
+            "`cylinder_array` is driven by a body force along x only",
+        );
+    }
+    let a = CylinderArray {
+        cell: lx,
+        radius,
+        force: g[0],
+        nu,
+    };
+    if a.drag_coefficient().is_none() {
+        return refuse(
+            "walls[0].shape.radius",
+            format!(
+                "`cylinder_array`: the solid fraction π a²/L² = {:.4} is beyond the reference's range (0, {}]",
+                a.solid_fraction(),
+                sph_core::analytic::SQUARE_ARRAY_MAX_FRACTION
+            ),
+        );
+    }
+    Ok(a)
 }
 
 /// The oscillating plate of a Stokes-plate scene: the channel's lower wall
@@ -406,6 +491,7 @@ impl Analytic {
                 let (sp, y0) = oscillating(scene, nu)?;
                 Ok(Some(Analytic::StokesPlate(sp, y0)))
             }
+            Reference::CylinderArray => Ok(Some(Analytic::CylinderArray(array_cell(scene, nu)?))),
             Reference::Hydrostatic => {
                 if g[1] >= 0.0 || g[0] != 0.0 {
                     return refuse(
@@ -500,8 +586,15 @@ impl Analytic {
             Analytic::TaylorGreen(v, o) => Some(v.velocity(p[0] - o[0], p[1] - o[1], t)),
             Analytic::TaylorCouette(v, o) => Some(v.velocity(p[0] - o[0], p[1] - o[1])),
             Analytic::StokesPlate(s, y0) => Some([s.velocity(p[1] - y0, t), 0.0]),
-            Analytic::Hydrostatic(_) => None,
+            Analytic::Hydrostatic(_) | Analytic::CylinderArray(_) => None,
         }
+    }
+
+    /// Whether the reference fixes a field at the particles (a velocity or
+    /// a pressure) that `reference_errors` compares; the cylinder array's
+    /// is a drag coefficient only.
+    pub fn has_field(&self) -> bool {
+        !matches!(self, Analytic::CylinderArray(_))
     }
 
     /// Whether this is a flow (velocity) reference.
@@ -519,6 +612,7 @@ impl Analytic {
         match self {
             Analytic::Channel(c, _) => Some(c.transient(0.5 * c.width, t)),
             Analytic::TaylorCouette(tc, _) => Some(tc.speed(0.5 * (tc.inner + tc.outer))),
+            Analytic::CylinderArray(a) => Some(a.superficial_velocity()),
             _ => None,
         }
     }
@@ -541,6 +635,7 @@ impl Analytic {
             Analytic::TaylorGreen(v, _) => v.speed,
             Analytic::TaylorCouette(v, _) => v.scale(),
             Analytic::StokesPlate(s, _) => s.amplitude.abs(),
+            Analytic::CylinderArray(a) => a.superficial_velocity().abs(),
         }
     }
 
@@ -554,6 +649,7 @@ impl Analytic {
             Analytic::TaylorGreen(v, _) => v.speed_at(t),
             Analytic::TaylorCouette(v, _) => v.scale(),
             Analytic::StokesPlate(s, _) => s.amplitude.abs(),
+            Analytic::CylinderArray(a) => a.superficial_velocity().abs(),
         }
     }
 
@@ -572,6 +668,7 @@ impl Analytic {
             Analytic::TaylorGreen(v, _) => Some(v.reynolds()),
             Analytic::TaylorCouette(v, _) => Some(v.reynolds()),
             Analytic::StokesPlate(s, _) => Some(s.reynolds()),
+            Analytic::CylinderArray(a) => Some(a.reynolds()),
             Analytic::Hydrostatic(_) => None,
         }
     }

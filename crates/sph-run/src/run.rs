@@ -278,6 +278,10 @@ pub struct Summary {
     /// flow (the Taylor–Green vortex).
     #[serde(default)]
     pub decay: Option<Decay>,
+    /// The drag coefficient of a cylinder array's cell against Sangani &
+    /// Acrivos (reference `cylinder_array`).
+    #[serde(default)]
+    pub array_drag: Option<ArrayDrag>,
     /// What the implicit viscous solver did (implicit schemes only).
     pub implicit: Option<crate::sim::ImplicitCounts>,
     /// Largest `max |ρ/ρ0 − 1|` over the run.
@@ -724,11 +728,18 @@ fn run_loop(
     let force = scene.body_force[0];
     let driven = !scene.domain.periodic[1] && scene.domain.periodic[0] && force != 0.0;
     let reference_errors = reference
-        .filter(|_| !bins.is_empty())
+        .filter(|r| !bins.is_empty() && r.has_field())
         .map(|r| errors_against(&sim, r, &probes));
     let decay = match reference {
         Some(Analytic::TaylorGreen(v, _)) if failure.is_none() => {
             Decay::fit(&samples, v.energy_decay_rate())
+        }
+        _ => None,
+    };
+    let wall_loads = summarise_loads(&wall_series, scene);
+    let array_drag = match reference {
+        Some(Analytic::CylinderArray(a)) if failure.is_none() => {
+            ArrayDrag::of(&a, &samples, &wall_loads, &sim)
         }
         _ => None,
     };
@@ -773,11 +784,12 @@ fn run_loop(
         reference_errors,
         reference_errors_at: std::mem::take(&mut st.errors_at),
         decay,
+        array_drag,
         implicit: sim.implicit_counts(),
         max_density_deviation: sim.max_density_deviation,
         final_density_deviation: sim.extremes.density_dev,
         particles_outside: sim.particles_outside(),
-        wall_loads: summarise_loads(&wall_series, scene),
+        wall_loads,
         peak_memory_bytes: peak_memory(),
         state_bytes_per_particle: sim.state_bytes() as f64 / sim.derived.particles.max(1) as f64,
         max_penetration_dx: sim.max_penetration,
@@ -853,6 +865,70 @@ impl Decay {
             final_ratio: (last.1 - first.1).exp(),
             expected_final_ratio: (-expected_rate * (last.0 - first.0)).exp(),
             samples: pts.len(),
+        })
+    }
+}
+
+/// A cylinder array's drag: the superficial velocity `U` averaged over the
+/// last tenth of the time series, the drag coefficient `K = g L² / (ν U)`
+/// it implies against Sangani & Acrivos's, and the cylinder's own load.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct ArrayDrag {
+    /// Solid fraction `c = π a² / L²`.
+    pub solid_fraction: f64,
+    /// The cylinder's radius in lattice spacings.
+    pub radius_over_dx: f64,
+    /// Superficial velocity, the mean over the last tenth (m/s).
+    pub superficial_velocity: f64,
+    /// `g L² / (ν K_ref)` (m/s).
+    pub reference_superficial_velocity: f64,
+    /// `K = g L² / (ν U)` measured.
+    pub drag_coefficient: f64,
+    /// Sangani & Acrivos's `K(c)`.
+    pub reference_drag_coefficient: f64,
+    /// `K / K_ref − 1`.
+    pub relative_error: f64,
+    /// The cylinder's mean x load over the last tenth against the liquid's
+    /// weight along the flow, `M g` (one when the liquid is steady: the
+    /// cylinder alone holds it back).
+    pub load_balance: f64,
+    /// Reynolds number on the diameter, `U 2a / ν`, measured.
+    pub reynolds: f64,
+    /// Samples in the mean.
+    pub samples: usize,
+}
+
+impl ArrayDrag {
+    fn of(
+        a: &sph_core::analytic::CylinderArray,
+        samples: &[Sample],
+        loads: &[WallLoadSummary],
+        sim: &Simulation,
+    ) -> Option<ArrayDrag> {
+        let (first, last) = (samples.first()?, samples.last()?);
+        let from = last.t - 0.1 * (last.t - first.t);
+        let tail: Vec<f64> = samples
+            .iter()
+            .filter(|s| s.t >= from)
+            .map(|s| s.u_centre)
+            .collect();
+        let u = tail.iter().sum::<f64>() / tail.len() as f64;
+        let k = a.implied_drag_coefficient(u);
+        let k_ref = a.drag_coefficient()?;
+        let weight: f64 = sim.particles.m.iter().sum::<f64>() * a.force;
+        Some(ArrayDrag {
+            solid_fraction: a.solid_fraction(),
+            radius_over_dx: a.radius / sim.derived.dx,
+            superficial_velocity: u,
+            reference_superficial_velocity: a.superficial_velocity(),
+            drag_coefficient: k,
+            reference_drag_coefficient: k_ref,
+            relative_error: k / k_ref - 1.0,
+            load_balance: loads
+                .first()
+                .map_or(f64::NAN, |l| l.mean_last_tenth.force[0] / weight),
+            reynolds: u.abs() * 2.0 * a.radius / a.nu,
+            samples: tail.len(),
         })
     }
 }

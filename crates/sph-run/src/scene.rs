@@ -629,6 +629,14 @@ pub enum Reference {
     /// the upper one at rest, no body force; the periodic state across the
     /// channel (start from it with an `initial` formula).
     StokesPlate,
+    /// Steady Stokes flow through a square array of cylinders: one circle
+    /// wall at rest with the liquid outside, in a doubly periodic square
+    /// cell, driven by a body force along x. The superficial velocity (the
+    /// liquid's momentum over `ρ0 L²`, the run's centre velocity) gives the
+    /// drag coefficient `K = g L² / (ν U)`, compared with Sangani & Acrivos
+    /// (1982) at the cell's solid fraction (at most 0.3); the summary's
+    /// `array_drag`.
+    CylinderArray,
 }
 
 impl Default for Scene {

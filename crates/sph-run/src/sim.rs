@@ -298,6 +298,10 @@ pub struct Extremes {
     pub c_max: f64,
     /// `max |ρ/ρ0 − 1|`.
     pub density_dev: f64,
+    /// The wall model's [`sph_core::walls::WallModel::viscous_gain`]: the
+    /// viscous limit of the next step is divided by one plus it.
+    #[serde(default)]
+    pub viscous_gain: f64,
 }
 
 /// The neighbour list of a run and its Verlet-skin bookkeeping.
@@ -657,15 +661,18 @@ impl Simulation {
             _ if walls.is_empty() => AnyWallModel::Penalty(PenaltyOnly),
             WallModel::Penalty => AnyWallModel::Penalty(PenaltyOnly),
             WallModel::Mirror => AnyWallModel::Mirror(MirrorModel::new(&walls)),
-            WallModel::Dummy => AnyWallModel::Dummy(Box::new(DummyModel::behind(
-                &walls,
-                lattice_origin,
-                spacing,
-                &domain,
-                support,
-                &eos,
-                dummies_follow,
-            ))),
+            WallModel::Dummy => AnyWallModel::Dummy(Box::new(with_kernel!(scene.kernel, h, |k| {
+                DummyModel::behind(
+                    &k,
+                    &walls,
+                    lattice_origin,
+                    spacing,
+                    &domain,
+                    support,
+                    &eos,
+                    dummies_follow,
+                )
+            }))),
         };
         let torque_centres: Vec<DVec2> = scene
             .walls
@@ -761,7 +768,7 @@ impl Simulation {
             self.derived.h,
             e.c_max,
             e.v_max,
-            nu_limit,
+            nu_limit * (1.0 + e.viscous_gain),
             e.a_max,
             self.contact_period,
         );
@@ -1557,6 +1564,7 @@ impl Passes for Simulation {
             a_max: fm.a_max,
             c_max: dm.c_max,
             density_dev,
+            viscous_gain: self.model.viscous_gain(),
         };
         self.max_density_deviation = self.max_density_deviation.max(density_dev);
         Ok(())

@@ -382,6 +382,12 @@ pub fn validate(s: &Scene) -> Check {
     if !p.error_times.is_empty() && s.reference == Reference::None {
         return fail("probes.error_times", "needs a reference to compare with");
     }
+    if !p.error_times.is_empty() && s.reference == Reference::CylinderArray {
+        return fail(
+            "probes.error_times",
+            "the `cylinder_array` reference is a drag coefficient, with no field to compare at given times",
+        );
+    }
     positive(
         "watchdog.max_density_deviation",
         s.watchdog.max_density_deviation,

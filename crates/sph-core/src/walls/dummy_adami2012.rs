@@ -13,8 +13,20 @@
 //!   acceleration of the wall's point at `x_b`, zero for a wall at rest or
 //!   in uniform translation, centripetal for a turning one), and from it the
 //!   density `ρ_b` by the inverse of the equation of state;
-//! - the velocity `ṽ_b = Σ_f v_f W_bf / Σ_f W_bf` and the no-slip ghost
-//!   velocity `v_b = 2 v_w − ṽ_b` used in the viscous term (eq. 22–23).
+//! - the velocity `ṽ_b = Σ_f v_f W_bf / Σ_f W_bf` and from it the no-slip
+//!   ghost velocity used in the viscous term, extrapolated linearly through
+//!   the surface: `v_b = v_w + β_b (v_w − ṽ_b)`, `β_b = d_b / h̄_b`, where
+//!   `d_b` is the wall particle's depth behind the surface and `h̄_b` the
+//!   height above it of the point `ṽ_b` belongs to, the kernel-weighted
+//!   centroid of the same fluid neighbours (floored at a quarter spacing,
+//!   so that one particle grazing the surface cannot amplify its noise).
+//!   A linear shear `v_w + γ d` is then continued exactly behind any
+//!   surface, so the no-slip condition holds on the surface itself wherever
+//!   the lattice cuts it. Adami et al.'s `v_b = 2 v_w − ṽ_b` (eqs. 22–23)
+//!   is `β_b = 1`: it puts the no-slip point midway between the fluid and
+//!   the wall particles, on the surface only where the lattice is aligned
+//!   with it; beside a circle the drag of a cylinder array then scatters by
+//!   ±10% with the lattice's offset (`docs/validation.md`).
 //!
 //! The fluid then sums the wall particles like its own neighbours: with the
 //! mass `m_b = ρ0 V_b` of the lattice cell in the summation density, with the
@@ -43,6 +55,15 @@ use glam::DVec2;
 use sph_boundary::{BoundarySurface, Surface, wall_lattice};
 use sph_neighbors::{Domain, NeighborError, NeighborList, NeighborSearch};
 
+/// The band in front of every surface, in lattice spacings, whose lattice
+/// sites are wall particles rather than liquid: the liquid starts at least
+/// this far from a wall, and the sites it leaves free beside a curved or
+/// skew surface carry the wall (with a ghost velocity interpolated between
+/// the wall's and the liquid's), so no void opens between the two. Beside a
+/// surface aligned with the lattice (rows half a spacing from it) the band
+/// holds no site.
+pub const BAND: f64 = 0.25;
+
 /// The state of one wall particle that the fluid reads.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DummyState {
@@ -54,8 +75,12 @@ pub struct DummyState {
     pub pr2: f64,
     /// Sound speed at `ρ_b`.
     pub c: f64,
-    /// No-slip ghost velocity `2 v_w − ṽ_b`.
+    /// No-slip ghost velocity `v_w + β_b (v_w − ṽ_b)`.
     pub v_ghost: DVec2,
+    /// `max(β_b − 1, 0) / Σ_f W_bf`: times `W_bf`, how much more of fluid
+    /// particle `f`'s own velocity the ghost carries (with the opposite
+    /// sign) than Adami et al.'s `β = 1` would.
+    pub gain: f64,
 }
 
 /// The wall particles of a scene and their lists to and from the fluid.
@@ -74,6 +99,14 @@ pub struct DummyParticles {
     pub v_wall: Vec<DVec2>,
     /// The acceleration of the wall's point at each particle.
     pub a_wall: Vec<DVec2>,
+    /// Each particle's depth behind its wall's surface, `d_b > 0` (m); NaN
+    /// until [`DummyParticles::place`] has placed it.
+    pub depth: Vec<f64>,
+    /// The unit normal into the fluid at each particle's foot on its wall.
+    pub normal: Vec<DVec2>,
+    /// The least height above the surface the ghost velocity's
+    /// extrapolation divides by: a quarter of the lattice spacing.
+    pub lever_floor: f64,
     /// Mass `ρ0 V_b`.
     pub m: Vec<f64>,
     /// Extrapolated state.
@@ -97,6 +130,9 @@ impl DummyParticles {
             wall: points.iter().map(|p| p.1 as u32).collect(),
             v_wall: vec![DVec2::ZERO; n],
             a_wall: vec![DVec2::ZERO; n],
+            depth: vec![f64::NAN; n],
+            normal: vec![DVec2::ZERO; n],
+            lever_floor: 0.25 * volume.sqrt(),
             m: vec![rho0 * volume; n],
             state: vec![
                 DummyState {
@@ -105,6 +141,7 @@ impl DummyParticles {
                     pr2: p0 / (rho0 * rho0),
                     c: eos.c0(),
                     v_ghost: DVec2::ZERO,
+                    gain: 0.0,
                 };
                 n
             ],
@@ -138,10 +175,13 @@ impl DummyParticles {
                 walls[w].to_world(self.x0[b])
             };
             self.x[b] = domain.wrap(x);
+            let proj = walls[w].project(x);
+            self.depth[b] = -proj.distance;
+            self.normal[b] = proj.normal;
             let foot = if motions[w].angular_velocity == 0.0 {
                 x
             } else {
-                walls[w].project(x).point
+                proj.point
             };
             self.v_wall[b] = motions[w].velocity_at(foot);
             self.a_wall[b] = motions[w].acceleration_at(x);
@@ -152,7 +192,9 @@ impl DummyParticles {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         (self.x0.capacity() + self.x.capacity()) * size_of::<DVec2>()
-            + (self.v_wall.capacity() + self.a_wall.capacity()) * size_of::<DVec2>()
+            + (self.v_wall.capacity() + self.a_wall.capacity() + self.normal.capacity())
+                * size_of::<DVec2>()
+            + self.depth.capacity() * 8
             + self.wall.capacity() * 4
             + self.m.capacity() * 8
             + self.state.capacity() * size_of::<DummyState>()
@@ -174,6 +216,27 @@ pub struct DummyModel {
     /// wall that does not map onto itself, or carry a velocity that
     /// changes (a belt's stay put with a fixed velocity, set once).
     follow: bool,
+    /// `Σ_j |F(r_j)|` over the lattice around a particle with a full
+    /// support: the scale of a particle's explicit viscous coupling.
+    lattice_coupling: f64,
+    /// [`WallModel::viscous_gain`] at the last extrapolation.
+    gain: f64,
+}
+
+/// `Σ_j |F(r_j)|`, `F = (∂W/∂r)/r`, over the lattice of `spacing` about a
+/// site (the site itself excluded).
+fn lattice_coupling<K: Kernel>(kernel: &K, spacing: DVec2) -> f64 {
+    let reach = (kernel.support() / spacing.x.min(spacing.y)).ceil() as i64;
+    let mut s = 0.0;
+    for j in -reach..=reach {
+        for i in -reach..=reach {
+            if i != 0 || j != 0 {
+                let g = PairGeometry::new(kernel, i as f64 * spacing.x, j as f64 * spacing.y);
+                s += g.f.abs();
+            }
+        }
+    }
+    s
 }
 
 impl DummyModel {
@@ -183,7 +246,9 @@ impl DummyModel {
     /// along open ones, placed with the walls as they are now. `follow`:
     /// whether the walls' particles must be placed again as they move
     /// ([`DummyModel::follows`]).
-    pub fn behind(
+    #[allow(clippy::too_many_arguments)]
+    pub fn behind<K: Kernel>(
+        kernel: &K,
         walls: &[BoundarySurface],
         origin: DVec2,
         spacing: DVec2,
@@ -199,14 +264,51 @@ impl DummyModel {
                 hi[axis] += support;
             }
         }
-        let points = wall_lattice(walls, origin, spacing, lo, hi, support);
+        let band = BAND * spacing.x.min(spacing.y);
+        let points = wall_lattice(walls, origin, spacing, lo, hi, support, band);
         let mut particles = DummyParticles::new(&points, spacing.x * spacing.y, eos);
         particles.place(walls, domain);
         Self {
             particles,
             follow,
+            lattice_coupling: lattice_coupling(kernel, spacing),
             ..Self::default()
         }
+    }
+
+    /// The largest extra explicit viscous coupling a fluid particle gets
+    /// from the ghost velocities' extrapolation, over a full support's:
+    /// `max_f Σ_b |F_fb| W_bf max(β_b − 1, 0) / Σ_f' W_bf' / Σ_j |F(r_j)|`.
+    /// A ghost carrying `β_b W_bf / Σ W_bf` of particle `f`'s velocity
+    /// with the opposite sign stiffens `f`'s viscous coupling to it by that
+    /// much; Adami et al.'s `β = 1` is what the time step's viscous limit
+    /// was set for, so only the excess over it counts. Beside a plane on
+    /// the lattice the lever exceeds one only for wall particles deeper than
+    /// the fluid's nearest, whose coupling is weak, and the gain is a few
+    /// percent; beside a circle whose lattice leaves a liquid particle close
+    /// to the surface, the particles behind it take much of its velocity,
+    /// and the step must shorten (a Wendland `h = 1.5 dx` annulus is
+    /// unstable at the full viscous limit without it).
+    fn coupling_gain<K: Kernel>(&self, kernel: &K, domain: &Domain, x: &[DVec2]) -> f64 {
+        let d = &self.particles;
+        if self.lattice_coupling <= 0.0 || d.state.iter().all(|s| s.gain == 0.0) {
+            return 0.0;
+        }
+        let mut worst = 0.0f64;
+        for (f, &xf) in x.iter().enumerate() {
+            let mut g = 0.0;
+            for &b in d.fluid_to_wall.neighbors(f) {
+                let b = b as usize;
+                let gain = d.state[b].gain;
+                if gain > 0.0 {
+                    let r = domain.min_image(xf - d.x[b]);
+                    let pg = PairGeometry::new(kernel, r.x, r.y);
+                    g += pg.f.abs() * kernel.w(pg.r) * gain;
+                }
+            }
+            worst = worst.max(g);
+        }
+        worst / self.lattice_coupling
     }
 
     /// The wall particles.
@@ -271,6 +373,11 @@ impl WallModel for DummyModel {
             s.body_force,
             s.eos,
         );
+        self.gain = self.coupling_gain(kernel, s.domain, &p.x);
+    }
+
+    fn viscous_gain(&self) -> f64 {
+        self.gain
     }
 
     fn term<'a, K: Kernel, V: PairViscosity>(
@@ -367,10 +474,11 @@ impl WallModel for DummyModel {
     }
 }
 
-/// The extrapolation of Adami et al. (2012, eqs. 22–23, 27): each wall
-/// particle's pressure, density and ghost velocity from the fluid around
-/// it. A wall particle with no fluid in reach keeps the rest state and the
-/// wall's velocity. `v` is the fluid's predicted velocities; `rho` and `pr2 = p/ρ²` the fluid's
+/// The extrapolation of Adami et al. (2012, eq. 27) and the linear one of
+/// the velocity through the surface (module docs): each wall particle's
+/// pressure, density and ghost velocity from the fluid around it. A wall
+/// particle with no fluid in reach keeps the rest state and the wall's
+/// velocity; one not yet placed on its wall (depth NaN) takes `β = 1`. `v` is the fluid's predicted velocities; `rho` and `pr2 = p/ρ²` the fluid's
 /// densities and pressure fields at which the pair sums are evaluated.
 #[allow(clippy::too_many_arguments)]
 pub fn extrapolate_dummies<K: Kernel>(
@@ -388,13 +496,19 @@ pub fn extrapolate_dummies<K: Kernel>(
         x: xb,
         v_wall,
         a_wall,
+        depth,
+        normal,
         state,
+        lever_floor,
         wall_to_fluid,
         ..
     } = dummies;
+    let floor = *lever_floor;
     let p_rest = eos.pressure(eos.rho0());
     par::for_each_mut(state, |b, s| {
         let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, DVec2::ZERO, DVec2::ZERO);
+        let mut sg = DVec2::ZERO;
+
         for &f in wall_to_fluid.neighbors(b) {
             let f = f as usize;
             let r = domain.min_image(xb[b] - x[f]);
@@ -403,12 +517,22 @@ pub fn extrapolate_dummies<K: Kernel>(
             sp += (pr2[f] * rho[f] * rho[f]) * w;
             sr += (rho[f] * w) * r;
             sv += w * v[f];
+            sg += w * r;
         }
         let vw = v_wall[b];
         let (pb, v_tilde) = if sw > 0.0 {
             ((sp + (body_force - a_wall[b]).dot(sr)) / sw, sv / sw)
         } else {
             (p_rest, vw)
+        };
+        // The lever of the linear extrapolation through the surface: the
+        // depth of the wall particle over the height above the surface of
+        // its fluid neighbours' kernel-weighted centroid, `x_b − sg/sw`.
+        let beta = if sw > 0.0 && depth[b].is_finite() {
+            let above = -normal[b].dot(sg / sw) - depth[b];
+            depth[b] / above.max(floor)
+        } else {
+            1.0
         };
         let rho_b = eos.density(pb);
         let inv = 1.0 / rho_b;
@@ -417,7 +541,12 @@ pub fn extrapolate_dummies<K: Kernel>(
             inv_rho: inv,
             pr2: pb * inv * inv,
             c: eos.sound_speed(rho_b),
-            v_ghost: 2.0 * vw - v_tilde,
+            v_ghost: vw + beta * (vw - v_tilde),
+            gain: if sw > 0.0 {
+                (beta - 1.0).max(0.0) / sw
+            } else {
+                0.0
+            },
         };
     });
 }

@@ -29,7 +29,9 @@ mod mirror_ghosts;
 mod model;
 mod penalty_contact;
 
-pub use dummy_adami2012::{AdamiDummies, DummyModel, DummyParticles, extrapolate_dummies};
+pub use dummy_adami2012::{
+    AdamiDummies, BAND as DUMMY_BAND, DummyModel, DummyParticles, extrapolate_dummies,
+};
 pub use mirror_ghosts::{Frame, MirrorGhosts, MirrorModel};
 pub use model::{
     AnyWallModel, ImplicitStep, PenaltyOnly, Setting, TermInputs, ViscousSolve, WallModel,

@@ -138,6 +138,14 @@ pub trait WallModel: Send + Sync {
     /// densities, pressures and predicted velocities are current).
     fn after_density<K: Kernel>(&mut self, _kernel: &K, _setting: Setting<'_>, _p: &Particles) {}
 
+    /// How much the model's stand-ins raise the stiffest fluid particle's
+    /// explicit viscous coupling above what the time step's viscous limit
+    /// allows for (`0`: not at all); the limit is divided by one plus it.
+    /// Current after [`WallModel::after_density`].
+    fn viscous_gain(&self) -> f64 {
+        0.0
+    }
+
     /// The model's term.
     fn term<'a, K: Kernel, V: PairViscosity>(
         &'a self,
@@ -276,6 +284,11 @@ impl AnyWallModel {
     /// [`WallModel::after_density`].
     pub fn after_density<K: Kernel>(&mut self, kernel: &K, setting: Setting<'_>, p: &Particles) {
         with_wall_model!(self, |m| m.after_density(kernel, setting, p))
+    }
+
+    /// [`WallModel::viscous_gain`].
+    pub fn viscous_gain(&self) -> f64 {
+        with_wall_model!(self, |m| m.viscous_gain())
     }
 
     /// [`WallModel::parts_of`].

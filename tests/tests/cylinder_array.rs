@@ -1,0 +1,110 @@
+//! Stokes flow through a square array of cylinders (one circle wall in a
+//! doubly periodic cell, driven by a body force): the drag coefficient
+//! `K = g L² / (ν U)` from the superficial velocity `U` against Sangani &
+//! Acrivos (1982), Table 1, at solid fractions 0.1 and 0.2 and cylinder
+//! radii of 4 and 8 lattice spacings. This checks the dummy walls' no-slip
+//! condition on a curved surface the lattice cuts anywhere: the drag
+//! depends on where the no-slip condition holds (about twice as fast as
+//! the radius), so a no-slip point a quarter spacing off the surface
+//! moves `K` by 6% at 8 spacings.
+//!
+//! `K` is recomputed here from `timeseries.csv` (the superficial velocity
+//! is the run's centre velocity) and from `particles.csv` at the end.
+
+use sph_run::Status;
+use sph_tests::{case, columns, run};
+
+const L: f64 = 1e-3;
+const NU: f64 = 1e-6;
+const G: f64 = 2.5e-4;
+const RHO0: f64 = 1000.0;
+
+/// `K` at `c = 0.1` and `0.2` (Sangani & Acrivos 1982, Table 1).
+const K_01: f64 = 24.83;
+const K_02: f64 = 51.53;
+
+fn drag(fraction: f64, particles: usize, tag: &str) -> f64 {
+    let a = L * (fraction / std::f64::consts::PI).sqrt();
+    let scene = case(
+        "cylinder_array",
+        &[
+            &format!("resolution.particles={particles}"),
+            &format!("walls.0.shape.circle.radius={a}"),
+            "time.until_settled=false",
+            // Past the spin-up (the flux is steady to 0.1% from t = 0.4 s
+            // at 8 spacings), before the particles have moved a spacing.
+            "time.end=0.6",
+            "output.particles=true",
+        ],
+    );
+    let (s, out) = run(&scene, tag);
+    assert_eq!(s.status, Status::Completed);
+    assert_eq!(s.particles_outside, 0);
+    let d = s.array_drag.expect("the cylinder array's drag");
+    assert!((d.solid_fraction - fraction).abs() < 1e-12);
+    // The superficial velocity is the mean of the last tenth of the series.
+    let ts = columns(&out.join("timeseries.csv"), &["t", "u_centre"]);
+    let t_end = *ts[0].last().unwrap();
+    let from = t_end - 0.1 * (t_end - ts[0][0]);
+    let tail: Vec<f64> = ts[0]
+        .iter()
+        .zip(&ts[1])
+        .filter(|(t, _)| **t >= from)
+        .map(|(_, u)| *u)
+        .collect();
+    let u = tail.iter().sum::<f64>() / tail.len() as f64;
+    assert!((u / d.superficial_velocity - 1.0).abs() < 1e-12);
+    let k = G * L * L / (NU * u);
+    assert!((k / d.drag_coefficient - 1.0).abs() < 1e-9);
+    // At the end, the liquid's x momentum over ρ0 L² is the series' last
+    // value, and steady: within 0.2% of the tail's mean.
+    let p = columns(&out.join("particles.csv"), &["vx", "m"]);
+    let u_end = p[0].iter().zip(&p[1]).map(|(v, m)| v * m).sum::<f64>() / (RHO0 * L * L);
+    assert!((u_end / u - 1.0).abs() < 2e-3, "{u_end} vs {u}");
+    // The cylinder alone holds the liquid back: its mean load over the
+    // last tenth is the liquid's weight along the flow.
+    assert!(
+        (d.load_balance - 1.0).abs() < 5e-3,
+        "load balance {}",
+        d.load_balance
+    );
+    d.drag_coefficient
+}
+
+#[test]
+fn the_drag_of_a_square_array_matches_sangani_and_acrivos() {
+    // Radius 8 spacings: within 1% (measured −0.4% to +0.3% over lattice
+    // offsets at c = 0.1); radius 4: within 3% (−2.1%).
+    for (c, n, k_ref, tol) in [
+        (0.1, 1800, K_01, 0.01),
+        (0.2, 800, K_02, 0.01),
+        (0.1, 450, K_01, 0.03),
+    ] {
+        let k = drag(c, n, &format!("array_{c}_{n}"));
+        assert!(
+            (k / k_ref - 1.0).abs() < tol,
+            "c = {c}, {n} particles: K = {k} against {k_ref}"
+        );
+    }
+}
+
+#[test]
+fn a_cell_that_is_not_one_square_cylinder_is_refused() {
+    for (set, field) in [
+        ("domain.max=[0.001, 0.002]", "domain"),
+        ("domain.periodic=[true, false]", "domain.periodic"),
+        ("body_force=[0.0, 1e-4]", "body_force"),
+        (
+            "walls.0.shape.circle.radius=0.0004",
+            "walls[0].shape.radius",
+        ),
+        ("walls.0.shape.circle.fluid_inside=true", "walls[0].shape"),
+        ("probes.error_times=[0.1]", "probes.error_times"),
+    ] {
+        let text = sph_run::cases::get("cylinder_array").unwrap();
+        let e = sph_run::Scene::load(text, "cylinder_array.ron", &[set.to_string()])
+            .expect_err("refused")
+            .to_string();
+        assert!(e.contains(field), "{set}: {e}");
+    }
+}
