@@ -592,6 +592,74 @@ impl CylinderArray {
     }
 }
 
+/// Ghia, Ghia & Shin (1982), Table I, Re = 100: `(y/L, u/U)` along the
+/// vertical line through the centre of a lid-driven square cavity, the lid
+/// at `y = L` moving at `U` in `+x`.
+pub const GHIA_RE100_U: [(f64, f64); 17] = [
+    (1.0000, 1.00000),
+    (0.9766, 0.84123),
+    (0.9688, 0.78871),
+    (0.9609, 0.73722),
+    (0.9531, 0.68717),
+    (0.8516, 0.23151),
+    (0.7344, 0.00332),
+    (0.6172, -0.13641),
+    (0.5000, -0.20581),
+    (0.4531, -0.21090),
+    (0.2813, -0.15662),
+    (0.1719, -0.10150),
+    (0.1016, -0.06434),
+    (0.0703, -0.04775),
+    (0.0625, -0.04192),
+    (0.0547, -0.03717),
+    (0.0000, 0.00000),
+];
+
+/// Ghia, Ghia & Shin (1982), Table II, Re = 100: `(x/L, v/U)` along the
+/// horizontal line through the centre.
+pub const GHIA_RE100_V: [(f64, f64); 17] = [
+    (1.0000, 0.00000),
+    (0.9688, -0.05906),
+    (0.9609, -0.07391),
+    (0.9531, -0.08864),
+    (0.9453, -0.10313),
+    (0.9063, -0.16914),
+    (0.8594, -0.22445),
+    (0.8047, -0.24533),
+    (0.5000, 0.05454),
+    (0.2344, 0.17527),
+    (0.2266, 0.17507),
+    (0.1563, 0.16077),
+    (0.0938, 0.12317),
+    (0.0781, 0.10890),
+    (0.0703, 0.10091),
+    (0.0625, 0.09233),
+    (0.0000, 0.00000),
+];
+
+/// The lid-driven square cavity of side `L` (lower-left corner `origin`),
+/// its top wall sliding at `U` along `+x`, at `Re = U L / ν`; compared with
+/// Ghia et al.'s centreline tables ([`GHIA_RE100_U`], [`GHIA_RE100_V`]),
+/// which hold for `Re = 100`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LidCavity {
+    /// Lower-left corner (m).
+    pub origin: [f64; 2],
+    /// Side `L` (m).
+    pub side: f64,
+    /// Lid speed `U` (m/s).
+    pub speed: f64,
+    /// Kinematic viscosity `ν` (m²/s).
+    pub nu: f64,
+}
+
+impl LidCavity {
+    /// `Re = U L / ν`.
+    pub fn reynolds(&self) -> f64 {
+        self.speed.abs() * self.side / self.nu
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -39,6 +39,7 @@ pub const CASES: &[(&str, &str)] = &[
         "cylinder_array",
         include_str!("../../../cases/cylinder_array.ron"),
     ),
+    ("cavity", include_str!("../../../cases/cavity.ron")),
 ];
 
 /// The default scene: the paper's tube.

@@ -52,6 +52,9 @@ pub struct LoopState {
     pub wall_loads: Vec<crate::probes::WallSample>,
     /// The run id of the output folder the run writes into.
     pub run_id: String,
+    /// A lid-driven cavity's centreline sums over the averaging window.
+    #[serde(default)]
+    pub cavity: crate::cavity::CavitySums,
 }
 
 /// One wall's pose and motion.

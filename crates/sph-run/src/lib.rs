@@ -38,6 +38,7 @@
 
 pub mod calibration;
 pub mod cases;
+pub mod cavity;
 pub mod checkpoint;
 pub mod expr;
 pub mod fill;

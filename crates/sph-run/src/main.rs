@@ -450,9 +450,25 @@ fn report(s: &sph_run::Summary, out: &std::path::Path) -> String {
             d.load_balance
         );
     }
+    if let Some(c) = &s.cavity {
+        let _ = writeln!(
+            o,
+            "centrelines against Ghia et al. (averaged over t = {:.3}–{:.3} s, {} samples): RMS {:.3}% of U (u {:.3}%, v {:.3}%); u_min {:+.2}%, v_max {:+.2}%, v_min {:+.2}%",
+            c.from,
+            c.to,
+            c.samples,
+            100.0 * c.rms,
+            100.0 * c.rms_u,
+            100.0 * c.rms_v,
+            100.0 * c.extrema_errors[0],
+            100.0 * c.extrema_errors[1],
+            100.0 * c.extrema_errors[2]
+        );
+    }
+    let cavity = s.cavity.is_some();
     if let Some(f) = s
         .profile_fit
-        .filter(|_| !decaying && s.array_drag.is_none())
+        .filter(|_| !decaying && s.array_drag.is_none() && !cavity)
     {
         let _ = writeln!(
             o,

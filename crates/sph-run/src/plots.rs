@@ -177,6 +177,8 @@ struct Panel<'a> {
     points: Vec<(f64, f64)>,
     points_label: &'a str,
     curve: Vec<(f64, f64)>,
+    /// The reference curve's legend (red line); `"analytic"` by default.
+    curve_label: &'a str,
 }
 
 fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, p: &Panel) -> std::io::Result<()> {
@@ -204,7 +206,7 @@ fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, p: &Panel) -> std::io::Resu
         chart
             .draw_series(LineSeries::new(p.curve.clone(), RED.stroke_width(2)))
             .map_err(plot_err)?
-            .label("analytic")
+            .label(p.curve_label)
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
     }
     chart
@@ -283,6 +285,7 @@ pub fn profile_svg(
                 .collect(),
             points_label: "SPH, bin means",
             curve: sampled(analytic_u, span),
+            curve_label: "analytic",
         };
         let p = Panel {
             title: "pressure".into(),
@@ -295,9 +298,42 @@ pub fn profile_svg(
                 .collect(),
             points_label: "SPH, bin means",
             curve: sampled(analytic_p, span),
+            curve_label: "analytic",
         };
         draw_panel(&left, &u)?;
         draw_panel(&right, &p)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(out)
+}
+
+/// `cavity.svg`: the lid-driven cavity's averaged centreline velocities,
+/// `u/U` along `x = L/2` (left, against `y/L`) and `v/U` along `y = L/2`
+/// (right, against `x/L`), each with Ghia et al.'s points joined.
+pub fn cavity_svg(lines: &[crate::cavity::CentreLine; 2], title: &str) -> std::io::Result<String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (1200, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
+        let (left, right) = root.split_horizontally(600);
+        for (area, (pts, ghia), (name, x_desc, y_desc)) in [
+            (&left, &lines[0], ("u along x = L/2", "y / L", "u / U")),
+            (&right, &lines[1], ("v along y = L/2", "x / L", "v / U")),
+        ] {
+            draw_panel(
+                area,
+                &Panel {
+                    title: name.into(),
+                    x_desc,
+                    y_desc,
+                    points: pts.clone(),
+                    points_label: "SPH, time-averaged",
+                    curve: ghia.clone(),
+                    curve_label: "Ghia et al. 1982",
+                },
+            )?;
+        }
         root.present().map_err(plot_err)?;
     }
     Ok(out)

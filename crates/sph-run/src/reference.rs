@@ -10,7 +10,7 @@
 use crate::scene::FieldError;
 use crate::scene::{Reference, Scene, ShapeSpec};
 use sph_core::analytic::{
-    ChannelFlow, CylinderArray, Hydrostatic, StokesPlate, TaylorCouette, TaylorGreen,
+    ChannelFlow, CylinderArray, Hydrostatic, LidCavity, StokesPlate, TaylorCouette, TaylorGreen,
 };
 
 /// A resolved analytic reference.
@@ -31,6 +31,87 @@ pub enum Analytic {
     /// Stokes flow through a square array of cylinders (one per periodic
     /// cell).
     CylinderArray(CylinderArray),
+    /// The lid-driven cavity at Re = 100.
+    LidCavity(LidCavity),
+}
+
+/// The cavity of a lid-driven scene: a square closed domain whose top
+/// plane wall slides along x at a constant speed, every other wall at
+/// rest, at Re = 100.
+fn lid_cavity(scene: &Scene, nu: f64) -> Result<LidCavity, FieldError> {
+    let d = &scene.domain;
+    if d.periodic != [false, false] {
+        return refuse(
+            "domain.periodic",
+            "`lid_driven_cavity` needs a closed domain (periodic along neither axis)",
+        );
+    }
+    let (lx, ly) = (d.max[0] - d.min[0], d.max[1] - d.min[1]);
+    if (lx - ly).abs() > 1e-9 * lx.max(ly) {
+        return refuse(
+            "domain",
+            format!("`lid_driven_cavity` compares with the square cavity: got {lx} × {ly}"),
+        );
+    }
+    if scene.body_force != [0.0, 0.0] {
+        return refuse(
+            "body_force",
+            "`lid_driven_cavity` is driven by its lid alone",
+        );
+    }
+    let mut lid = None;
+    for (k, w) in scene.walls.iter().enumerate() {
+        if !w.motion.is_rest() {
+            return refuse(
+                &format!("walls[{k}].motion"),
+                "`lid_driven_cavity` needs the lid's constant `velocity` and every other wall at rest",
+            );
+        }
+        if w.velocity == [0.0, 0.0] {
+            continue;
+        }
+        let on_top = matches!(w.shape, ShapeSpec::Plane { point, normal }
+            if normal[0] == 0.0 && normal[1] < 0.0 && (point[1] - d.max[1]).abs() <= 1e-9 * ly);
+        if !on_top || w.velocity[1] != 0.0 || lid.is_some() {
+            return refuse(
+                &format!("walls[{k}].velocity"),
+                "`lid_driven_cavity` needs one moving wall, the top plane (normal −y at the domain's top), sliding along x",
+            );
+        }
+        lid = Some(w.velocity[0]);
+    }
+    let Some(speed) = lid else {
+        return refuse(
+            "walls",
+            "`lid_driven_cavity` needs a top plane wall sliding along x",
+        );
+    };
+    let scene_nu = match scene.viscosity {
+        crate::scene::ViscositySpec::Laminar { nu } => nu,
+        crate::scene::ViscositySpec::ArtificialForNu { nu, .. } => nu,
+        crate::scene::ViscositySpec::Artificial { .. } => {
+            return refuse(
+                "viscosity",
+                "`lid_driven_cavity` needs the Reynolds number fixed by the scene: `laminar(nu)` or `artificial_for_nu(nu, beta)`",
+            );
+        }
+    };
+    let c = LidCavity {
+        origin: d.min,
+        side: lx,
+        speed,
+        nu,
+    };
+    let re = speed.abs() * lx / scene_nu;
+    if (re / 100.0 - 1.0).abs() > 0.01 {
+        return refuse(
+            "viscosity",
+            format!(
+                "`lid_driven_cavity` holds Ghia et al.'s tables at Re = U L / ν = 100, got {re:.4}"
+            ),
+        );
+    }
+    Ok(c)
 }
 
 /// The cell of a cylinder-array scene: a doubly periodic square domain, one
@@ -492,6 +573,7 @@ impl Analytic {
                 Ok(Some(Analytic::StokesPlate(sp, y0)))
             }
             Reference::CylinderArray => Ok(Some(Analytic::CylinderArray(array_cell(scene, nu)?))),
+            Reference::LidDrivenCavity => Ok(Some(Analytic::LidCavity(lid_cavity(scene, nu)?))),
             Reference::Hydrostatic => {
                 if g[1] >= 0.0 || g[0] != 0.0 {
                     return refuse(
@@ -586,15 +668,16 @@ impl Analytic {
             Analytic::TaylorGreen(v, o) => Some(v.velocity(p[0] - o[0], p[1] - o[1], t)),
             Analytic::TaylorCouette(v, o) => Some(v.velocity(p[0] - o[0], p[1] - o[1])),
             Analytic::StokesPlate(s, y0) => Some([s.velocity(p[1] - y0, t), 0.0]),
-            Analytic::Hydrostatic(_) | Analytic::CylinderArray(_) => None,
+            Analytic::Hydrostatic(_) | Analytic::CylinderArray(_) | Analytic::LidCavity(_) => None,
         }
     }
 
     /// Whether the reference fixes a field at the particles (a velocity or
     /// a pressure) that `reference_errors` compares; the cylinder array's
-    /// is a drag coefficient only.
+    /// is a drag coefficient, the cavity's its centrelines' tabulated
+    /// points.
     pub fn has_field(&self) -> bool {
-        !matches!(self, Analytic::CylinderArray(_))
+        !matches!(self, Analytic::CylinderArray(_) | Analytic::LidCavity(_))
     }
 
     /// Whether this is a flow (velocity) reference.
@@ -636,6 +719,7 @@ impl Analytic {
             Analytic::TaylorCouette(v, _) => v.scale(),
             Analytic::StokesPlate(s, _) => s.amplitude.abs(),
             Analytic::CylinderArray(a) => a.superficial_velocity().abs(),
+            Analytic::LidCavity(c) => c.speed.abs(),
         }
     }
 
@@ -650,6 +734,7 @@ impl Analytic {
             Analytic::TaylorCouette(v, _) => v.scale(),
             Analytic::StokesPlate(s, _) => s.amplitude.abs(),
             Analytic::CylinderArray(a) => a.superficial_velocity().abs(),
+            Analytic::LidCavity(c) => c.speed.abs(),
         }
     }
 
@@ -669,6 +754,7 @@ impl Analytic {
             Analytic::TaylorCouette(v, _) => Some(v.reynolds()),
             Analytic::StokesPlate(s, _) => Some(s.reynolds()),
             Analytic::CylinderArray(a) => Some(a.reynolds()),
+            Analytic::LidCavity(c) => Some(c.reynolds()),
             Analytic::Hydrostatic(_) => None,
         }
     }

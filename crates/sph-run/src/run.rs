@@ -282,6 +282,10 @@ pub struct Summary {
     /// Acrivos (reference `cylinder_array`).
     #[serde(default)]
     pub array_drag: Option<ArrayDrag>,
+    /// The lid-driven cavity's averaged centrelines against Ghia et al.
+    /// (reference `lid_driven_cavity`).
+    #[serde(default)]
+    pub cavity: Option<crate::cavity::CavityResult>,
     /// What the implicit viscous solver did (implicit schemes only).
     pub implicit: Option<crate::sim::ImplicitCounts>,
     /// Largest `max |ρ/ρ0 − 1|` over the run.
@@ -577,6 +581,7 @@ fn run_loop(
             vec![WallSample::of(&sim)]
         },
         run_id,
+        cavity: Default::default(),
     });
     if !fresh
         && let Some(every) = opts.checkpoint_every
@@ -628,6 +633,11 @@ fn run_loop(
         if sim.time >= st.next_sample - eps {
             let t = Instant::now();
             st.samples.push(probes.sample(&sim, wall(wall0)));
+            if let Some(Analytic::LidCavity(c)) = reference
+                && sim.time >= (1.0 - crate::cavity::WINDOW) * end - eps
+            {
+                st.cavity.add(&sim, &c);
+            }
             if !sim.walls.is_empty() {
                 st.wall_loads.push(WallSample::of(&sim));
             }
@@ -743,6 +753,12 @@ fn run_loop(
         }
         _ => None,
     };
+    let cavity = match reference {
+        Some(Analytic::LidCavity(c)) if failure.is_none() => {
+            crate::cavity::CavityResult::of(&st.cavity, &c, sim.time)
+        }
+        _ => None,
+    };
     let wall_bins: Vec<f64> = [bins.first(), bins.last()]
         .into_iter()
         .flatten()
@@ -785,6 +801,7 @@ fn run_loop(
         reference_errors_at: std::mem::take(&mut st.errors_at),
         decay,
         array_drag,
+        cavity,
         implicit: sim.implicit_counts(),
         max_density_deviation: sim.max_density_deviation,
         final_density_deviation: sim.extremes.density_dev,
@@ -800,6 +817,21 @@ fn run_loop(
         final_limits: sim.limits,
         final_binding: sim.limits.binding(),
     };
+    if let (Some(Analytic::LidCavity(c)), Some(_)) = (reference, &summary.cavity) {
+        let path = out.join("cavity.csv");
+        write_atomic(&path, crate::cavity::cavity_csv(&st.cavity, &c).as_bytes())
+            .map_err(|source| RunError::Io { path, source })?;
+        if scene.output.plots {
+            let title = format!(
+                "{}: centrelines, N = {}, averaged over t = {:.3}–{:.3} s",
+                scene.name, sim.derived.particles, st.cavity.from, sim.time
+            );
+            let svg = crate::plots::cavity_svg(&crate::cavity::plot_data(&st.cavity, &c), &title)
+                .map_err(io(out))?;
+            let path = out.join("cavity.svg");
+            write_atomic(&path, svg.as_bytes()).map_err(|source| RunError::Io { path, source })?;
+        }
+    }
     write_outputs(
         &sim,
         &summary,

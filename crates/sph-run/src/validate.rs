@@ -382,10 +382,15 @@ pub fn validate(s: &Scene) -> Check {
     if !p.error_times.is_empty() && s.reference == Reference::None {
         return fail("probes.error_times", "needs a reference to compare with");
     }
-    if !p.error_times.is_empty() && s.reference == Reference::CylinderArray {
+    if !p.error_times.is_empty()
+        && matches!(
+            s.reference,
+            Reference::CylinderArray | Reference::LidDrivenCavity
+        )
+    {
         return fail(
             "probes.error_times",
-            "the `cylinder_array` reference is a drag coefficient, with no field to compare at given times",
+            "this reference is a drag coefficient or tabulated points, with no field to compare at given times",
         );
     }
     positive(

@@ -97,6 +97,12 @@ pub struct DummyParticles {
     /// own point at the particle is slower by `ω d`, and the ghost would
     /// impose it).
     pub v_wall: Vec<DVec2>,
+    /// Each particle's own velocity `dx_b/dt`, which the continuity
+    /// equation takes: zero for a particle held in place on a wall that
+    /// maps onto itself (it carries the surface's velocity in `v_wall` for
+    /// the no-slip condition only), the wall's rigid velocity at the
+    /// particle for one carried with its wall.
+    pub v_move: Vec<DVec2>,
     /// The acceleration of the wall's point at each particle.
     pub a_wall: Vec<DVec2>,
     /// Each particle's depth behind its wall's surface, `d_b > 0` (m); NaN
@@ -129,6 +135,7 @@ impl DummyParticles {
             x: points.iter().map(|p| p.0).collect(),
             wall: points.iter().map(|p| p.1 as u32).collect(),
             v_wall: vec![DVec2::ZERO; n],
+            v_move: vec![DVec2::ZERO; n],
             a_wall: vec![DVec2::ZERO; n],
             depth: vec![f64::NAN; n],
             normal: vec![DVec2::ZERO; n],
@@ -184,6 +191,11 @@ impl DummyParticles {
                 proj.point
             };
             self.v_wall[b] = motions[w].velocity_at(foot);
+            self.v_move[b] = if fixed[w] {
+                DVec2::ZERO
+            } else {
+                motions[w].velocity_at(x)
+            };
             self.a_wall[b] = motions[w].acceleration_at(x);
         }
     }
@@ -192,8 +204,8 @@ impl DummyParticles {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         (self.x0.capacity() + self.x.capacity()) * size_of::<DVec2>()
-            + (self.v_wall.capacity() + self.a_wall.capacity() + self.normal.capacity())
-                * size_of::<DVec2>()
+            + (self.v_wall.capacity() + self.v_move.capacity()) * size_of::<DVec2>()
+            + (self.a_wall.capacity() + self.normal.capacity()) * size_of::<DVec2>()
             + self.depth.capacity() * 8
             + self.wall.capacity() * 4
             + self.m.capacity() * 8
@@ -587,7 +599,7 @@ impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
         for &b in d.fluid_to_wall.neighbors(i) {
             let b = b as usize;
             let r = self.domain.min_image(xi - d.x[b]);
-            let vb = d.v_wall[b];
+            let vb = d.v_move[b];
             s += d.m[b] * (vi - vb).dot(self.kernel.grad(r, r.length()));
         }
         s

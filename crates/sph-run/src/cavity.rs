@@ -1,0 +1,241 @@
+//! The lid-driven cavity's measurement: the centreline velocities averaged
+//! over the last quarter of the run, against Ghia, Ghia & Shin (1982).
+//!
+//! At each time-series sample from `0.75 t_end` on, the velocity is
+//! interpolated from the particles (a Shepard-normalised kernel sum,
+//! `u(p) = Σ_j V_j u_j W(p − x_j) / Σ_j V_j W(p − x_j)`) at Ghia et al.'s
+//! interior points and along the two centrelines (`u` along `x = L/2`, `v`
+//! along `y = L/2`), and the sums are kept. At the end, the errors are the
+//! RMS over the 30 tabulated interior points (the two wall points of each
+//! table are the boundary condition, not a result) over the lid speed, and
+//! the primary vortex's extrema (the least `u`, the largest and least `v`)
+//! are read from the averaged lines.
+
+use crate::sim::Simulation;
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+use sph_core::analytic::{GHIA_RE100_U, GHIA_RE100_V, LidCavity};
+use sph_core::{Kernel, with_kernel};
+
+/// Points along each centreline for the extrema (between a twentieth of the
+/// side from either wall).
+pub const LINE_POINTS: usize = 91;
+
+/// The fraction of the run, counted from its end, the averages cover.
+pub const WINDOW: f64 = 0.25;
+
+/// The running sums of the interpolated centreline velocities.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CavitySums {
+    /// Samples summed.
+    pub samples: usize,
+    /// Time of the first sample summed (s).
+    pub from: f64,
+    /// `Σ u` at Ghia's interior points of Table I (in its order).
+    pub u_ghia: Vec<f64>,
+    /// `Σ v` at Ghia's interior points of Table II.
+    pub v_ghia: Vec<f64>,
+    /// `Σ u` along `x = L/2` at [`line`]'s heights.
+    pub u_line: Vec<f64>,
+    /// `Σ v` along `y = L/2` at [`line`]'s abscissae.
+    pub v_line: Vec<f64>,
+}
+
+/// The interior points of a Ghia table (the walls' rows left out).
+fn interior(table: &[(f64, f64)]) -> impl Iterator<Item = (f64, f64)> + '_ {
+    table.iter().copied().filter(|&(s, _)| s > 0.0 && s < 1.0)
+}
+
+/// The fractions of the side [`CavitySums::u_line`] samples.
+pub fn line() -> Vec<f64> {
+    (0..LINE_POINTS)
+        .map(|k| 0.05 + 0.9 * k as f64 / (LINE_POINTS - 1) as f64)
+        .collect()
+}
+
+/// The Shepard-normalised kernel interpolation of the velocity at `points`.
+fn interpolate(sim: &Simulation, points: &[DVec2]) -> Vec<DVec2> {
+    let p = &sim.particles;
+    let d = &sim.derived;
+    with_kernel!(sim.scene.kernel, d.h, |k| {
+        let support = k.support();
+        points
+            .iter()
+            .map(|&q| {
+                let (mut s, mut w) = (DVec2::ZERO, 0.0);
+                for j in 0..p.len() {
+                    let r = sim.domain.min_image(q - p.x[j]).length();
+                    if r < support {
+                        let wj = p.m[j] / p.rho[j] * k.w(r);
+                        s += wj * p.v[j];
+                        w += wj;
+                    }
+                }
+                if w > 0.0 { s / w } else { DVec2::NAN }
+            })
+            .collect()
+    })
+}
+
+impl CavitySums {
+    /// Adds the current state.
+    pub fn add(&mut self, sim: &Simulation, c: &LidCavity) {
+        let o = DVec2::from(c.origin);
+        let at = |x: f64, y: f64| o + c.side * DVec2::new(x, y);
+        let lines = line();
+        let mut pts: Vec<DVec2> = interior(&GHIA_RE100_U).map(|(y, _)| at(0.5, y)).collect();
+        pts.extend(interior(&GHIA_RE100_V).map(|(x, _)| at(x, 0.5)));
+        pts.extend(lines.iter().map(|&y| at(0.5, y)));
+        pts.extend(lines.iter().map(|&x| at(x, 0.5)));
+        let v = interpolate(sim, &pts);
+        let (nu, nv) = (
+            interior(&GHIA_RE100_U).count(),
+            interior(&GHIA_RE100_V).count(),
+        );
+        let n = LINE_POINTS;
+        if self.samples == 0 {
+            self.from = sim.time;
+            self.u_ghia = vec![0.0; nu];
+            self.v_ghia = vec![0.0; nv];
+            self.u_line = vec![0.0; n];
+            self.v_line = vec![0.0; n];
+        }
+        for (sum, q) in self.u_ghia.iter_mut().zip(&v[..nu]) {
+            *sum += q.x;
+        }
+        for (sum, q) in self.v_ghia.iter_mut().zip(&v[nu..nu + nv]) {
+            *sum += q.y;
+        }
+        for (sum, q) in self.u_line.iter_mut().zip(&v[nu + nv..nu + nv + n]) {
+            *sum += q.x;
+        }
+        for (sum, q) in self.v_line.iter_mut().zip(&v[nu + nv + n..]) {
+            *sum += q.y;
+        }
+        self.samples += 1;
+    }
+}
+
+/// The averaged centrelines against Ghia et al.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CavityResult {
+    /// Samples averaged.
+    pub samples: usize,
+    /// The averaging window (s).
+    pub from: f64,
+    /// Its end (s).
+    pub to: f64,
+    /// RMS of `u/U − u_Ghia` over Table I's 15 interior points.
+    pub rms_u: f64,
+    /// RMS of `v/U − v_Ghia` over Table II's 15 interior points.
+    pub rms_v: f64,
+    /// RMS over all 30.
+    pub rms: f64,
+    /// Least `u/U` along `x = L/2` (Ghia: −0.21090 at y = 0.4531).
+    pub u_min: f64,
+    /// Largest `v/U` along `y = L/2` (Ghia: 0.17527 at x = 0.2344).
+    pub v_max: f64,
+    /// Least `v/U` along `y = L/2` (Ghia: −0.24533 at x = 0.8047).
+    pub v_min: f64,
+    /// `u_min / −0.21090 − 1`, `v_max / 0.17527 − 1`, `v_min / −0.24533 − 1`.
+    pub extrema_errors: [f64; 3],
+}
+
+impl CavityResult {
+    /// The result of `sums` for the cavity `c` at the run's end `to`;
+    /// `None` without samples.
+    pub fn of(sums: &CavitySums, c: &LidCavity, to: f64) -> Option<CavityResult> {
+        if sums.samples == 0 {
+            return None;
+        }
+        let n = sums.samples as f64;
+        let u = c.speed;
+        let rms = |sum: &[f64], table: &[(f64, f64)]| {
+            let e: Vec<f64> = sum
+                .iter()
+                .zip(interior(table))
+                .map(|(s, (_, g))| s / n / u - g)
+                .collect();
+            (
+                e.iter().map(|e| e * e).sum::<f64>() / e.len() as f64,
+                e.len(),
+            )
+        };
+        let (su, nu) = rms(&sums.u_ghia, &GHIA_RE100_U);
+        let (sv, nv) = rms(&sums.v_ghia, &GHIA_RE100_V);
+        let least = |v: &[f64]| v.iter().map(|s| s / n / u).fold(f64::INFINITY, f64::min);
+        let most = |v: &[f64]| {
+            v.iter()
+                .map(|s| s / n / u)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let (u_min, v_max, v_min) = (least(&sums.u_line), most(&sums.v_line), least(&sums.v_line));
+        Some(CavityResult {
+            samples: sums.samples,
+            from: sums.from,
+            to,
+            rms_u: su.sqrt(),
+            rms_v: sv.sqrt(),
+            rms: ((su * nu as f64 + sv * nv as f64) / (nu + nv) as f64).sqrt(),
+            u_min,
+            v_max,
+            v_min,
+            extrema_errors: [
+                u_min / -0.21090 - 1.0,
+                v_max / 0.17527 - 1.0,
+                v_min / -0.24533 - 1.0,
+            ],
+        })
+    }
+}
+
+/// `cavity.csv`: the averaged centrelines and Ghia et al.'s points, one row
+/// per point: `line` (`u` along x = L/2 or `v` along y = L/2), `s` (the
+/// fraction of the side along the line), `sph` (over `U`; empty where
+/// only Ghia has a value), `ghia` (empty where only the run has one).
+pub fn cavity_csv(sums: &CavitySums, c: &LidCavity) -> String {
+    let n = sums.samples.max(1) as f64;
+    let mut o = String::from("line,s,sph,ghia\n");
+    let lines = line();
+    for (name, sum, table, along) in [
+        ("u", &sums.u_ghia, &GHIA_RE100_U, &sums.u_line),
+        ("v", &sums.v_ghia, &GHIA_RE100_V, &sums.v_line),
+    ] {
+        for (s, (x, g)) in sum.iter().zip(interior(table)) {
+            o.push_str(&format!("{name},{x},{},{g}\n", s / n / c.speed));
+        }
+        for &(x, g) in table.iter().filter(|(s, _)| *s == 0.0 || *s == 1.0) {
+            o.push_str(&format!("{name},{x},,{g}\n"));
+        }
+        for (x, s) in lines.iter().zip(along.iter()) {
+            o.push_str(&format!("{name},{x},{},\n", s / n / c.speed));
+        }
+    }
+    o
+}
+
+/// One centreline for the plot: the run's averaged `(s, value/U)` and
+/// Ghia et al.'s points, each ordered along the line.
+pub type CentreLine = (Vec<(f64, f64)>, Vec<(f64, f64)>);
+
+/// The averaged lines and Ghia's tables, for the plot.
+pub fn plot_data(sums: &CavitySums, c: &LidCavity) -> [CentreLine; 2] {
+    let n = sums.samples.max(1) as f64;
+    let lines = line();
+    let pts = |v: &[f64]| -> Vec<(f64, f64)> {
+        lines
+            .iter()
+            .zip(v)
+            .map(|(x, s)| (*x, s / n / c.speed))
+            .collect()
+    };
+    let table = |t: &[(f64, f64)]| {
+        let mut v = t.to_vec();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        v
+    };
+    [
+        (pts(&sums.u_line), table(&GHIA_RE100_U)),
+        (pts(&sums.v_line), table(&GHIA_RE100_V)),
+    ]
+}

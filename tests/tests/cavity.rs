@@ -1,0 +1,88 @@
+//! The lid-driven cavity at Re = 100 against Ghia, Ghia & Shin (1982): a
+//! closed square, the top plane sliding along itself, under dummy walls.
+//! The centreline velocities averaged over the last quarter of the run are
+//! recomputed here from `cavity.csv` against the tables written out again;
+//! the primary vortex must turn the right way and approach Ghia's with
+//! resolution.
+
+use sph_run::Status;
+use sph_tests::{case, run};
+
+/// Ghia et al., Table I at Re = 100, interior points `(y/L, u/U)`.
+const U_TABLE: [(f64, f64); 15] = [
+    (0.9766, 0.84123),
+    (0.9688, 0.78871),
+    (0.9609, 0.73722),
+    (0.9531, 0.68717),
+    (0.8516, 0.23151),
+    (0.7344, 0.00332),
+    (0.6172, -0.13641),
+    (0.5000, -0.20581),
+    (0.4531, -0.21090),
+    (0.2813, -0.15662),
+    (0.1719, -0.10150),
+    (0.1016, -0.06434),
+    (0.0703, -0.04775),
+    (0.0625, -0.04192),
+    (0.0547, -0.03717),
+];
+
+#[test]
+fn the_cavity_centrelines_approach_ghia_with_resolution() {
+    let mut rms = Vec::new();
+    for n in [400, 900] {
+        let scene = case("cavity", &[&format!("resolution.particles={n}")]);
+        let (s, out) = run(&scene, &format!("cavity{n}"));
+        assert_eq!(s.status, Status::Completed);
+        assert_eq!(s.particles_outside, 0);
+        let c = s.cavity.clone().expect("the cavity's centrelines");
+        // 101 samples in the last quarter of 20 s (one every 0.05 s).
+        assert!(c.samples >= 100 && (c.from - 15.0).abs() < 0.1, "{c:?}");
+        // u along x = L/2 at Ghia's points, recomputed from the file.
+        let f = std::fs::read_to_string(out.join("cavity.csv")).unwrap();
+        let mut se = 0.0;
+        let mut k = 0;
+        for line in f.lines().skip(1) {
+            let v: Vec<&str> = line.split(',').collect();
+            if v[0] == "u" && !v[2].is_empty() && !v[3].is_empty() {
+                let (y, sph, ghia): (f64, f64, f64) = (
+                    v[1].parse().unwrap(),
+                    v[2].parse().unwrap(),
+                    v[3].parse().unwrap(),
+                );
+                assert_eq!((y, ghia), U_TABLE[k]);
+                se += (sph - ghia).powi(2);
+                k += 1;
+            }
+        }
+        assert_eq!(k, U_TABLE.len());
+        let rms_u = (se / k as f64).sqrt();
+        assert!((rms_u - c.rms_u).abs() < 1e-12, "{rms_u} vs {}", c.rms_u);
+        // The primary vortex turns clockwise: u < 0 below the centre and
+        // v > 0 left of it, v < 0 right of it.
+        assert!(
+            c.u_min < -0.15 && c.v_max > 0.12 && c.v_min < -0.15,
+            "{c:?}"
+        );
+        rms.push(c.rms);
+    }
+    // Measured 5.5% and 2.8% RMS of U (2,500 particles: 1.27%).
+    assert!(rms[1] < 0.7 * rms[0], "{rms:?}");
+    assert!(rms[1] < 0.035, "{rms:?}");
+}
+
+#[test]
+fn a_cavity_that_ghias_tables_do_not_describe_is_refused() {
+    for (set, field) in [
+        ("viscosity.laminar.nu=0.001", "viscosity"),
+        ("walls.0.velocity=[1.0, 0.0]", "walls[0].velocity"),
+        ("body_force=[0.0, -1.0]", "body_force"),
+        ("domain.periodic=[true, false]", "domain.periodic"),
+    ] {
+        let text = sph_run::cases::get("cavity").unwrap();
+        let e = sph_run::Scene::load(text, "cavity.ron", &[set.to_string()])
+            .expect_err("refused")
+            .to_string();
+        assert!(e.contains(field), "{set}: {e}");
+    }
+}
