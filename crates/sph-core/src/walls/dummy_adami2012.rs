@@ -97,11 +97,13 @@ pub struct DummyParticles {
     /// own point at the particle is slower by `ω d`, and the ghost would
     /// impose it).
     pub v_wall: Vec<DVec2>,
-    /// Each particle's own velocity `dx_b/dt`, which the continuity
-    /// equation takes: zero for a particle held in place on a wall that
-    /// maps onto itself (it carries the surface's velocity in `v_wall` for
-    /// the no-slip condition only), the wall's rigid velocity at the
-    /// particle for one carried with its wall.
+    /// The velocity each particle enters the continuity equation with:
+    /// zero for a particle held in place on a plane that slides along
+    /// itself (its own velocity: the plane's speed would not cancel where
+    /// the plane's particles end, in a cavity's corners, and would compress
+    /// the liquid there), the surface's velocity `v_wall` otherwise (a
+    /// circle turning about its centre, whose held particles' staircase
+    /// the liquid would otherwise see as a rough wall sliding past it).
     pub v_move: Vec<DVec2>,
     /// The acceleration of the wall's point at each particle.
     pub a_wall: Vec<DVec2>,
@@ -191,10 +193,10 @@ impl DummyParticles {
                 proj.point
             };
             self.v_wall[b] = motions[w].velocity_at(foot);
-            self.v_move[b] = if fixed[w] {
+            self.v_move[b] = if fixed[w] && motions[w].angular_velocity == 0.0 {
                 DVec2::ZERO
             } else {
-                motions[w].velocity_at(x)
+                self.v_wall[b]
             };
             self.a_wall[b] = motions[w].acceleration_at(x);
         }
