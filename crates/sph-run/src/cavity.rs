@@ -35,9 +35,9 @@ pub struct CavitySums {
     pub u_ghia: Vec<f64>,
     /// `Σ v` at Ghia's interior points of Table II.
     pub v_ghia: Vec<f64>,
-    /// `Σ u` along `x = L/2` at [`line`]'s heights.
+    /// `Σ u` along `x = L/2` at [`line()`]'s heights.
     pub u_line: Vec<f64>,
-    /// `Σ v` along `y = L/2` at [`line`]'s abscissae.
+    /// `Σ v` along `y = L/2` at [`line()`]'s abscissae.
     pub v_line: Vec<f64>,
 }
 
