@@ -99,11 +99,13 @@ pub struct DummyParticles {
     pub v_wall: Vec<DVec2>,
     /// The velocity each particle enters the continuity equation with:
     /// zero for a particle held in place on a plane that slides along
-    /// itself (its own velocity: the plane's speed would not cancel where
-    /// the plane's particles end, in a cavity's corners, and would compress
-    /// the liquid there), the surface's velocity `v_wall` otherwise (a
-    /// circle turning about its centre, whose held particles' staircase
-    /// the liquid would otherwise see as a rough wall sliding past it).
+    /// itself and ends (the domain is not periodic along it: the plane's
+    /// speed would not cancel where its particles end, in a cavity's
+    /// corners, and would compress the liquid there); the surface's
+    /// velocity `v_wall` otherwise: on an endless sliding plane (a
+    /// periodic channel's wall, whose liquid would otherwise feel the held
+    /// rows' ripple as it slides past them) and on a circle turning about
+    /// its centre (whose held staircase would be a rough wall).
     pub v_move: Vec<DVec2>,
     /// The acceleration of the wall's point at each particle.
     pub a_wall: Vec<DVec2>,
@@ -193,7 +195,12 @@ impl DummyParticles {
                 proj.point
             };
             self.v_wall[b] = motions[w].velocity_at(foot);
-            self.v_move[b] = if fixed[w] && motions[w].angular_velocity == 0.0 {
+            // A held particle of a plane sliding along itself that ends
+            // (the domain is not periodic along it) enters at rest.
+            let t = proj.normal.perp();
+            let endless = (t.y.abs() < 1e-12 && domain.periodic[0])
+                || (t.x.abs() < 1e-12 && domain.periodic[1]);
+            self.v_move[b] = if fixed[w] && motions[w].angular_velocity == 0.0 && !endless {
                 DVec2::ZERO
             } else {
                 self.v_wall[b]
