@@ -361,15 +361,29 @@ fn describe(sim: &Simulation) -> String {
         }
     );
     if let Some(peak) = d.expected_peak {
-        let _ = writeln!(
+        let _ = write!(
             o,
-            "reference    {:?}: peak {:.4e} m/s, Re = {:.4e}, settling ({:.0}% band) at {:.4e} s",
+            "reference    {:?}: {} {:.4e} m/s, Re = {:.4e}",
             s.reference,
+            if matches!(
+                s.reference,
+                sph_run::scene::Reference::Poiseuille | sph_run::scene::Reference::Couette
+            ) {
+                "peak"
+            } else {
+                "speed scale"
+            },
             peak,
             d.reynolds.unwrap_or(f64::NAN),
-            100.0 * s.time.settle_band,
-            d.expected_settling_time.unwrap_or(f64::NAN)
         );
+        if let Some(t) = d.expected_settling_time {
+            let _ = write!(
+                o,
+                ", settling ({}% band) at {t:.4e} s",
+                sph_run::plots::percent(s.time.settle_band)
+            );
+        }
+        o.push('\n');
     } else if s.domain.periodic[0] && !s.domain.periodic[1] && s.body_force[0] != 0.0 {
         let l = d.channel_width;
         let peak = s.body_force[0] * l * l / (8.0 * d.nu);
@@ -415,8 +429,8 @@ fn report(s: &sph_run::Summary, out: &std::path::Path) -> String {
     if let Some(st) = s.settling {
         let _ = write!(
             o,
-            "settled ({:.0}% band) at t = {:.4e} s ({:.2} s wall)",
-            100.0 * st.band,
+            "settled ({}% band) at t = {:.4e} s ({:.2} s wall)",
+            sph_run::plots::percent(st.band),
             st.time,
             st.wall_time
         );

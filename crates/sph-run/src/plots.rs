@@ -169,6 +169,13 @@ pub fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// A fraction as a percentage with up to three decimals and no trailing
+/// zeros: `0.02` → `2`, `0.002` → `0.2`.
+pub fn percent(fraction: f64) -> String {
+    let s = format!("{:.3}", 100.0 * fraction);
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 /// One panel: measured points (joined) and an optional analytic curve.
 struct Panel<'a> {
     title: String,
@@ -410,8 +417,8 @@ pub fn settling_svg(
                 ))
                 .map_err(plot_err)?
                 .label(format!(
-                    "settled ({:.0}% band) at {} s",
-                    band * 100.0,
+                    "settled ({}% band) at {} s",
+                    percent(band),
                     log_tick(ts)
                 ))
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREEN));
