@@ -22,6 +22,27 @@ pub(crate) fn for_each_mut<T: Send>(out: &mut [T], f: impl Fn(usize, &mut T) + S
     out.iter_mut().enumerate().for_each(|(i, o)| f(i, o));
 }
 
+/// The largest of `f(i)` over `0..n` (and `0.0`); on rayon's pool with the
+/// `parallel` feature. A maximum does not depend on the order it is taken
+/// in, so neither does the answer on the thread count.
+#[cfg(feature = "parallel")]
+#[inline]
+pub(crate) fn max_of(n: usize, f: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
+    use rayon::prelude::*;
+    (0..n)
+        .into_par_iter()
+        .with_min_len(256)
+        .map(f)
+        .reduce(|| 0.0, f64::max)
+}
+
+/// Sequential fallback without the `parallel` feature.
+#[cfg(not(feature = "parallel"))]
+#[inline]
+pub(crate) fn max_of(n: usize, f: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
+    (0..n).map(f).fold(0.0, f64::max)
+}
+
 /// `f(i, &mut a[i], &mut b[i], &mut c[i], &mut d[i])` for every `i`,
 /// reducing the results with `op` (which must be associative and
 /// commutative for the answer not to depend on the thread count: maxima

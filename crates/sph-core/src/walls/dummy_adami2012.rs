@@ -315,20 +315,19 @@ impl DummyModel {
         if self.lattice_coupling <= 0.0 || d.state.iter().all(|s| s.gain == 0.0) {
             return 0.0;
         }
-        let mut worst = 0.0f64;
-        for (f, &xf) in x.iter().enumerate() {
+        let worst = par::max_of(x.len(), |f| {
             let mut g = 0.0;
             for &b in d.fluid_to_wall.neighbors(f) {
                 let b = b as usize;
                 let gain = d.state[b].gain;
                 if gain > 0.0 {
-                    let r = domain.min_image(xf - d.x[b]);
+                    let r = domain.min_image(x[f] - d.x[b]);
                     let pg = PairGeometry::new(kernel, r.x, r.y);
                     g += pg.f.abs() * kernel.w(pg.r) * gain;
                 }
             }
-            worst = worst.max(g);
-        }
+            g
+        });
         worst / self.lattice_coupling
     }
 
