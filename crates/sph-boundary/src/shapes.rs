@@ -325,6 +325,13 @@ impl Surface for Shape {
 }
 
 impl Shape {
+    /// Whether the surface is curved (a circle): mirror images across its
+    /// tangent do not continue a lattice, and the mirror model puts a
+    /// layer of wall particles behind it instead.
+    pub fn is_curved(&self) -> bool {
+        matches!(self, Shape::Circle(_))
+    }
+
     /// The smooth pieces of the surface: a box as its four sides (inward
     /// half-planes), a polygon or polyline as its edges (segments with the
     /// fluid on the left), a plane or circle as itself. Mirror images are

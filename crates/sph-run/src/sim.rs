@@ -21,8 +21,8 @@ use sph_core::viscosity::{
     alpha_for_nu, artificial_effective_nu, artificial_lattice_constant, laminar_lattice_sum,
 };
 use sph_core::walls::{
-    AnyWallModel, ContactInputs, ContactPass, DummyModel, ImplicitStep, MirrorModel, PenaltyOnly,
-    Setting, TermInputs, WallModel as _, WallTerm,
+    AnyWallModel, ContactInputs, ContactPass, DummyModel, ImplicitStep, MirrorModel,
+    MirrorWithCurvedLayer, PenaltyOnly, Setting, TermInputs, WallModel as _, WallTerm,
 };
 use sph_core::{
     Artificial, Domain, Eos, EquationOfState, Kernel, Laminar, NeighborList, PairViscosity,
@@ -514,14 +514,15 @@ impl Simulation {
             let slip_eps = w.slip_eps.unwrap_or(1e-3 * c0);
             // Model 3's contact is a guard against leaks only: it acts on
             // particles past the surface, where the dummy particles failed
-            // to hold them.
-            let radius = w
-                .contact_radius
-                .unwrap_or(if scene.wall_model == WallModel::Dummy {
-                    0.0
-                } else {
-                    0.5 * dx
-                });
+            // to hold them; so is model 2's on a curved wall, which has
+            // model 3's particles behind it.
+            let radius =
+                w.contact_radius
+                    .unwrap_or(if has_wall_particles(scene.wall_model, &w.shape) {
+                        0.0
+                    } else {
+                        0.5 * dx
+                    });
             // Model 2's ghosts give the no-slip condition; friction would
             // add a second, unphysical wall drag on the first row.
             let friction = if scene.wall_model == WallModel::Penalty {
@@ -653,18 +654,22 @@ impl Simulation {
         // Model 3's wall particles change with time where they move with
         // a wall that does not map onto itself, or carry a velocity that
         // changes (a belt's stay put with a fixed velocity, set once).
+        let served: Vec<bool> = scene
+            .walls
+            .iter()
+            .map(|w| has_wall_particles(scene.wall_model, &w.shape))
+            .collect();
         let dummies_follow = motions
             .iter()
             .zip(&walls)
-            .any(|(m, w)| !m.is_steady() || !w.motion_is_tangential());
-        let model = match scene.wall_model {
-            _ if walls.is_empty() => AnyWallModel::Penalty(PenaltyOnly),
-            WallModel::Penalty => AnyWallModel::Penalty(PenaltyOnly),
-            WallModel::Mirror => AnyWallModel::Mirror(MirrorModel::new(&walls)),
-            WallModel::Dummy => AnyWallModel::Dummy(Box::new(with_kernel!(scene.kernel, h, |k| {
+            .zip(&served)
+            .any(|((m, w), &s)| s && (!m.is_steady() || !w.motion_is_tangential()));
+        let layer = || {
+            with_kernel!(scene.kernel, h, |k| {
                 DummyModel::behind(
                     &k,
                     &walls,
+                    &served,
                     lattice_origin,
                     spacing,
                     &domain,
@@ -672,7 +677,21 @@ impl Simulation {
                     &eos,
                     dummies_follow,
                 )
-            }))),
+            })
+        };
+        let model = match scene.wall_model {
+            _ if walls.is_empty() => AnyWallModel::Penalty(PenaltyOnly),
+            WallModel::Penalty => AnyWallModel::Penalty(PenaltyOnly),
+            WallModel::Mirror if served.iter().any(|&s| s) => {
+                let flat: Vec<bool> = served.iter().map(|s| !s).collect();
+                AnyWallModel::MirrorCurved(Box::new(MirrorWithCurvedLayer::new(
+                    MirrorModel::of_walls(&walls, &flat),
+                    layer(),
+                    served.clone(),
+                )))
+            }
+            WallModel::Mirror => AnyWallModel::Mirror(MirrorModel::new(&walls)),
+            WallModel::Dummy => AnyWallModel::Dummy(Box::new(layer())),
         };
         let torque_centres: Vec<DVec2> = scene
             .walls
@@ -926,7 +945,7 @@ impl Simulation {
                     .map(|wall| -wall.signed_distance(p.x[i]))
                     .fold(f64::NEG_INFINITY, f64::max)
             });
-            let advice = if self.scene.wall_model == WallModel::Dummy {
+            let advice = if self.model.dummy().is_some() {
                 "the particle is leaking through the wall: neither the dummy particles behind it nor the contact guard on the surface held it back; use more particles (a curved wall wants a radius of four spacings or more), a stiffer guard (walls[k].contact), or a shorter step (timestep.cfl)"
             } else {
                 "the particle is leaking through the wall: the contact is too soft for this impact (raise the contact frequency or stiffness, keeping the contact time-step limit in mind)"
@@ -1012,6 +1031,7 @@ impl Simulation {
                 solver.factor(theta, dt, &self.particles.m)?;
                 let setting = Setting {
                     domain: &self.domain,
+                    list: &self.lists.list,
                     body_force: self.body,
                     eos: &self.eos,
                 };
@@ -1475,6 +1495,7 @@ impl Passes for Simulation {
         if !self.walls.is_empty() {
             let setting = Setting {
                 domain: &self.domain,
+                list: &self.lists.list,
                 body_force: self.body,
                 eos: &self.eos,
             };
@@ -1685,6 +1706,17 @@ fn cell_order(x: &[DVec2], domain: &Domain, cell: f64) -> Vec<u32> {
         start[k] += 1;
     }
     order
+}
+
+/// Whether wall particles (model 3's) stand behind a wall of this shape
+/// under this wall model: behind every wall under model 3, behind a curved
+/// one under model 2 (`sph_core::walls::MirrorWithCurvedLayer`).
+fn has_wall_particles(model: WallModel, shape: &ShapeSpec) -> bool {
+    match model {
+        WallModel::Dummy => true,
+        WallModel::Mirror => shape.to_shape().is_curved(),
+        WallModel::Penalty => false,
+    }
 }
 
 #[cfg(test)]

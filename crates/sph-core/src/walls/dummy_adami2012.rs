@@ -266,11 +266,14 @@ impl DummyModel {
     /// within the domain along periodic axes and up to a support beyond it
     /// along open ones, placed with the walls as they are now. `follow`:
     /// whether the walls' particles must be placed again as they move
-    /// ([`DummyModel::follows`]).
+    /// ([`DummyModel::follows`]). Only the walls `k` with `serve[k]` get
+    /// particles (a lattice site behind another wall, or nearer to it, is
+    /// left to that wall's model).
     #[allow(clippy::too_many_arguments)]
     pub fn behind<K: Kernel>(
         kernel: &K,
         walls: &[BoundarySurface],
+        serve: &[bool],
         origin: DVec2,
         spacing: DVec2,
         domain: &Domain,
@@ -286,7 +289,8 @@ impl DummyModel {
             }
         }
         let band = BAND * spacing.x.min(spacing.y);
-        let points = wall_lattice(walls, origin, spacing, lo, hi, support, band);
+        let mut points = wall_lattice(walls, origin, spacing, lo, hi, support, band);
+        points.retain(|p| serve[p.1]);
         let mut particles = DummyParticles::new(&points, spacing.x * spacing.y, eos);
         particles.place(walls, domain);
         Self {
@@ -334,6 +338,11 @@ impl DummyModel {
     /// The wall particles.
     pub fn particles(&self) -> &DummyParticles {
         &self.particles
+    }
+
+    /// The wall particles, to extrapolate into.
+    pub(super) fn particles_mut(&mut self) -> &mut DummyParticles {
+        &mut self.particles
     }
 
     /// Whether the wall particles move with their walls (or change their
@@ -434,57 +443,24 @@ impl WallModel for DummyModel {
         step: ImplicitStep,
         p: &mut Particles,
     ) -> Result<u64, S::Error> {
-        let ImplicitStep { theta, dt, nu } = step;
-        let rhs = p.v.clone();
-        let scale = rhs.iter().map(|v| v.length()).fold(0.0, f64::max);
-        let tol = 1e-6 * scale.max(f64::MIN_POSITIVE);
-        let mut x = rhs.clone();
-        // The ghosts extrapolated from velocities `v` and the walls'
-        // constant they give.
-        let refresh = |d: &mut DummyParticles, solver: &mut S, p: &Particles, v: &[DVec2]| {
-            extrapolate_dummies(
-                kernel,
-                d,
-                s.domain,
-                &p.x,
-                v,
-                &p.rho_eval,
-                &p.pr2,
-                s.body_force,
-                s.eos,
-            );
-            let term = AdamiDummies {
-                kernel,
-                viscosity,
-                domain: s.domain,
-                x: &p.x,
-                dummies: d,
-            };
-            solver.refresh_wall_constant(&term, &Fields::of(p, v), nu);
-        };
-        // (g(x_i) − x_i, g(x_i)) of the last iterates.
-        let mut history: std::collections::VecDeque<(Vec<DVec2>, Vec<DVec2>)> =
-            std::collections::VecDeque::new();
-        let mut solves = 0;
-        for _ in 0..200 {
-            refresh(&mut self.particles, solver, p, &x);
-            p.v.clone_from(&rhs);
-            solver.solve(theta, dt, &p.m, &mut p.v)?;
-            solves += 1;
-            let gx = &p.v;
-            let f: Vec<DVec2> = gx.iter().zip(&x).map(|(g, x)| *g - *x).collect();
-            let residual = f.iter().map(|v| v.length()).fold(0.0, f64::max);
-            if residual <= tol {
-                break;
-            }
-            history.push_back((f, gx.clone()));
-            if history.len() > anderson::DEPTH + 1 {
-                history.pop_front();
-            }
-            x = anderson::step(&history);
-        }
-        refresh(&mut self.particles, solver, p, &p.v);
-        Ok(solves)
+        ghost_fixed_point(
+            kernel,
+            &mut self.particles,
+            s,
+            solver,
+            step,
+            p,
+            |d, solver, p, v| {
+                let term = AdamiDummies {
+                    kernel,
+                    viscosity,
+                    domain: s.domain,
+                    x: &p.x,
+                    dummies: d,
+                };
+                solver.refresh_wall_constant(&term, &Fields::of(p, v), step.nu);
+            },
+        )
     }
 
     fn memory_bytes(&self) -> usize {
@@ -492,6 +468,69 @@ impl WallModel for DummyModel {
             + self.x_all.capacity() * std::mem::size_of::<DVec2>()
             + self.list_all.memory_bytes()
     }
+}
+
+/// The implicit viscous solve under wall particles (the doc of
+/// [`DummyModel`]'s [`WallModel::close_implicit`]): the new velocities
+/// are the fixed point of extrapolating the ghosts from them, refreshing
+/// the walls' constant (`constant(d, solver, p, v)` takes it from the
+/// model's whole term at ghost state `d` and velocities `v`) and solving
+/// on the same factor, reached by Anderson acceleration; the ghosts and
+/// the constant are left as the kept velocities give them.
+pub(super) fn ghost_fixed_point<K: Kernel, S: ViscousSolve>(
+    kernel: &K,
+    dummies: &mut DummyParticles,
+    s: Setting<'_>,
+    solver: &mut S,
+    step: ImplicitStep,
+    p: &mut Particles,
+    constant: impl Fn(&DummyParticles, &mut S, &Particles, &[DVec2]),
+) -> Result<u64, S::Error> {
+    let ImplicitStep { theta, dt, .. } = step;
+    let rhs = p.v.clone();
+    let scale = rhs.iter().map(|v| v.length()).fold(0.0, f64::max);
+    let tol = 1e-6 * scale.max(f64::MIN_POSITIVE);
+    let mut x = rhs.clone();
+    // The ghosts extrapolated from velocities `v` and the walls' constant
+    // they give.
+    let refresh = |d: &mut DummyParticles, solver: &mut S, p: &Particles, v: &[DVec2]| {
+        extrapolate_dummies(
+            kernel,
+            d,
+            s.domain,
+            &p.x,
+            v,
+            &p.rho_eval,
+            &p.pr2,
+            s.body_force,
+            s.eos,
+        );
+        constant(d, solver, p, v);
+    };
+    // (g(x_i) − x_i, g(x_i)) of the last iterates.
+    let mut history: std::collections::VecDeque<(Vec<DVec2>, Vec<DVec2>)> =
+        std::collections::VecDeque::new();
+    let mut solves = 0;
+    for _ in 0..200 {
+        refresh(dummies, solver, p, &x);
+        p.v.clone_from(&rhs);
+        solver.solve(theta, dt, &p.m, &mut p.v)?;
+        solves += 1;
+        let gx = &p.v;
+        let f: Vec<DVec2> = gx.iter().zip(&x).map(|(g, x)| *g - *x).collect();
+        let residual = f.iter().map(|v| v.length()).fold(0.0, f64::max);
+        if residual <= tol {
+            break;
+        }
+        history.push_back((f, gx.clone()));
+        if history.len() > anderson::DEPTH + 1 {
+            history.pop_front();
+        }
+        x = anderson::step(&history);
+    }
+    let p: &Particles = p;
+    refresh(dummies, solver, p, &p.v);
+    Ok(solves)
 }
 
 /// The extrapolation of Adami et al. (2012, eq. 27) and the linear one of

@@ -63,9 +63,16 @@ pub struct MirrorModel {
 impl MirrorModel {
     /// The faces of `walls`, in wall order, with their motions now.
     pub fn new(walls: &[BoundarySurface]) -> Self {
+        Self::of_walls(walls, &vec![true; walls.len()])
+    }
+
+    /// The faces of the walls `k` with `serve[k]`, in wall order, with
+    /// their motions now (the others are left to another model).
+    pub fn of_walls(walls: &[BoundarySurface], serve: &[bool]) -> Self {
         let faces: Vec<(Shape, usize)> = walls
             .iter()
             .enumerate()
+            .filter(|(k, _)| serve[*k])
             .flat_map(|(k, w)| w.shape.faces().into_iter().map(move |f| (f, k)))
             .collect();
         let motions = faces.iter().map(|f| walls[f.1].motion()).collect();

@@ -1,7 +1,7 @@
 //! The wall model's lifecycle ([`WallModel`]) and the closed set a run
 //! chooses from ([`AnyWallModel`]).
 
-use super::{DummyModel, MirrorModel, NoWall, WallTerm};
+use super::{DummyModel, MirrorModel, MirrorWithCurvedLayer, NoWall, WallTerm};
 use crate::Kernel;
 use crate::eos::Eos;
 use crate::forces::Fields;
@@ -45,6 +45,8 @@ impl<K, V> Copy for TermInputs<'_, K, V> {}
 pub struct Setting<'a> {
     /// Domain (for minimum images).
     pub domain: &'a Domain,
+    /// The fluid's neighbour list.
+    pub list: &'a NeighborList,
     /// Body force per unit mass.
     pub body_force: DVec2,
     /// The equation of state.
@@ -205,6 +207,9 @@ pub enum AnyWallModel {
     Mirror(MirrorModel),
     /// Model 3 (boxed: its state is the largest).
     Dummy(Box<DummyModel>),
+    /// Model 2 where some wall is curved: images across the flat faces,
+    /// wall particles behind the curved walls.
+    MirrorCurved(Box<MirrorWithCurvedLayer>),
 }
 
 /// Runs `$e` with `$m` bound to the concrete model inside an
@@ -217,23 +222,28 @@ macro_rules! with_wall_model {
             $crate::walls::AnyWallModel::Penalty($m) => $e,
             $crate::walls::AnyWallModel::Mirror($m) => $e,
             $crate::walls::AnyWallModel::Dummy($m) => $e,
+            $crate::walls::AnyWallModel::MirrorCurved($m) => $e,
         }
     };
 }
 
 impl AnyWallModel {
-    /// The mirror model's state, if that is the model.
+    /// The mirror model's state, if that is the model (with or without a
+    /// layer behind curved walls).
     pub fn mirror_mut(&mut self) -> Option<&mut MirrorModel> {
         match self {
             AnyWallModel::Mirror(m) => Some(m),
+            AnyWallModel::MirrorCurved(m) => Some(m.mirror_mut()),
             _ => None,
         }
     }
 
-    /// The dummy model's state, if that is the model.
+    /// The wall particles' model, if the run has wall particles (model 3,
+    /// or model 2's layer behind curved walls).
     pub fn dummy(&self) -> Option<&DummyModel> {
         match self {
             AnyWallModel::Dummy(d) => Some(d),
+            AnyWallModel::MirrorCurved(m) => Some(m.layer()),
             _ => None,
         }
     }

@@ -1,0 +1,218 @@
+//! Model 2 on curved walls: mirror images across the flat faces, a layer
+//! of wall particles behind the curved ones.
+//!
+//! A lattice reflected across a plane it is aligned with continues itself,
+//! so beside a plane the mirror images complete the kernel support exactly.
+//! Reflected across a circle's tangent, the same lattice does not: the
+//! images crowd or thin out with the lattice's offset from the curve, and
+//! the summation density beside a circle of four to eight spacings is off
+//! by 3–15% (weighting each image by the reflection's area ratio does not
+//! mend it; the discrete error dominates the smooth Jacobian). Behind a
+//! curved wall this model therefore continues the liquid's own lattice as
+//! wall particles (those of model 3, [`super::DummyModel`], with their
+//! extrapolated pressure and linear no-slip ghost velocity), and takes
+//! mirror images across the flat faces only. The liquid's lattice and the
+//! wall particles' then tile the plane beside the curve as the liquid's
+//! and its images do beside a plane.
+//!
+//! The two parts' forces on a wall are kept apart: a flat wall's are its
+//! faces' ([`MirrorModel::parts_of`]), a curved wall's its particles'.
+
+use super::{
+    DummyModel, ImplicitStep, MirrorGhosts, MirrorModel, Setting, TermInputs, ViscousSolve,
+    WallModel, WallTerm, dummy_adami2012::ghost_fixed_point,
+};
+use crate::Kernel;
+use crate::forces::Fields;
+use crate::particles::Particles;
+use crate::viscosity::PairViscosity;
+use glam::DVec2;
+use sph_boundary::BoundarySurface;
+use sph_neighbors::{Domain, NeighborError, NeighborList, NeighborSearch};
+
+/// Model 2's state when some wall is curved: the mirror faces of the flat
+/// walls and the wall particles of the curved ones.
+#[derive(Debug, Clone)]
+pub struct MirrorWithCurvedLayer {
+    mirror: MirrorModel,
+    layer: DummyModel,
+    /// Which walls the layer serves.
+    curved: Vec<bool>,
+}
+
+impl MirrorWithCurvedLayer {
+    /// `mirror` over the walls `k` without `curved[k]`, `layer` the wall
+    /// particles behind those with it.
+    pub fn new(mirror: MirrorModel, layer: DummyModel, curved: Vec<bool>) -> Self {
+        Self {
+            mirror,
+            layer,
+            curved,
+        }
+    }
+
+    /// The mirror part.
+    pub fn mirror_mut(&mut self) -> &mut MirrorModel {
+        &mut self.mirror
+    }
+
+    /// The wall particles behind the curved walls.
+    pub fn layer(&self) -> &DummyModel {
+        &self.layer
+    }
+}
+
+/// The term of [`MirrorWithCurvedLayer`]: the images' sums and the wall
+/// particles' added. Parts `0..faces` are the mirror faces, part
+/// `faces + w` the wall particles of wall `w`.
+pub struct MirrorAndLayer<'a, K, V> {
+    /// The images across the flat faces.
+    pub mirror: MirrorGhosts<'a, K, V>,
+    /// The wall particles behind the curved walls.
+    pub layer: super::AdamiDummies<'a, K, V>,
+    /// The number of mirror faces.
+    pub faces: usize,
+}
+
+impl<K: Kernel, V: PairViscosity> WallTerm for MirrorAndLayer<'_, K, V> {
+    #[inline]
+    fn density(&self, i: usize) -> f64 {
+        self.mirror.density(i) + self.layer.density(i)
+    }
+
+    #[inline]
+    fn continuity(&self, i: usize, v: &[DVec2]) -> f64 {
+        self.mirror.continuity(i, v) + self.layer.continuity(i, v)
+    }
+
+    #[inline]
+    fn accel(&self, i: usize, f: &Fields<'_>, only: Option<usize>) -> DVec2 {
+        match only {
+            None => self.mirror.accel(i, f, None) + self.layer.accel(i, f, None),
+            Some(k) if k < self.faces => self.mirror.accel(i, f, Some(k)),
+            Some(k) => self.layer.accel(i, f, Some(k - self.faces)),
+        }
+    }
+
+    fn laminar_row(
+        &self,
+        i: usize,
+        f: &Fields<'_>,
+        nu: f64,
+        off: &mut dyn FnMut(usize, f64),
+    ) -> (f64, DVec2) {
+        let (d1, c1) = self.mirror.laminar_row(i, f, nu, off);
+        let (d2, c2) = self.layer.laminar_row(i, f, nu, off);
+        (d1 + d2, c1 + c2)
+    }
+}
+
+impl WallModel for MirrorWithCurvedLayer {
+    type Term<'a, K: Kernel + 'a, V: PairViscosity + 'a> = MirrorAndLayer<'a, K, V>;
+
+    fn build_list(
+        &mut self,
+        search: &mut dyn NeighborSearch,
+        x: &[DVec2],
+        radius: f64,
+        domain: &Domain,
+        list: &mut NeighborList,
+    ) -> Result<(), NeighborError> {
+        self.layer.build_list(search, x, radius, domain, list)
+    }
+
+    fn walls_moved(&mut self, walls: &[BoundarySurface], domain: &Domain) {
+        self.mirror.walls_moved(walls, domain);
+        self.layer.walls_moved(walls, domain);
+    }
+
+    fn walls_restored(&mut self, walls: &[BoundarySurface], domain: &Domain) {
+        self.mirror.walls_restored(walls, domain);
+        self.layer.walls_restored(walls, domain);
+    }
+
+    fn moves_in_list(&self) -> bool {
+        self.layer.moves_in_list()
+    }
+
+    fn prepare(
+        &mut self,
+        walls: &[BoundarySurface],
+        x: &[DVec2],
+        support: f64,
+        candidates: Option<&[u32]>,
+    ) {
+        self.mirror.prepare(walls, x, support, candidates);
+    }
+
+    fn after_density<K: Kernel>(&mut self, kernel: &K, setting: Setting<'_>, p: &Particles) {
+        self.layer.after_density(kernel, setting, p);
+    }
+
+    fn viscous_gain(&self) -> f64 {
+        self.layer.viscous_gain()
+    }
+
+    fn term<'a, K: Kernel, V: PairViscosity>(
+        &'a self,
+        t: TermInputs<'a, K, V>,
+    ) -> MirrorAndLayer<'a, K, V> {
+        MirrorAndLayer {
+            mirror: self.mirror.term(t),
+            layer: self.layer.term(t),
+            faces: self.mirror.faces().len(),
+        }
+    }
+
+    /// The layer's fixed point on its ghost velocities (as under model 3),
+    /// with the walls' constant taken from both parts.
+    fn close_implicit<K: Kernel, V: PairViscosity, S: ViscousSolve>(
+        &mut self,
+        kernel: &K,
+        viscosity: &V,
+        s: Setting<'_>,
+        solver: &mut S,
+        step: ImplicitStep,
+        p: &mut Particles,
+    ) -> Result<u64, S::Error> {
+        let mirror = &self.mirror;
+        let faces = mirror.faces().len();
+        let particles = self.layer.particles_mut();
+        ghost_fixed_point(kernel, particles, s, solver, step, p, |d, solver, p, v| {
+            let inputs = TermInputs {
+                kernel,
+                viscosity,
+                list: s.list,
+                domain: s.domain,
+                x: &p.x,
+                m: &p.m,
+                body_force: s.body_force,
+                eos: s.eos,
+            };
+            let term = MirrorAndLayer {
+                mirror: mirror.term(inputs),
+                layer: super::AdamiDummies {
+                    kernel,
+                    viscosity,
+                    domain: s.domain,
+                    x: &p.x,
+                    dummies: d,
+                },
+                faces,
+            };
+            solver.refresh_wall_constant(&term, &Fields::of(p, v), step.nu);
+        })
+    }
+
+    fn parts_of(&self, wall: usize) -> Vec<usize> {
+        let mut parts = self.mirror.parts_of(wall);
+        if self.curved.get(wall).copied().unwrap_or(false) {
+            parts.push(self.mirror.faces().len() + wall);
+        }
+        parts
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.mirror.memory_bytes() + self.layer.memory_bytes()
+    }
+}
