@@ -17,8 +17,12 @@
 //! component along the wall's normal is removed there: particles slide
 //! along the wall but are neither pushed into it nor drawn away from it.
 //! At a free surface (a concentration well below one away from any wall)
-//! the particle is not shifted. The velocity and density are carried with
-//! the particle unchanged (the shift is a small fraction of the spacing).
+//! the particle is not shifted. The shifted particle's velocity and
+//! density are those of the field at its new place, to first order (Lind
+//! et al.'s Taylor correction): `v_i += (δr_i·∇) v_i`, `ρ_i += δr_i·∇ρ_i`,
+//! with the gradients `∇φ_i = Σ_j V_j (φ_j − φ_i) ∇_i W_ij` from the same
+//! pass. Carried unchanged instead, a shifted particle brings its own
+//! velocity across the streamlines.
 
 use crate::Kernel;
 use crate::par;
@@ -34,7 +38,7 @@ pub const TENSILE_EXPONENT: i32 = 4;
 pub const FREE_SURFACE_CONCENTRATION: f64 = 0.85;
 
 /// The liquid's particles as the concentration sees them: positions,
-/// masses and densities (so volumes `V_j = m_j/ρ_j`).
+/// masses and densities (so volumes `V_j = m_j/ρ_j`), and velocities.
 #[derive(Debug, Clone, Copy)]
 pub struct Volumes<'a> {
     /// Positions (m).
@@ -43,27 +47,56 @@ pub struct Volumes<'a> {
     pub m: &'a [f64],
     /// Densities.
     pub rho: &'a [f64],
+    /// Velocities (m/s).
+    pub v: &'a [DVec2],
 }
 
-/// Each particle's concentration `C_i` (self term included) and its
-/// gradient `∇C_i` with the tensile term, from fluid neighbours only;
-/// `dx` is the lattice spacing of the tensile term's `W(Δx)`.
+/// One particle's concentration and the gradients its shift needs.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Concentration {
+    /// `C_i = Σ_j V_j W_ij`, self term included.
+    pub c: f64,
+    /// `∇C_i` with the tensile term.
+    pub grad: DVec2,
+    /// `∇v_x` and `∇v_y` at the particle.
+    pub grad_v: [DVec2; 2],
+    /// `∇ρ` at the particle.
+    pub grad_rho: DVec2,
+}
+
+impl Concentration {
+    /// The velocity and density of the field a shift `d` away, to first
+    /// order.
+    #[inline]
+    pub fn carried(&self, d: DVec2, v: DVec2, rho: f64) -> (DVec2, f64) {
+        (
+            v + DVec2::new(d.dot(self.grad_v[0]), d.dot(self.grad_v[1])),
+            rho + d.dot(self.grad_rho),
+        )
+    }
+}
+
+/// Each particle's concentration `C_i` (self term included), its gradient
+/// `∇C_i` with the tensile term, and the gradients of velocity and density
+/// `Σ_j V_j (φ_j − φ_i) ∇_i W_ij`, from fluid neighbours only; `dx` is the
+/// lattice spacing of the tensile term's `W(Δx)`.
 pub fn concentration<K: Kernel>(
     kernel: &K,
     list: &NeighborList,
     domain: &Domain,
     p: Volumes<'_>,
     dx: f64,
-    out: &mut Vec<(f64, DVec2)>,
+    out: &mut Vec<Concentration>,
 ) {
-    let Volumes { x, m, rho } = p;
-    out.resize(x.len(), (0.0, DVec2::ZERO));
+    let Volumes { x, m, rho, v } = p;
+    out.resize(x.len(), Concentration::default());
     let w_dx = kernel.w(dx);
     let image = domain.image();
     par::for_each_mut(out, |i, o| {
         let xi = x[i];
         let mut c = kernel.w0() * m[i] / rho[i];
         let mut g = DVec2::ZERO;
+        let (mut gu, mut gv, mut gr) = (DVec2::ZERO, DVec2::ZERO, DVec2::ZERO);
         for &j in list.neighbors(i) {
             let j = j as usize;
             let rij = image.min_image(xi - x[j]);
@@ -72,12 +105,22 @@ pub fn concentration<K: Kernel>(
             if w == 0.0 {
                 continue;
             }
-            let v = m[j] / rho[j];
-            c += v * w;
+            let vol = m[j] / rho[j];
+            c += vol * w;
+            let gw = vol * kernel.grad(rij, r);
             let f = 1.0 + TENSILE_WEIGHT * (w / w_dx).powi(TENSILE_EXPONENT);
-            g += v * f * kernel.grad(rij, r);
+            g += f * gw;
+            let dv = v[j] - v[i];
+            gu += dv.x * gw;
+            gv += dv.y * gw;
+            gr += (rho[j] - rho[i]) * gw;
         }
-        *o = (c, g);
+        *o = Concentration {
+            c,
+            grad: g,
+            grad_v: [gu, gv],
+            grad_rho: gr,
+        };
     });
 }
 
@@ -98,6 +141,9 @@ mod tests {
         let m = vec![1000.0 * dx * dx; x.len()];
         let rho = vec![1000.0; x.len()];
         let kernel = CubicSpline::new(1.3 * dx);
+        // A uniform shear u = γ y, and a density rising along x.
+        let gamma = 2.0;
+        let v: Vec<DVec2> = x.iter().map(|p| DVec2::new(gamma * p.y, 0.0)).collect();
         let mut list = NeighborList::default();
         Strategy::Grid
             .make()
@@ -108,11 +154,45 @@ mod tests {
             x,
             m: &m,
             rho: &rho,
+            v: &v,
         };
         concentration(&kernel, &list, &domain, vols(&x), dx, &mut out);
-        for (c, g) in &out {
-            assert!((c - 1.0).abs() < 0.01, "C = {c}");
-            assert!(g.length() * dx < 1e-12, "∇C = {g}");
+        for (k, o) in out.iter().enumerate() {
+            assert!((o.c - 1.0).abs() < 0.01, "C = {}", o.c);
+            assert!(o.grad.length() * dx < 1e-12, "∇C = {}", o.grad);
+            // Away from the periodic seam along y (where the shear's
+            // velocity jumps), the gradient of the linear field is `γ ŷ`
+            // times the lattice's moment `M = −Σ_j V_j y_ij ∂W_ij/∂y`
+            // (1.0105 for the cubic spline at h = 1.3 dx: the difference
+            // form is exact for a linear field up to that normalisation).
+            let row = k / n;
+            if (3..n - 3).contains(&row) {
+                let du = o.grad_v[0];
+                let moment: f64 = list
+                    .neighbors(k)
+                    .iter()
+                    .map(|&j| {
+                        let r = domain.min_image(x[k] - x[j as usize]);
+                        -(m[0] / rho[0]) * r.y * kernel.grad(r, r.length()).y
+                    })
+                    .sum();
+                assert!((moment - 1.0).abs() < 0.02, "M = {moment}");
+                assert!(
+                    (du.y - gamma * moment).abs() < 1e-9 && du.x.abs() < 1e-9,
+                    "∇u = {du}"
+                );
+                assert!(o.grad_v[1].length() < 1e-9 && o.grad_rho.length() < 1e-9);
+                // A shift of a tenth of a spacing across the shear takes
+                // the velocity of the new place.
+                let d = DVec2::new(0.0, 0.1 * dx);
+                let (vn, _) = o.carried(d, v[k], rho[k]);
+                let exact = gamma * (x[k].y + d.y);
+                assert!(
+                    (vn.x - exact).abs() < 0.02 * gamma * d.y,
+                    "{} vs {exact}",
+                    vn.x
+                );
+            }
         }
         // Displace one particle: the gradient at it points back towards
         // the crowd it moved into, so −∇C moves it back.
@@ -120,6 +200,6 @@ mod tests {
         let k = 10 * n + 10;
         y[k].x += 0.2 * dx;
         concentration(&kernel, &list, &domain, vols(&y), dx, &mut out);
-        assert!(out[k].1.x > 0.0, "∇C = {}", out[k].1);
+        assert!(out[k].grad.x > 0.0, "∇C = {}", out[k].grad);
     }
 }

@@ -17,6 +17,7 @@ use sph_boundary::{BoundarySurface, Contact, ContactSpec, Surface};
 use sph_core::forces::Fields;
 use sph_core::fused;
 use sph_core::implicit::{ImplicitError, ImplicitViscosity};
+use sph_core::shifting::Concentration;
 use sph_core::viscosity::{
     alpha_for_nu, artificial_effective_nu, artificial_lattice_constant, laminar_lattice_sum,
 };
@@ -399,7 +400,7 @@ pub struct Simulation {
     /// The step the last contact pass was taken for (its friction cap).
     contact_dt: f64,
     /// Each particle's concentration and its gradient, for shifting.
-    shift_buf: Vec<(f64, DVec2)>,
+    shift_buf: Vec<Concentration>,
     /// Each wall's contact load integrated over the steps so far,
     /// `Σ dt F` (N·s/m and N·m·s/m): its mean over an interval is exact,
     /// where sampled values of a contact that changes from step to step
@@ -1638,6 +1639,7 @@ impl Passes for Simulation {
                 x: &p.x,
                 m: &p.m,
                 rho: &p.rho,
+                v: &p.v,
             },
             dx,
             buf,
@@ -1646,8 +1648,10 @@ impl Passes for Simulation {
         let walls = &self.walls;
         let domain = &self.domain;
         use rayon::prelude::*;
-        let shift_one = |x: &mut DVec2, g: &(f64, DVec2), v: &DVec2| {
-            let mut d = -(coefficient * h * dt * v.length()) * g.1;
+        // Shifts one particle and gives it the field's velocity and
+        // density at its new place (`Concentration::carried`).
+        let shift_one = |x: &mut DVec2, v: &mut DVec2, rho: &mut f64, g: &Concentration| {
+            let mut d = -(coefficient * h * dt * v.length()) * g.grad;
             let mut near = false;
             for w in walls {
                 let proj = w.project(*x);
@@ -1656,7 +1660,7 @@ impl Passes for Simulation {
                     d -= d.dot(proj.normal) * proj.normal;
                 }
             }
-            if !near && g.0 < sph_core::shifting::FREE_SURFACE_CONCENTRATION {
+            if !near && g.c < sph_core::shifting::FREE_SURFACE_CONCENTRATION {
                 return;
             }
             let len = d.length();
@@ -1664,11 +1668,13 @@ impl Passes for Simulation {
                 d *= cap / len;
             }
             *x = domain.wrap(*x + d);
+            (*v, *rho) = g.carried(d, *v, *rho);
         };
         p.x.par_iter_mut()
+            .zip(p.v.par_iter_mut())
+            .zip(p.rho.par_iter_mut())
             .zip(buf.par_iter())
-            .zip(p.v.par_iter())
-            .for_each(|((x, g), v)| shift_one(x, g, v));
+            .for_each(|(((x, v), rho), g)| shift_one(x, v, rho, g));
     }
 }
 
