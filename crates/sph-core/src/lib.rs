@@ -55,6 +55,7 @@
 pub mod analytic;
 pub mod anderson;
 pub mod density;
+pub mod density_diffusion;
 pub mod eos;
 pub mod forces;
 pub mod fused;

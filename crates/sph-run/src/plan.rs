@@ -46,6 +46,8 @@ pub(crate) trait Passes {
     ) -> Vec<Vec<DVec2>>;
     /// Particle shifting before the step's drift.
     fn shift_with<K: Kernel>(&mut self, kernel: &K, dt: f64, coefficient: f64, max_shift: f64);
+    /// Density diffusion over the step `dt`, before the step's drift.
+    fn diffuse_with<K: Kernel>(&mut self, kernel: &K, dt: f64, delta: f64);
 }
 
 /// The step's passes for one kernel and one viscous term, on a run `S`.
@@ -57,6 +59,8 @@ pub(crate) trait Plan<S: Passes>: Send + Sync {
     fn wall_accels(&self, sim: &S) -> Vec<Vec<DVec2>>;
     /// [`Passes::shift_with`].
     fn shift(&self, sim: &mut S, dt: f64, coefficient: f64, max_shift: f64);
+    /// [`Passes::diffuse_with`].
+    fn diffuse(&self, sim: &mut S, dt: f64, delta: f64);
 }
 
 /// A [`Plan`] for kernel `K`, the force pass's viscous term `V` and the
@@ -77,6 +81,9 @@ impl<S: Passes, K: Kernel, V: PairViscosity, R: PairViscosity> Plan<S> for Resol
     }
     fn shift(&self, sim: &mut S, dt: f64, coefficient: f64, max_shift: f64) {
         sim.shift_with(&self.kernel, dt, coefficient, max_shift);
+    }
+    fn diffuse(&self, sim: &mut S, dt: f64, delta: f64) {
+        sim.diffuse_with(&self.kernel, dt, delta);
     }
 }
 

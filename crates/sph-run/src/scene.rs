@@ -54,6 +54,13 @@ pub struct Scene {
     /// cavities, flow past obstacles) from gathering their particles into
     /// lines; works with every wall model.
     pub particle_shifting: ShiftingSpec,
+    /// Density diffusion in the continuity equation: `none`, or
+    /// `molteni(delta: δ)`, the δ-SPH term of Molteni & Colagrossi (2009),
+    /// a diffusion of coefficient `δ h c0` with the hydrostatic part taken
+    /// out (`sph_core::density_diffusion`; `δ = 0.1` is usual). Removes the
+    /// acoustic noise at the spacing's scale that a sheared or singular
+    /// flow (a lid's corners) would otherwise grow at higher sound speeds.
+    pub density_diffusion: DiffusionSpec,
     /// How a continuity step couples density and velocity: `verlet` (two
     /// passes over the neighbour pairs, no acoustic growth) or `heun` (one
     /// pass over the pairs, so cheaper per step, with less stability margin
@@ -346,6 +353,20 @@ pub enum ShiftingSpec {
         coefficient: f64,
         /// Largest shift per step, in lattice spacings.
         max_shift: f64,
+    },
+}
+
+/// Density diffusion.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum DiffusionSpec {
+    /// The continuity equation as it is.
+    #[default]
+    None,
+    /// Molteni & Colagrossi (2009).
+    Molteni {
+        /// `δ` in the coefficient `δ h c0`.
+        delta: f64,
     },
 }
 
@@ -666,6 +687,7 @@ impl Default for Scene {
             viscous_scheme: ViscousScheme::Explicit,
             density: DensityMode::Continuity,
             particle_shifting: ShiftingSpec::None,
+            density_diffusion: DiffusionSpec::None,
             integrator: Integrator::Verlet,
             kernel: KernelKind::CubicSpline,
             h_over_dx: 1.3,

@@ -401,6 +401,8 @@ pub struct Simulation {
     contact_dt: f64,
     /// Each particle's concentration and its gradient, for shifting.
     shift_buf: Vec<Concentration>,
+    /// Each particle's density-diffusion rate.
+    diffusion_buf: Vec<f64>,
     /// Each wall's contact load integrated over the steps so far,
     /// `Σ dt F` (N·s/m and N·m·s/m): its mean over an interval is exact,
     /// where sampled values of a contact that changes from step to step
@@ -752,6 +754,7 @@ impl Simulation {
             torque_centres,
             contact_dt: 0.0,
             shift_buf: Vec::new(),
+            diffusion_buf: Vec::new(),
         };
         sim.evaluate(0.0)?;
         Ok(sim)
@@ -819,6 +822,10 @@ impl Simulation {
         {
             let plan = Arc::clone(&self.plan);
             plan.shift(self, dt, coefficient, max_shift);
+        }
+        if let DiffusionSpec::Molteni { delta } = self.scene.density_diffusion {
+            let plan = Arc::clone(&self.plan);
+            plan.diffuse(self, dt, delta);
         }
         let kick_density = self.one_pass();
         let p = &mut self.particles;
@@ -1622,6 +1629,30 @@ impl Passes for Simulation {
                 })
             })
             .collect()
+    }
+
+    /// Density diffusion (`sph_core::density_diffusion`) over the step,
+    /// split from the continuity equation: `ρ_i += dt D_i` at the step's
+    /// start, on the neighbour list of the current positions.
+    fn diffuse_with<K: Kernel>(&mut self, k: &K, dt: f64, delta: f64) {
+        let c0 = self.eos.c0();
+        let p = &mut self.particles;
+        sph_core::density_diffusion::rate(
+            k,
+            &self.lists.list,
+            &self.domain,
+            sph_core::density_diffusion::DiffusionInputs {
+                x: &p.x,
+                m: &p.m,
+                rho: &p.rho,
+                coefficient: delta * self.derived.h * c0,
+                hydrostatic: self.eos.rho0() * self.body / (c0 * c0),
+            },
+            &mut self.diffusion_buf,
+        );
+        for (r, d) in p.rho.iter_mut().zip(&self.diffusion_buf) {
+            *r += dt * d;
+        }
     }
 
     /// Particle shifting (`sph_core::shifting`) before the step's drift, on

@@ -265,6 +265,21 @@ pub fn validate(s: &Scene) -> Check {
             );
         }
     }
+    if let DiffusionSpec::Molteni { delta } = s.density_diffusion {
+        positive("density_diffusion.delta", delta)?;
+        if delta > 1.0 {
+            return fail(
+                "density_diffusion.delta",
+                format!("must be at most 1 (0.1 is usual), got {delta}"),
+            );
+        }
+        if s.density != DensityMode::Continuity {
+            return fail(
+                "density_diffusion",
+                "acts on the continuity equation; with density: summation the density is recomputed every step (set density: continuity or density_diffusion: none)",
+            );
+        }
+    }
     finite("h_over_dx", s.h_over_dx)?;
     let (lo, hi) = s.kernel.h_over_dx_range();
     if s.h_over_dx < lo || s.h_over_dx > hi {
