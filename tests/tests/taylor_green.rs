@@ -53,3 +53,22 @@ fn the_vortex_decays_at_its_analytic_rate_and_converges() {
     assert!(r2500 < r900 && l2500 < l900, "no convergence: {errors:?}");
     assert!(l2500 < 0.015, "velocity L2 {l2500} at 2,500 particles");
 }
+
+#[test]
+fn the_taylor_correction_brings_the_shifted_field_closer() {
+    // With `taylor: true` a shifted particle takes the field's velocity at
+    // its new place to first order instead of carrying its own across the
+    // streamlines; at the case's coefficient the field at the end is
+    // closer to the exact one (1.98% → 1.78% measured at 900 particles).
+    let field_error = |taylor: bool| {
+        let shifting = format!(
+            r#"particle_shifting={{"fickian":{{"coefficient":30,"max_shift":0.2,"taylor":{taylor}}}}}"#
+        );
+        let scene = case("taylor_green", &["resolution.particles=900", &shifting]);
+        let (s, _) = run(&scene, &format!("tg-taylor-{taylor}"));
+        s.reference_errors.expect("a reference").l2_at_time
+    };
+    let (plain, carried) = (field_error(false), field_error(true));
+    eprintln!("velocity L2 at the end: {plain:.3e} carried unchanged, {carried:.3e} corrected");
+    assert!(carried < 0.95 * plain, "{carried} against {plain}");
+}

@@ -17,12 +17,14 @@
 //! component along the wall's normal is removed there: particles slide
 //! along the wall but are neither pushed into it nor drawn away from it.
 //! At a free surface (a concentration well below one away from any wall)
-//! the particle is not shifted. The shifted particle's velocity and
-//! density are those of the field at its new place, to first order (Lind
-//! et al.'s Taylor correction): `v_i += (δr_i·∇) v_i`, `ρ_i += δr_i·∇ρ_i`,
+//! the particle is not shifted. The shifted particle keeps its velocity
+//! and density, or, where the run asks for it, takes those of the field at
+//! its new place to first order (Lind et al.'s Taylor correction,
+//! [`Concentration::carried`]): `v_i += (δr_i·∇) v_i`, `ρ_i += δr_i·∇ρ_i`,
 //! with the gradients `∇φ_i = Σ_j V_j (φ_j − φ_i) ∇_i W_ij` from the same
-//! pass. Carried unchanged instead, a shifted particle brings its own
-//! velocity across the streamlines.
+//! pass. The correction is first order in the shift: at large shifts (a
+//! strong coefficient) its extrapolation adds energy where particles leave
+//! a crowd at a stagnation point for the faster flow around it.
 
 use crate::Kernel;
 use crate::par;

@@ -45,7 +45,14 @@ pub(crate) trait Passes {
         viscosity: &V,
     ) -> Vec<Vec<DVec2>>;
     /// Particle shifting before the step's drift.
-    fn shift_with<K: Kernel>(&mut self, kernel: &K, dt: f64, coefficient: f64, max_shift: f64);
+    fn shift_with<K: Kernel>(
+        &mut self,
+        kernel: &K,
+        dt: f64,
+        coefficient: f64,
+        max_shift: f64,
+        taylor: bool,
+    );
     /// Density diffusion over the step `dt`, before the step's drift.
     fn diffuse_with<K: Kernel>(&mut self, kernel: &K, dt: f64, delta: f64);
 }
@@ -58,7 +65,7 @@ pub(crate) trait Plan<S: Passes>: Send + Sync {
     /// where an implicit solve takes it out of the force pass).
     fn wall_accels(&self, sim: &S) -> Vec<Vec<DVec2>>;
     /// [`Passes::shift_with`].
-    fn shift(&self, sim: &mut S, dt: f64, coefficient: f64, max_shift: f64);
+    fn shift(&self, sim: &mut S, dt: f64, coefficient: f64, max_shift: f64, taylor: bool);
     /// [`Passes::diffuse_with`].
     fn diffuse(&self, sim: &mut S, dt: f64, delta: f64);
 }
@@ -79,8 +86,8 @@ impl<S: Passes, K: Kernel, V: PairViscosity, R: PairViscosity> Plan<S> for Resol
     fn wall_accels(&self, sim: &S) -> Vec<Vec<DVec2>> {
         sim.wall_accels_with(&self.kernel, &self.scene)
     }
-    fn shift(&self, sim: &mut S, dt: f64, coefficient: f64, max_shift: f64) {
-        sim.shift_with(&self.kernel, dt, coefficient, max_shift);
+    fn shift(&self, sim: &mut S, dt: f64, coefficient: f64, max_shift: f64, taylor: bool) {
+        sim.shift_with(&self.kernel, dt, coefficient, max_shift, taylor);
     }
     fn diffuse(&self, sim: &mut S, dt: f64, delta: f64) {
         sim.diffuse_with(&self.kernel, dt, delta);

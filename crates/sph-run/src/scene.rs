@@ -353,6 +353,16 @@ pub enum ShiftingSpec {
         coefficient: f64,
         /// Largest shift per step, in lattice spacings.
         max_shift: f64,
+        /// Whether a shifted particle takes the field's velocity and
+        /// density at its new place to first order (Lind et al.'s Taylor
+        /// correction, `sph_core::shifting::Concentration::carried`);
+        /// default `false`, the particle keeps its own. At `A ≤ 30` it
+        /// brings the Taylor–Green field closer (0.90% → 0.77% at 2,500
+        /// particles); at `A ≥ 50` the extrapolation adds energy where
+        /// particles leave the crowded stagnation points, and the
+        /// Taylor–Green run stops.
+        #[serde(default)]
+        taylor: bool,
     },
 }
 

@@ -818,10 +818,11 @@ impl Simulation {
         if let ShiftingSpec::Fickian {
             coefficient,
             max_shift,
+            taylor,
         } = self.scene.particle_shifting
         {
             let plan = Arc::clone(&self.plan);
-            plan.shift(self, dt, coefficient, max_shift);
+            plan.shift(self, dt, coefficient, max_shift, taylor);
         }
         if let DiffusionSpec::Molteni { delta } = self.scene.density_diffusion {
             let plan = Arc::clone(&self.plan);
@@ -1658,7 +1659,14 @@ impl Passes for Simulation {
     /// Particle shifting (`sph_core::shifting`) before the step's drift, on
     /// the neighbour list of the current positions; the drift's
     /// displacement check then covers the shift too.
-    fn shift_with<K: Kernel>(&mut self, k: &K, dt: f64, coefficient: f64, max_shift: f64) {
+    fn shift_with<K: Kernel>(
+        &mut self,
+        k: &K,
+        dt: f64,
+        coefficient: f64,
+        max_shift: f64,
+        taylor: bool,
+    ) {
         let (h, dx, support) = (self.derived.h, self.derived.dx, self.derived.support);
         let p = &mut self.particles;
         let buf = &mut self.shift_buf;
@@ -1679,8 +1687,8 @@ impl Passes for Simulation {
         let walls = &self.walls;
         let domain = &self.domain;
         use rayon::prelude::*;
-        // Shifts one particle and gives it the field's velocity and
-        // density at its new place (`Concentration::carried`).
+        // Shifts one particle and, with `taylor`, gives it the field's
+        // velocity and density at its new place (`Concentration::carried`).
         let shift_one = |x: &mut DVec2, v: &mut DVec2, rho: &mut f64, g: &Concentration| {
             let mut d = -(coefficient * h * dt * v.length()) * g.grad;
             let mut near = false;
@@ -1699,7 +1707,9 @@ impl Passes for Simulation {
                 d *= cap / len;
             }
             *x = domain.wrap(*x + d);
-            (*v, *rho) = g.carried(d, *v, *rho);
+            if taylor {
+                (*v, *rho) = g.carried(d, *v, *rho);
+            }
         };
         p.x.par_iter_mut()
             .zip(p.v.par_iter_mut())

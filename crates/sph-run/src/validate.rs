@@ -254,6 +254,7 @@ pub fn validate(s: &Scene) -> Check {
     if let ShiftingSpec::Fickian {
         coefficient,
         max_shift,
+        ..
     } = s.particle_shifting
     {
         positive("particle_shifting.coefficient", coefficient)?;
