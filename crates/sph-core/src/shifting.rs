@@ -49,8 +49,10 @@ pub struct Volumes<'a> {
     pub m: &'a [f64],
     /// Densities.
     pub rho: &'a [f64],
-    /// Velocities (m/s).
-    pub v: &'a [DVec2],
+    /// Velocities (m/s), when the shift is to carry the field
+    /// ([`Concentration::carried`]); without them the gradients of
+    /// velocity and density are not gathered (left zero).
+    pub v: Option<&'a [DVec2]>,
 }
 
 /// One particle's concentration and the gradients its shift needs.
@@ -60,9 +62,10 @@ pub struct Concentration {
     pub c: f64,
     /// `∇C_i` with the tensile term.
     pub grad: DVec2,
-    /// `∇v_x` and `∇v_y` at the particle.
+    /// `∇v_x` and `∇v_y` at the particle (zero unless the velocities were
+    /// given).
     pub grad_v: [DVec2; 2],
-    /// `∇ρ` at the particle.
+    /// `∇ρ` at the particle (likewise).
     pub grad_rho: DVec2,
 }
 
@@ -79,8 +82,9 @@ impl Concentration {
 }
 
 /// Each particle's concentration `C_i` (self term included), its gradient
-/// `∇C_i` with the tensile term, and the gradients of velocity and density
-/// `Σ_j V_j (φ_j − φ_i) ∇_i W_ij`, from fluid neighbours only; `dx` is the
+/// `∇C_i` with the tensile term, and (given the velocities) the gradients
+/// of velocity and density `Σ_j V_j (φ_j − φ_i) ∇_i W_ij`, from fluid
+/// neighbours only; `dx` is the
 /// lattice spacing of the tensile term's `W(Δx)`.
 pub fn concentration<K: Kernel>(
     kernel: &K,
@@ -112,10 +116,12 @@ pub fn concentration<K: Kernel>(
             let gw = vol * kernel.grad(rij, r);
             let f = 1.0 + TENSILE_WEIGHT * (w / w_dx).powi(TENSILE_EXPONENT);
             g += f * gw;
-            let dv = v[j] - v[i];
-            gu += dv.x * gw;
-            gv += dv.y * gw;
-            gr += (rho[j] - rho[i]) * gw;
+            if let Some(v) = v {
+                let dv = v[j] - v[i];
+                gu += dv.x * gw;
+                gv += dv.y * gw;
+                gr += (rho[j] - rho[i]) * gw;
+            }
         }
         *o = Concentration {
             c,
@@ -156,7 +162,7 @@ mod tests {
             x,
             m: &m,
             rho: &rho,
-            v: &v,
+            v: Some(&v),
         };
         concentration(&kernel, &list, &domain, vols(&x), dx, &mut out);
         for (k, o) in out.iter().enumerate() {

@@ -505,7 +505,13 @@ impl Simulation {
         let mut walls = Vec::new();
         let mut motions = Vec::new();
         let mut infos = Vec::new();
-        for w in &scene.walls {
+        // The walls with model 3's particles behind them.
+        let served: Vec<bool> = scene
+            .walls
+            .iter()
+            .map(|w| has_wall_particles(scene.wall_model, &w.shape))
+            .collect();
+        for (w, &particles_behind) in scene.walls.iter().zip(&served) {
             let spec = match w.contact {
                 ContactLaw::Stiffness { k_s, b_s } => ContactSpec::Stiffness { k_s, b_s },
                 ContactLaw::Frequency { omega, zeta } => ContactSpec::Frequency { omega, zeta },
@@ -519,13 +525,9 @@ impl Simulation {
             // particles past the surface, where the dummy particles failed
             // to hold them; so is model 2's on a curved wall, which has
             // model 3's particles behind it.
-            let radius =
-                w.contact_radius
-                    .unwrap_or(if has_wall_particles(scene.wall_model, &w.shape) {
-                        0.0
-                    } else {
-                        0.5 * dx
-                    });
+            let radius = w
+                .contact_radius
+                .unwrap_or(if particles_behind { 0.0 } else { 0.5 * dx });
             // Model 2's ghosts give the no-slip condition; friction would
             // add a second, unphysical wall drag on the first row.
             let friction = if scene.wall_model == WallModel::Penalty {
@@ -657,11 +659,6 @@ impl Simulation {
         // Model 3's wall particles change with time where they move with
         // a wall that does not map onto itself, or carry a velocity that
         // changes (a belt's stay put with a fixed velocity, set once).
-        let served: Vec<bool> = scene
-            .walls
-            .iter()
-            .map(|w| has_wall_particles(scene.wall_model, &w.shape))
-            .collect();
         let dummies_follow = motions
             .iter()
             .zip(&walls)
@@ -1678,7 +1675,7 @@ impl Passes for Simulation {
                 x: &p.x,
                 m: &p.m,
                 rho: &p.rho,
-                v: &p.v,
+                v: taylor.then_some(&p.v[..]),
             },
             dx,
             buf,
