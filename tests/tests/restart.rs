@@ -27,12 +27,36 @@ fn resumed_couette_with_moving_wall_particles_is_bit_identical() {
         ],
     );
     scene.walls[1].velocity = [0.002, 0.0];
-    let whole = temp_dir("whole-dummy");
-    let a = sph_run::run(&scene, &opts(&whole)).unwrap();
-    let piece = temp_dir("piece-dummy");
+    whole_and_resumed_agree(&scene, 0.0311, "dummy");
+}
+
+#[test]
+fn resumed_implicit_solve_under_wall_particles_is_bit_identical() {
+    // The implicit solve's fixed point on the wall particles' ghost
+    // velocities keeps the directions it explored from step to step; the
+    // checkpoint must carry them, or the resumed steps would stop at other
+    // iterates of the same tolerance.
+    let scene = case(
+        "poiseuille_implicit",
+        &[
+            "resolution.particles=300",
+            "time.end=0.4",
+            "wall_model=dummy",
+            "probes.error_times=[0.2]",
+        ],
+    );
+    whole_and_resumed_agree(&scene, 0.15, "implicit-dummy");
+}
+
+/// Runs `scene` whole and stopped at `stop_at` then resumed, and checks
+/// that both end with the same files.
+fn whole_and_resumed_agree(scene: &sph_run::Scene, stop_at: f64, tag: &str) {
+    let whole = temp_dir(&format!("whole-{tag}"));
+    let a = sph_run::run(scene, &opts(&whole)).unwrap();
+    let piece = temp_dir(&format!("piece-{tag}"));
     let mut o = opts(&piece);
-    o.stop_at = Some(0.0311);
-    let first = sph_run::run(&scene, &o).unwrap();
+    o.stop_at = Some(stop_at);
+    let first = sph_run::run(scene, &o).unwrap();
     assert_eq!(first.status, Status::Interrupted);
     let b = sph_run::resume(&opts(&piece)).unwrap();
     assert_eq!(a.steps, b.steps);

@@ -27,7 +27,7 @@ const MAGIC: &[u8; 8] = b"SPHCKPT:";
 
 /// The layout version of the serialised state; a file of another version is
 /// refused by name.
-pub const FORMAT: u32 = 4;
+pub const FORMAT: u32 = 5;
 
 /// The run loop's own state, saved with the simulation.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -120,6 +120,9 @@ struct Checkpoint<'a> {
     contact_impulse: Vec<crate::sim::WallLoad>,
     run: LoopState,
     particles: Arrays<'a>,
+    /// The wall particles' implicit solve's memory, where the run has
+    /// wall particles.
+    ghost_iteration: Option<Cow<'a, sph_core::anderson::Anderson>>,
 }
 
 /// Writes `dir/checkpoint.bin`.
@@ -171,6 +174,7 @@ pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()
             m: Cow::Borrowed(&p.m),
             id: Cow::Borrowed(&p.id),
         },
+        ghost_iteration: sim.model.dummy().map(|d| Cow::Borrowed(d.solver_memory())),
     };
     let mut bytes = MAGIC.to_vec();
     bytes = postcard::to_extend(&c, bytes).map_err(std::io::Error::other)?;
@@ -326,6 +330,15 @@ pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), 
         sim.wall_ref_angles[k] = s.ref_angle;
     }
     sim.model.walls_restored(&sim.walls, &sim.domain);
+    match (sim.model.dummy_mut(), h.ghost_iteration) {
+        (Some(d), Some(m)) => d.set_solver_memory(m.into_owned()),
+        (None, None) => {}
+        _ => {
+            return Err(ResumeError::Format(
+                "the wall particles' solver memory does not match the scene's wall model".into(),
+            ));
+        }
+    }
     sim.lists.stale = h.stale;
     sim.lists.steps_at_build = h.steps_at_build;
     let r = h.list_radius;

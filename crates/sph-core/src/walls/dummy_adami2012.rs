@@ -125,6 +125,9 @@ pub struct DummyParticles {
     pub fluid_to_wall: NeighborList,
     /// For each wall particle, its fluid neighbours.
     pub wall_to_fluid: NeighborList,
+    /// The implicit solve's fixed point on the ghost velocities: the
+    /// directions its last steps explored.
+    pub anderson: anderson::Anderson,
 }
 
 impl DummyParticles {
@@ -158,6 +161,7 @@ impl DummyParticles {
             ],
             fluid_to_wall: NeighborList::default(),
             wall_to_fluid: NeighborList::default(),
+            anderson: anderson::Anderson::default(),
         }
     }
 
@@ -345,6 +349,18 @@ impl DummyModel {
         &mut self.particles
     }
 
+    /// The implicit solve's memory of the directions its fixed points on
+    /// the ghost velocities explored ([`anderson::Anderson`]), which a
+    /// checkpoint keeps so that a resumed run goes on bit for bit.
+    pub fn solver_memory(&self) -> &anderson::Anderson {
+        &self.particles.anderson
+    }
+
+    /// Restores [`DummyModel::solver_memory`].
+    pub fn set_solver_memory(&mut self, memory: anderson::Anderson) {
+        self.particles.anderson = memory;
+    }
+
     /// Whether the wall particles move with their walls (or change their
     /// velocity) as the walls move.
     pub fn follows(&self) -> bool {
@@ -423,17 +439,15 @@ impl WallModel for DummyModel {
     }
 
     /// The wall particles' ghost velocities depend on the fluid's new
-    /// ones: the new velocities are the fixed point of `g(x)`: extrapolate
-    /// the ghosts from `x`, refresh the walls' constant, solve (same
-    /// factor). `g` is affine and a contraction (the walls' share of each
-    /// diagonal is below one), and Anderson acceleration (Walker & Ni
-    /// 2011) reaches its fixed point in far fewer solves than the plain
-    /// iteration: each new iterate is the combination of the last few
-    /// `g(x_i)` whose residuals `g(x_i) − x_i` combine to the least one. It
-    /// stops once the residual is under 1e-6 of the largest velocity, far
-    /// below the profile's error. The ghosts and the walls' constant are
-    /// left as the velocities kept give them, for the explicit half of the
-    /// next step.
+    /// ones, so the solve is a fixed point on the ghosts: extrapolate them
+    /// from the velocities, refresh the walls' constant, solve (same
+    /// factor). The map is affine and a contraction (the walls' share of
+    /// each diagonal is below one), but its leading eigenvalue is near −1
+    /// at a step well above the viscous limit (a ghost takes the opposite
+    /// of the velocity beside it). Anderson acceleration (Walker & Ni 2011)
+    /// reaches the fixed point in a few solves, and keeps the directions
+    /// it explored from one step to the next, where the map's linear part
+    /// hardly changes ([`ghost_fixed_point`]).
     fn close_implicit<K: Kernel, V: PairViscosity, S: ViscousSolve>(
         &mut self,
         kernel: &K,
@@ -471,12 +485,20 @@ impl WallModel for DummyModel {
 }
 
 /// The implicit viscous solve under wall particles (the doc of
-/// [`DummyModel`]'s [`WallModel::close_implicit`]): the new velocities
-/// are the fixed point of extrapolating the ghosts from them, refreshing
-/// the walls' constant (`constant(d, solver, p, v)` takes it from the
-/// model's whole term at ghost state `d` and velocities `v`) and solving
-/// on the same factor, reached by Anderson acceleration; the ghosts and
-/// the constant are left as the kept velocities give them.
+/// [`DummyModel`]'s [`WallModel::close_implicit`]). The unknowns of the
+/// fixed point are the wall particles' ghost velocities `y`, the only way
+/// the fluid's new velocities enter their own operator: `h(y)` solves with
+/// the walls' constant of `y` (`constant(d, solver, p, v)` takes it from
+/// the model's whole term at ghost state `d`) and extrapolates the ghosts
+/// from the solution. The first `y` is extrapolated from the velocities at
+/// the start of the step, `v^n = 2 (v* − dt/2 a) − v_eval` (the closing
+/// kick's right-hand side `v*` less the force pass's half kick is
+/// `v^{n+½}`, and the first pass set `v_eval = v^{n+½} + (v^{n+½} − v^n)`):
+/// the ghosts change little over a step, and the first solve starts close.
+/// Anderson acceleration on `y` stops once the ghosts move by less than
+/// 1e-6 of the largest velocity in one solve; the fluid's velocities, which
+/// the ghosts reach through a contraction, are then as close. The ghosts
+/// and the constant are left as the kept velocities give them.
 pub(super) fn ghost_fixed_point<K: Kernel, S: ViscousSolve>(
     kernel: &K,
     dummies: &mut DummyParticles,
@@ -490,10 +512,7 @@ pub(super) fn ghost_fixed_point<K: Kernel, S: ViscousSolve>(
     let rhs = p.v.clone();
     let scale = rhs.iter().map(|v| v.length()).fold(0.0, f64::max);
     let tol = 1e-6 * scale.max(f64::MIN_POSITIVE);
-    let mut x = rhs.clone();
-    // The ghosts extrapolated from velocities `v` and the walls' constant
-    // they give.
-    let refresh = |d: &mut DummyParticles, solver: &mut S, p: &Particles, v: &[DVec2]| {
+    let extrapolate = |d: &mut DummyParticles, p: &Particles, v: &[DVec2]| {
         extrapolate_dummies(
             kernel,
             d,
@@ -505,31 +524,36 @@ pub(super) fn ghost_fixed_point<K: Kernel, S: ViscousSolve>(
             s.body_force,
             s.eos,
         );
-        constant(d, solver, p, v);
     };
-    // (g(x_i) − x_i, g(x_i)) of the last iterates.
-    let mut history: std::collections::VecDeque<(Vec<DVec2>, Vec<DVec2>)> =
-        std::collections::VecDeque::new();
+    let ghosts = |d: &DummyParticles| d.state.iter().map(|g| g.v_ghost).collect::<Vec<_>>();
+    let half = 0.5 * dt;
+    let start: Vec<DVec2> = (rhs.iter().zip(&p.a).zip(&p.v_eval))
+        .map(|((r, a), ve)| 2.0 * (*r - half * *a) - *ve)
+        .collect();
+    extrapolate(dummies, p, &start);
+    let mut y = ghosts(dummies);
+    let mut anderson = std::mem::take(&mut dummies.anderson);
+    anderson.restart();
     let mut solves = 0;
     for _ in 0..200 {
-        refresh(dummies, solver, p, &x);
+        constant(dummies, solver, p, &p.v);
         p.v.clone_from(&rhs);
         solver.solve(theta, dt, &p.m, &mut p.v)?;
         solves += 1;
-        let gx = &p.v;
-        let f: Vec<DVec2> = gx.iter().zip(&x).map(|(g, x)| *g - *x).collect();
+        extrapolate(dummies, p, &p.v);
+        let hy = ghosts(dummies);
+        let f: Vec<DVec2> = hy.iter().zip(&y).map(|(h, y)| *h - *y).collect();
         let residual = f.iter().map(|v| v.length()).fold(0.0, f64::max);
         if residual <= tol {
             break;
         }
-        history.push_back((f, gx.clone()));
-        if history.len() > anderson::DEPTH + 1 {
-            history.pop_front();
+        y = anderson.next(f, hy);
+        for (g, y) in dummies.state.iter_mut().zip(&y) {
+            g.v_ghost = *y;
         }
-        x = anderson::step(&history);
     }
-    let p: &Particles = p;
-    refresh(dummies, solver, p, &p.v);
+    constant(dummies, solver, p, &p.v);
+    dummies.anderson = anderson;
     Ok(solves)
 }
 

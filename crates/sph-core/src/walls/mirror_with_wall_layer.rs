@@ -70,6 +70,11 @@ impl MirrorWithWallLayer {
     pub fn layer(&self) -> &DummyModel {
         &self.layer
     }
+
+    /// The wall particles' model, mutable.
+    pub fn layer_mut(&mut self) -> &mut DummyModel {
+        &mut self.layer
+    }
 }
 
 /// The term of [`MirrorWithWallLayer`]: the images' sums and the wall

@@ -248,6 +248,15 @@ impl AnyWallModel {
         }
     }
 
+    /// [`AnyWallModel::dummy`], mutable.
+    pub fn dummy_mut(&mut self) -> Option<&mut DummyModel> {
+        match self {
+            AnyWallModel::Dummy(d) => Some(d),
+            AnyWallModel::MirrorLayered(m) => Some(m.layer_mut()),
+            _ => None,
+        }
+    }
+
     /// Whether the model adds no term (model 1).
     pub fn is_penalty(&self) -> bool {
         matches!(self, AnyWallModel::Penalty(_))
