@@ -116,7 +116,7 @@ fn the_background_pressures_shift_brings_the_cavity_closer_to_ghia() {
 #[test]
 fn a_cavity_that_ghias_tables_do_not_describe_is_refused() {
     for (set, field) in [
-        ("viscosity.laminar.nu=0.001", "viscosity"),
+        ("viscosity.laminar.nu=0.002", "viscosity"),
         ("walls.0.velocity=[1.0, 0.0]", "walls[0].velocity"),
         ("body_force=[0.0, -1.0]", "body_force"),
         ("domain.periodic=[true, false]", "domain.periodic"),
@@ -127,4 +127,26 @@ fn a_cavity_that_ghias_tables_do_not_describe_is_refused() {
             .to_string();
         assert!(e.contains(field), "{set}: {e}");
     }
+}
+
+#[test]
+fn the_cavity_is_compared_with_the_table_of_its_reynolds_number() {
+    use sph_run::reference::Analytic;
+    // Re = U L / ν = 1000: Ghia et al.'s Re = 1000 tables, whose vortex is
+    // stronger (u_min −0.38289, v_max 0.37095, v_min −0.51550).
+    let scene = case("cavity", &["viscosity.laminar.nu=0.001"]);
+    let Ok(Some(Analytic::LidCavity(c))) = Analytic::of(&scene, 0.001) else {
+        panic!("a cavity reference at Re = 1000");
+    };
+    assert_eq!(c.tabulated, 1000.0);
+    let (u, v) = c.tables();
+    assert_eq!(u, &sph_core::analytic::GHIA_RE1000_U);
+    assert_eq!(v, &sph_core::analytic::GHIA_RE1000_V);
+    let least = u.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    assert_eq!(least, -0.38289);
+    // The shipped case is at Re = 100.
+    let Ok(Some(Analytic::LidCavity(c))) = Analytic::of(&case("cavity", &[]), 0.01) else {
+        panic!("a cavity reference at Re = 100");
+    };
+    assert_eq!(c.tables().0, &sph_core::analytic::GHIA_RE100_U);
 }

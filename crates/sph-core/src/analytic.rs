@@ -637,10 +637,70 @@ pub const GHIA_RE100_V: [(f64, f64); 17] = [
     (0.0000, 0.00000),
 ];
 
+/// Ghia, Ghia & Shin (1982), Table I, Re = 1000: `(y/L, u/U)` along the
+/// vertical line through the centre.
+pub const GHIA_RE1000_U: [(f64, f64); 17] = [
+    (1.0000, 1.00000),
+    (0.9766, 0.65928),
+    (0.9688, 0.57492),
+    (0.9609, 0.51117),
+    (0.9531, 0.46604),
+    (0.8516, 0.33304),
+    (0.7344, 0.18719),
+    (0.6172, 0.05702),
+    (0.5000, -0.06080),
+    (0.4531, -0.10648),
+    (0.2813, -0.27805),
+    (0.1719, -0.38289),
+    (0.1016, -0.29730),
+    (0.0703, -0.22220),
+    (0.0625, -0.20196),
+    (0.0547, -0.18109),
+    (0.0000, 0.00000),
+];
+
+/// Ghia, Ghia & Shin (1982), Table II, Re = 1000: `(x/L, v/U)` along the
+/// horizontal line through the centre.
+pub const GHIA_RE1000_V: [(f64, f64); 17] = [
+    (1.0000, 0.00000),
+    (0.9688, -0.21388),
+    (0.9609, -0.27669),
+    (0.9531, -0.33714),
+    (0.9453, -0.39188),
+    (0.9063, -0.51550),
+    (0.8594, -0.42665),
+    (0.8047, -0.31966),
+    (0.5000, 0.02526),
+    (0.2344, 0.32235),
+    (0.2266, 0.33075),
+    (0.1563, 0.37095),
+    (0.0938, 0.32627),
+    (0.0781, 0.30353),
+    (0.0703, 0.29012),
+    (0.0625, 0.27485),
+    (0.0000, 0.00000),
+];
+
+/// One Ghia table: `(position/L, velocity/U)` pairs, the walls' included.
+pub type GhiaTable = [(f64, f64); 17];
+
+/// Ghia et al.'s `u` along `x = L/2` and `v` along `y = L/2` at the
+/// tabulated Reynolds number (100 or 1000) within 1% of `re`, with that
+/// number; `None` at any other.
+pub fn ghia_tables(re: f64) -> Option<(&'static GhiaTable, &'static GhiaTable, f64)> {
+    if (re / 100.0 - 1.0).abs() <= 0.01 {
+        Some((&GHIA_RE100_U, &GHIA_RE100_V, 100.0))
+    } else if (re / 1000.0 - 1.0).abs() <= 0.01 {
+        Some((&GHIA_RE1000_U, &GHIA_RE1000_V, 1000.0))
+    } else {
+        None
+    }
+}
+
 /// The lid-driven square cavity of side `L` (lower-left corner `origin`),
 /// its top wall sliding at `U` along `+x`, at `Re = U L / ν`; compared with
-/// Ghia et al.'s centreline tables ([`GHIA_RE100_U`], [`GHIA_RE100_V`]),
-/// which hold for `Re = 100`.
+/// Ghia et al.'s centreline tables at the Reynolds number `tabulated`
+/// ([`ghia_tables`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LidCavity {
     /// Lower-left corner (m).
@@ -651,12 +711,22 @@ pub struct LidCavity {
     pub speed: f64,
     /// Kinematic viscosity `ν` (m²/s).
     pub nu: f64,
+    /// The Reynolds number of the tables it is compared with (100 or 1000).
+    pub tabulated: f64,
 }
 
 impl LidCavity {
     /// `Re = U L / ν`.
     pub fn reynolds(&self) -> f64 {
         self.speed.abs() * self.side / self.nu
+    }
+
+    /// Ghia et al.'s `u` and `v` tables at [`LidCavity::tabulated`] (those
+    /// at Re = 100 if it is neither tabulated number).
+    pub fn tables(&self) -> (&'static GhiaTable, &'static GhiaTable) {
+        let (u, v, _) =
+            ghia_tables(self.tabulated).unwrap_or((&GHIA_RE100_U, &GHIA_RE100_V, 100.0));
+        (u, v)
     }
 }
 

@@ -14,7 +14,7 @@
 use crate::sim::Simulation;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
-use sph_core::analytic::{GHIA_RE100_U, GHIA_RE100_V, LidCavity};
+use sph_core::analytic::LidCavity;
 use sph_core::{Kernel, with_kernel};
 
 /// Points along each centreline for the extrema (between a twentieth of the
@@ -83,15 +83,13 @@ impl CavitySums {
         let o = DVec2::from(c.origin);
         let at = |x: f64, y: f64| o + c.side * DVec2::new(x, y);
         let lines = line();
-        let mut pts: Vec<DVec2> = interior(&GHIA_RE100_U).map(|(y, _)| at(0.5, y)).collect();
-        pts.extend(interior(&GHIA_RE100_V).map(|(x, _)| at(x, 0.5)));
+        let (tu, tv) = c.tables();
+        let mut pts: Vec<DVec2> = interior(tu).map(|(y, _)| at(0.5, y)).collect();
+        pts.extend(interior(tv).map(|(x, _)| at(x, 0.5)));
         pts.extend(lines.iter().map(|&y| at(0.5, y)));
         pts.extend(lines.iter().map(|&x| at(x, 0.5)));
         let v = interpolate(sim, &pts);
-        let (nu, nv) = (
-            interior(&GHIA_RE100_U).count(),
-            interior(&GHIA_RE100_V).count(),
-        );
+        let (nu, nv) = (interior(tu).count(), interior(tv).count());
         let n = LINE_POINTS;
         if self.samples == 0 {
             self.from = sim.time;
@@ -131,13 +129,17 @@ pub struct CavityResult {
     pub rms_v: f64,
     /// RMS over all 30.
     pub rms: f64,
-    /// Least `u/U` along `x = L/2` (Ghia: −0.21090 at y = 0.4531).
+    /// Least `u/U` along `x = L/2` (Ghia at Re = 100: −0.21090 at
+    /// y = 0.4531; at 1000: −0.38289 at y = 0.1719).
     pub u_min: f64,
-    /// Largest `v/U` along `y = L/2` (Ghia: 0.17527 at x = 0.2344).
+    /// Largest `v/U` along `y = L/2` (Ghia at Re = 100: 0.17527 at
+    /// x = 0.2344; at 1000: 0.37095 at x = 0.1563).
     pub v_max: f64,
-    /// Least `v/U` along `y = L/2` (Ghia: −0.24533 at x = 0.8047).
+    /// Least `v/U` along `y = L/2` (Ghia at Re = 100: −0.24533 at
+    /// x = 0.8047; at 1000: −0.51550 at x = 0.9063).
     pub v_min: f64,
-    /// `u_min / −0.21090 − 1`, `v_max / 0.17527 − 1`, `v_min / −0.24533 − 1`.
+    /// Each extremum over the table's (its least `u`, largest and least
+    /// `v`), less one.
     pub extrema_errors: [f64; 3],
 }
 
@@ -161,8 +163,9 @@ impl CavityResult {
                 e.len(),
             )
         };
-        let (su, nu) = rms(&sums.u_ghia, &GHIA_RE100_U);
-        let (sv, nv) = rms(&sums.v_ghia, &GHIA_RE100_V);
+        let (tu, tv) = c.tables();
+        let (su, nu) = rms(&sums.u_ghia, tu);
+        let (sv, nv) = rms(&sums.v_ghia, tv);
         let least = |v: &[f64]| v.iter().map(|s| s / n / u).fold(f64::INFINITY, f64::min);
         let most = |v: &[f64]| {
             v.iter()
@@ -181,9 +184,9 @@ impl CavityResult {
             v_max,
             v_min,
             extrema_errors: [
-                u_min / -0.21090 - 1.0,
-                v_max / 0.17527 - 1.0,
-                v_min / -0.24533 - 1.0,
+                u_min / tu.iter().map(|p| p.1).fold(f64::INFINITY, f64::min) - 1.0,
+                v_max / tv.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max) - 1.0,
+                v_min / tv.iter().map(|p| p.1).fold(f64::INFINITY, f64::min) - 1.0,
             ],
         })
     }
@@ -197,9 +200,10 @@ pub fn cavity_csv(sums: &CavitySums, c: &LidCavity) -> String {
     let n = sums.samples.max(1) as f64;
     let mut o = String::from("line,s,sph,ghia\n");
     let lines = line();
+    let (tu, tv) = c.tables();
     for (name, sum, table, along) in [
-        ("u", &sums.u_ghia, &GHIA_RE100_U, &sums.u_line),
-        ("v", &sums.v_ghia, &GHIA_RE100_V, &sums.v_line),
+        ("u", &sums.u_ghia, tu, &sums.u_line),
+        ("v", &sums.v_ghia, tv, &sums.v_line),
     ] {
         for (s, (x, g)) in sum.iter().zip(interior(table)) {
             o.push_str(&format!("{name},{x},{},{g}\n", s / n / c.speed));
@@ -234,8 +238,9 @@ pub fn plot_data(sums: &CavitySums, c: &LidCavity) -> [CentreLine; 2] {
         v.sort_by(|a, b| a.0.total_cmp(&b.0));
         v
     };
+    let (tu, tv) = c.tables();
     [
-        (pts(&sums.u_line), table(&GHIA_RE100_U)),
-        (pts(&sums.v_line), table(&GHIA_RE100_V)),
+        (pts(&sums.u_line), table(tu)),
+        (pts(&sums.v_line), table(tv)),
     ]
 }

@@ -11,6 +11,7 @@ use crate::scene::FieldError;
 use crate::scene::{Reference, Scene, ShapeSpec};
 use sph_core::analytic::{
     ChannelFlow, CylinderArray, Hydrostatic, LidCavity, StokesPlate, TaylorCouette, TaylorGreen,
+    ghia_tables,
 };
 
 /// A resolved analytic reference.
@@ -37,7 +38,7 @@ pub enum Analytic {
 
 /// The cavity of a lid-driven scene: a square closed domain whose top
 /// plane wall slides along x at a constant speed, every other wall at
-/// rest, at Re = 100.
+/// rest, at Re = 100 or 1000.
 fn lid_cavity(scene: &Scene, nu: f64) -> Result<LidCavity, FieldError> {
     let d = &scene.domain;
     if d.periodic != [false, false] {
@@ -96,22 +97,22 @@ fn lid_cavity(scene: &Scene, nu: f64) -> Result<LidCavity, FieldError> {
             );
         }
     };
-    let c = LidCavity {
+    let re = speed.abs() * lx / scene_nu;
+    let Some((_, _, tabulated)) = ghia_tables(re) else {
+        return refuse(
+            "viscosity",
+            format!(
+                "`lid_driven_cavity` holds Ghia et al.'s tables at Re = U L / ν = 100 and 1000 (to 1%), got {re:.4}"
+            ),
+        );
+    };
+    Ok(LidCavity {
         origin: d.min,
         side: lx,
         speed,
         nu,
-    };
-    let re = speed.abs() * lx / scene_nu;
-    if (re / 100.0 - 1.0).abs() > 0.01 {
-        return refuse(
-            "viscosity",
-            format!(
-                "`lid_driven_cavity` holds Ghia et al.'s tables at Re = U L / ν = 100, got {re:.4}"
-            ),
-        );
-    }
-    Ok(c)
+        tabulated,
+    })
 }
 
 /// The cell of a cylinder-array scene: a doubly periodic square domain, one

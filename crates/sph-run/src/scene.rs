@@ -702,9 +702,10 @@ pub enum Reference {
     /// (1982) at the cell's solid fraction (at most 0.3); the summary's
     /// `array_drag`.
     CylinderArray,
-    /// The lid-driven cavity at Re = 100: a square, closed domain, its top
-    /// plane wall (normal −y at the domain's top) sliding along x at a
-    /// constant speed `U` with `U L / ν = 100`, every other wall at rest,
+    /// The lid-driven cavity at Re = 100 or 1000: a square, closed domain,
+    /// its top plane wall (normal −y at the domain's top) sliding along x
+    /// at a constant speed `U` with `U L / ν = 100` or `1000` (to 1%),
+    /// every other wall at rest,
     /// no body force. The centreline velocities averaged over the last
     /// quarter of the run are compared with Ghia, Ghia & Shin (1982) at
     /// their tabulated points (the summary's `cavity`, `cavity.csv`,
