@@ -447,7 +447,7 @@ impl WallModel for DummyModel {
     /// of the velocity beside it). Anderson acceleration (Walker & Ni 2011)
     /// reaches the fixed point in a few solves, and keeps the directions
     /// it explored from one step to the next, where the map's linear part
-    /// hardly changes ([`ghost_fixed_point`]).
+    /// hardly changes (`ghost_fixed_point`).
     fn close_implicit<K: Kernel, V: PairViscosity, S: ViscousSolve>(
         &mut self,
         kernel: &K,
