@@ -38,11 +38,6 @@ impl Anderson {
         self.last = None;
     }
 
-    /// Whether no difference is kept.
-    pub fn is_empty(&self) -> bool {
-        self.diffs.is_empty()
-    }
-
     /// Records the iterate whose residual is `f = g(x) − x` and image `g`,
     /// and returns the next iterate: `x = g − Σ_j γ_j Δg_j`, with `γ` the
     /// least-squares fit of `f` by the kept `Δf_j` (normal equations, a

@@ -535,10 +535,14 @@ pub(super) fn ghost_fixed_point<K: Kernel, S: ViscousSolve>(
     let mut anderson = std::mem::take(&mut dummies.anderson);
     anderson.restart();
     let mut solves = 0;
+    let mut result = Ok(());
     for _ in 0..200 {
         constant(dummies, solver, p, &p.v);
         p.v.clone_from(&rhs);
-        solver.solve(theta, dt, &p.m, &mut p.v)?;
+        if let Err(e) = solver.solve(theta, dt, &p.m, &mut p.v) {
+            result = Err(e);
+            break;
+        }
         solves += 1;
         extrapolate(dummies, p, &p.v);
         let hy = ghosts(dummies);
@@ -552,8 +556,9 @@ pub(super) fn ghost_fixed_point<K: Kernel, S: ViscousSolve>(
             g.v_ghost = *y;
         }
     }
-    constant(dummies, solver, p, &p.v);
     dummies.anderson = anderson;
+    result?;
+    constant(dummies, solver, p, &p.v);
     Ok(solves)
 }
 
