@@ -5,12 +5,17 @@ use sph_neighbors::NeighborList;
 
 /// Calls `f(i, &mut out[i])` for every element; on rayon's pool with the
 /// `parallel` feature. Each call writes only its own element.
+///
+/// The pool may split the elements down to [`ITEM_GRAIN`] a piece: the
+/// callers' elements are mostly a neighbour sum each (a wall particle's
+/// extrapolation, an operator row), and a few hundred of them, under two
+/// walls of a small scene, must still reach both threads.
 #[cfg(feature = "parallel")]
 #[inline]
 pub(crate) fn for_each_mut<T: Send>(out: &mut [T], f: impl Fn(usize, &mut T) + Sync + Send) {
     use rayon::prelude::*;
     out.par_iter_mut()
-        .with_min_len(256)
+        .with_min_len(ITEM_GRAIN)
         .enumerate()
         .for_each(|(i, o)| f(i, o));
 }
@@ -31,7 +36,7 @@ pub(crate) fn max_of(n: usize, f: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
     use rayon::prelude::*;
     (0..n)
         .into_par_iter()
-        .with_min_len(256)
+        .with_min_len(ITEM_GRAIN)
         .map(f)
         .reduce(|| 0.0, f64::max)
 }
@@ -47,6 +52,11 @@ pub(crate) fn max_of(n: usize, f: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
 /// reducing the results with `op` (which must be associative and
 /// commutative for the answer not to depend on the thread count: maxima
 /// and logical ands are).
+///
+/// For per-particle work without neighbours (a kick, a drift, the
+/// equation of state, a contact projection): below
+/// [`LIGHT_PARALLEL_MIN`] elements the pass runs on the calling thread,
+/// where handing half of it to another would cost more than it saves.
 #[inline]
 pub(crate) fn zip4_reduce<A: Send, B: Send, C: Send, D: Send, R: Copy + Send + Sync>(
     a: &mut [A],
@@ -80,9 +90,9 @@ pub(crate) fn zip4_reduce<A: Send, B: Send, C: Send, D: Send, R: Copy + Send + S
         acc
     };
     #[cfg(feature = "parallel")]
-    {
+    if lens[0] >= LIGHT_PARALLEL_MIN {
         use rayon::prelude::*;
-        (
+        return (
             a.par_chunks_mut(ROW_CHUNK),
             b.par_chunks_mut(ROW_CHUNK),
             c.par_chunks_mut(ROW_CHUNK),
@@ -91,19 +101,16 @@ pub(crate) fn zip4_reduce<A: Send, B: Send, C: Send, D: Send, R: Copy + Send + S
             .into_par_iter()
             .enumerate()
             .map(|(k, (a, b, c, d))| chunk(k, a, b, c, d))
-            .reduce(|| id, &op)
+            .reduce(|| id, &op);
     }
-    #[cfg(not(feature = "parallel"))]
-    {
-        a.chunks_mut(ROW_CHUNK)
-            .zip(b.chunks_mut(ROW_CHUNK))
-            .zip(c.chunks_mut(ROW_CHUNK))
-            .zip(d.chunks_mut(ROW_CHUNK))
-            .enumerate()
-            .fold(id, |acc, (k, (((a, b), c), d))| {
-                op(acc, chunk(k, a, b, c, d))
-            })
-    }
+    a.chunks_mut(ROW_CHUNK)
+        .zip(b.chunks_mut(ROW_CHUNK))
+        .zip(c.chunks_mut(ROW_CHUNK))
+        .zip(d.chunks_mut(ROW_CHUNK))
+        .enumerate()
+        .fold(id, |acc, (k, (((a, b), c), d))| {
+            op(acc, chunk(k, a, b, c, d))
+        })
 }
 
 /// [`zip4_reduce`] over three slices.
@@ -144,6 +151,15 @@ pub(crate) fn reduce_mut<A: Send, R: Copy + Send + Sync>(
     let mut units = vec![(); a.len()];
     zip2_reduce(a, &mut units, id, op, |i, a, _| f(i, a))
 }
+
+/// The fewest elements [`for_each_mut`] and [`max_of`] hand the pool in
+/// one piece.
+const ITEM_GRAIN: usize = 32;
+
+/// The fewest elements [`zip4_reduce`] splits across the pool: at a few
+/// nanoseconds an element, a pass over fewer lasts about as long as a
+/// hand-off between two threads.
+const LIGHT_PARALLEL_MIN: usize = 4096;
 
 /// The chunk length of the row-pair passes: a multiple of two, so that
 /// every chunk but the last holds whole pairs of particles.
