@@ -592,74 +592,6 @@ pub(crate) fn each_lane(k: usize, mut f: impl FnMut(usize)) {
     }
 }
 
-/// A computation written once over the lanes, run on the fastest this
-/// processor has ([`on_best_lanes`]): the wall models' stand-ins, whose
-/// pairs are not a neighbour row but are listed one by one, then taken
-/// four at a time ([`blocks_of`], [`input`]).
-///
-/// The lane arithmetic must sit in `run`'s own body (or in functions
-/// inlined into it), not in a closure: a closure is compiled without the
-/// AVX2 instructions, and each lane operation in it becomes a call.
-pub(crate) trait LaneTask {
-    /// What the computation returns.
-    type Out;
-    /// The computation on lanes `L`.
-    fn run<L: Lanes>(&self, isa: L::Isa) -> Self::Out;
-}
-
-/// `t` on the AVX2 lanes where the processor has them, else on the
-/// portable ones (the same result bit for bit).
-#[inline]
-pub(crate) fn on_best_lanes<T: LaneTask>(t: &T) -> T::Out {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(isa) = Avx2::detect() {
-        // SAFETY: `isa` proves the processor has AVX2.
-        return unsafe { task_avx2(isa, t) };
-    }
-    t.run::<Portable>(AnyCpu)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn task_avx2<T: LaneTask>(isa: Avx2, t: &T) -> T::Out {
-    t.run::<Avx4>(isa)
-}
-
-/// The blocks of four pairs over `n` pairs held one after another: the
-/// pairs' indices, the last short block padded with its last pair (whose
-/// lanes are computed and not added), each with the number of real pairs
-/// in it ([`Blocks`] over `0..n`).
-#[inline(always)]
-pub(crate) fn blocks_of(n: usize) -> impl Iterator<Item = ([usize; 4], usize)> {
-    (0..n).step_by(4).map(move |b| {
-        let last = n - 1;
-        (
-            [b, (b + 1).min(last), (b + 2).min(last), (b + 3).min(last)],
-            (n - b).min(4),
-        )
-    })
-}
-
-/// Input `q` of pairs `j` as lanes, from `inputs`, which holds `F` numbers
-/// a pair, pair after pair.
-///
-/// # Panics
-/// If a pair of `j` is not wholly in `inputs`.
-#[inline(always)]
-pub(crate) fn input<L: Lanes, const F: usize>(
-    isa: L::Isa,
-    inputs: &[f64],
-    j: &[usize; 4],
-    q: usize,
-) -> L {
-    assert!(q < F, "input {q} of pairs of {F}");
-    let top = j[0].max(j[1]).max(j[2]).max(j[3]);
-    assert!((top + 1) * F <= inputs.len(), "pair {top} out of range");
-    let at = [j[0] * F + q, j[1] * F + q, j[2] * F + q, j[3] * F + q];
-    // SAFETY: every `j[l] · F + q < (top + 1) F ≤ inputs.len()`.
-    unsafe { L::gather(isa, inputs, &at) }
-}
-
 /// A neighbour sum that runs on every lane type this build has.
 #[cfg(target_arch = "x86_64")]
 pub(crate) trait AnyLanes: RowSum<Portable> + RowSum<Avx4> {}
@@ -1005,28 +937,6 @@ mod tests {
                 assert!(j[n..].iter().all(|&p| p == j[n - 1]));
             }
             assert_eq!(seen, row);
-        }
-    }
-
-    #[test]
-    fn listed_pairs_are_read_back_four_at_a_time_in_order() {
-        // Three numbers a pair: pair p holds (p, 10 p, 100 p).
-        const F: usize = 3;
-        for n in 0..11usize {
-            let inputs: Vec<f64> = (0..n)
-                .flat_map(|p| [p as f64, 10.0 * p as f64, 100.0 * p as f64])
-                .collect();
-            let mut seen = Vec::new();
-            for (j, k) in blocks_of(n) {
-                assert!((1..=4).contains(&k));
-                assert!(j[k..].iter().all(|&p| p == j[k - 1]));
-                let b = input::<Portable, F>(AnyCpu, &inputs, &j, 1).to_array();
-                for q in 0..4 {
-                    assert_eq!(b[q], 10.0 * j[q] as f64);
-                }
-                seen.extend_from_slice(&j[..k]);
-            }
-            assert_eq!(seen, (0..n).collect::<Vec<_>>());
         }
     }
 

@@ -36,7 +36,6 @@ use super::{TermInputs, WallModel, WallTerm};
 use crate::eos::{Eos, EquationOfState};
 use crate::forces::Fields;
 use crate::forces::{OwnFields, PairGeometry, pair_momentum};
-use crate::lanes::{LaneTask, Lanes, blocks_of, input, on_best_lanes};
 use crate::viscosity::{PairViscosity, Values, morris_coefficient};
 use crate::{Kernel, par};
 use glam::DVec2;
@@ -399,233 +398,68 @@ impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
     }
 }
 
-impl<K: Kernel, V: PairViscosity> MirrorGhosts<'_, K, V> {
-    /// The ghost of image `g` as the momentum equation sees it: its
-    /// density, `1/ρ`, `p/ρ²` and sound speed at the pressure
-    /// `p_j' = p_j + ρ_j (g − a_w)·(x_j' − x_j)`.
-    #[inline(always)]
-    fn ghost_state(&self, g: &Image, f: &Fields<'_>) -> (f64, f64, f64, f64) {
-        let j = g.j;
-        let dp = f.rho[j] * g.lift;
-        if dp == 0.0 {
-            (f.rho[j], f.inv_rho[j], f.pr2[j], f.c[j])
-        } else {
-            let p = f.pr2[j] * f.rho[j] * f.rho[j] + dp;
-            let rho = self.eos.density(p);
-            let inv = 1.0 / rho;
-            (rho, inv, p * inv * inv, self.eos.sound_speed(rho))
-        }
-    }
-
-    /// Particle `i`'s ghosts' share of the summation (8), `Σ_j' m_j W_ij'`.
-    #[inline(always)]
-    fn density_on<L: Lanes>(&self, isa: L::Isa, i: usize) -> f64 {
-        const F: usize = 3;
-        let mut inputs = take_inputs();
-        self.images(i, |g| {
-            inputs.extend_from_slice(&[g.r.x, g.r.y, self.m[g.j]])
-        });
+impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
+    #[inline]
+    fn density(&self, i: usize) -> f64 {
         let mut s = 0.0;
-        for (j, k) in blocks_of(inputs.len() / F) {
-            let rx = input::<L, F>(isa, &inputs, &j, 0);
-            let ry = input::<L, F>(isa, &inputs, &j, 1);
-            let m = input::<L, F>(isa, &inputs, &j, 2);
-            s = (m * self.kernel.w_at((rx * rx + ry * ry).sqrt())).add_in_order(s, k);
-        }
-        put_inputs(inputs);
+        self.images(i, |g| s += self.m[g.j] * self.kernel.w(g.r.length()));
         s
     }
 
-    /// Particle `i`'s ghosts' share of the continuity sum (10),
-    /// `Σ_j' m_j (v_i − v_j')·∇_i W_ij'` with the free-slip ghost velocity.
-    #[inline(always)]
-    fn continuity_on<L: Lanes>(&self, isa: L::Isa, i: usize, v: &[DVec2]) -> f64 {
-        const F: usize = 5;
+    #[inline]
+    fn continuity(&self, i: usize, v: &[DVec2]) -> f64 {
+        let mut s = 0.0;
         let vi = v[i];
-        let mut inputs = take_inputs();
         self.images(i, |g| {
             // The wall's motion, as in Adami et al. (2012): only the normal
             // velocity is mirrored, so tangential flow past a wall does not
             // feed the density (with the no-slip image it would, wherever
             // the neighbours are not symmetric along the wall).
-            let dv = vi - g.free_slip(v[g.j]);
-            inputs.extend_from_slice(&[g.r.x, g.r.y, dv.x, dv.y, self.m[g.j]]);
+            let ghost_v = g.free_slip(v[g.j]);
+            s += self.m[g.j] * (vi - ghost_v).dot(self.kernel.grad(g.r, g.r.length()));
         });
-        let z = L::splat(isa, 0.0);
-        let mut s = 0.0;
-        for (j, k) in blocks_of(inputs.len() / F) {
-            let rx = input::<L, F>(isa, &inputs, &j, 0);
-            let ry = input::<L, F>(isa, &inputs, &j, 1);
-            let dvx = input::<L, F>(isa, &inputs, &j, 2);
-            let dvy = input::<L, F>(isa, &inputs, &j, 3);
-            let m = input::<L, F>(isa, &inputs, &j, 4);
-            // ∇W = r (∂W/∂r)/r, zero at r = 0 (a particle on the surface
-            // is its own ghost).
-            let r = (rx * rx + ry * ry).sqrt();
-            let fr = self.kernel.dw_dr_at(r) / r;
-            let gx = L::select_gt(r, z, rx * fr, z);
-            let gy = L::select_gt(r, z, ry * fr, z);
-            s = (m * (dvx * gx + dvy * gy)).add_in_order(s, k);
-        }
-        put_inputs(inputs);
         s
-    }
-
-    /// Particle `i`'s ghosts' share of the momentum equation (13) (those
-    /// of face `only` alone, when given), the no-slip ghost velocity
-    /// `sign · v_j + offset` in the viscous term.
-    #[inline(always)]
-    fn accel_on<L: Lanes>(
-        &self,
-        isa: L::Isa,
-        i: usize,
-        f: &Fields<'_>,
-        only: Option<usize>,
-    ) -> DVec2 {
-        const F: usize = 9;
-        let (vi, pri) = (f.v[i], f.pr2[i]);
-        let mut inputs = take_inputs();
-        self.images(i, |g| {
-            if only.is_some_and(|o| o != g.face) {
-                return;
-            }
-            let (rho_g, inv_rho_g, pr2_g, c_g) = self.ghost_state(&g, f);
-            let vij = vi - (g.sign * f.v[g.j] + g.offset);
-            inputs.extend_from_slice(&[
-                g.r.x,
-                g.r.y,
-                vij.x,
-                vij.y,
-                pri + pr2_g,
-                f.m[g.j],
-                rho_g,
-                inv_rho_g,
-                c_g,
-            ]);
-        });
-        let own = OwnFields::of(f, i);
-        let (mut ax, mut ay) = (0.0, 0.0);
-        for (j, k) in blocks_of(inputs.len() / F) {
-            let rx = input::<L, F>(isa, &inputs, &j, 0);
-            let ry = input::<L, F>(isa, &inputs, &j, 1);
-            let vx = input::<L, F>(isa, &inputs, &j, 2);
-            let vy = input::<L, F>(isa, &inputs, &j, 3);
-            let pr2 = input::<L, F>(isa, &inputs, &j, 4);
-            let m = input::<L, F>(isa, &inputs, &j, 5);
-            let ghost = Values {
-                rho: input::<L, F>(isa, &inputs, &j, 6),
-                inv_rho: input::<L, F>(isa, &inputs, &j, 7),
-                c: input::<L, F>(isa, &inputs, &j, 8),
-            };
-            let g = PairGeometry::new(self.kernel, rx, ry);
-            let (tx, ty) = pair_momentum(self.viscosity, &g, (vx, vy), pr2, m, &own, ghost);
-            ax = tx.add_in_order(ax, k);
-            ay = ty.add_in_order(ay, k);
-        }
-        put_inputs(inputs);
-        DVec2::new(ax, ay)
-    }
-}
-
-thread_local! {
-    /// Each thread's list of one particle's images, the inputs of their
-    /// pair terms one image after another, kept between particles so that
-    /// listing them allocates nothing.
-    static IMAGE_INPUTS: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
-}
-
-/// This thread's image list, emptied (its memory kept).
-#[inline(always)]
-fn take_inputs() -> Vec<f64> {
-    let mut v = IMAGE_INPUTS.with(|c| c.take());
-    v.clear();
-    v
-}
-
-/// Gives the image list back for the next particle.
-#[inline(always)]
-fn put_inputs(v: Vec<f64>) {
-    IMAGE_INPUTS.with(|c| c.replace(v));
-}
-
-/// One of the ghost sums of particle `i`, for [`on_best_lanes`].
-struct GhostSum<'t, 'a, K, V, A> {
-    term: &'t MirrorGhosts<'a, K, V>,
-    i: usize,
-    args: A,
-}
-
-/// The summation's share.
-struct DensityArgs;
-/// The continuity sum's share at velocities `.0`.
-struct ContinuityArgs<'v>(&'v [DVec2]);
-/// The momentum equation's share at fields `.0`, of face `.1` alone when
-/// given.
-struct AccelArgs<'f, 'x>(&'f Fields<'x>, Option<usize>);
-
-impl<K: Kernel, V: PairViscosity> LaneTask for GhostSum<'_, '_, K, V, DensityArgs> {
-    type Out = f64;
-    #[inline(always)]
-    fn run<L: Lanes>(&self, isa: L::Isa) -> f64 {
-        self.term.density_on::<L>(isa, self.i)
-    }
-}
-
-impl<K: Kernel, V: PairViscosity> LaneTask for GhostSum<'_, '_, K, V, ContinuityArgs<'_>> {
-    type Out = f64;
-    #[inline(always)]
-    fn run<L: Lanes>(&self, isa: L::Isa) -> f64 {
-        self.term.continuity_on::<L>(isa, self.i, self.args.0)
-    }
-}
-
-impl<K: Kernel, V: PairViscosity> LaneTask for GhostSum<'_, '_, K, V, AccelArgs<'_, '_>> {
-    type Out = DVec2;
-    #[inline(always)]
-    fn run<L: Lanes>(&self, isa: L::Isa) -> DVec2 {
-        self.term
-            .accel_on::<L>(isa, self.i, self.args.0, self.args.1)
-    }
-}
-
-impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
-    #[inline]
-    fn density(&self, i: usize) -> f64 {
-        if self.near[i] == u32::MAX {
-            return 0.0;
-        }
-        let args = DensityArgs;
-        on_best_lanes(&GhostSum {
-            term: self,
-            i,
-            args,
-        })
-    }
-
-    #[inline]
-    fn continuity(&self, i: usize, v: &[DVec2]) -> f64 {
-        if self.near[i] == u32::MAX {
-            return 0.0;
-        }
-        let args = ContinuityArgs(v);
-        on_best_lanes(&GhostSum {
-            term: self,
-            i,
-            args,
-        })
     }
 
     #[inline]
     fn accel(&self, i: usize, f: &Fields<'_>, only: Option<usize>) -> DVec2 {
-        if self.near[i] == u32::MAX {
-            return DVec2::ZERO;
-        }
-        let args = AccelArgs(f, only);
-        on_best_lanes(&GhostSum {
-            term: self,
-            i,
-            args,
-        })
+        let vi = f.v[i];
+        let pri = f.pr2[i];
+        let own = OwnFields::of(f, i);
+        let (mut ax, mut ay) = (0.0, 0.0);
+        self.images(i, |g| {
+            if only.is_some_and(|o| o != g.face) {
+                return;
+            }
+            let j = g.j;
+            // p_j' = p_j + ρ_j (g − a_w)·(x_j' − x_j).
+            let dp = f.rho[j] * g.lift;
+            let (rho_g, inv_rho_g, pr2_g, c_g) = if dp == 0.0 {
+                (f.rho[j], f.inv_rho[j], f.pr2[j], f.c[j])
+            } else {
+                let p = f.pr2[j] * f.rho[j] * f.rho[j] + dp;
+                let rho = self.eos.density(p);
+                let inv = 1.0 / rho;
+                (rho, inv, p * inv * inv, self.eos.sound_speed(rho))
+            };
+            let vij = vi - (g.sign * f.v[j] + g.offset);
+            let (tx, ty) = pair_momentum(
+                self.viscosity,
+                &PairGeometry::new(self.kernel, g.r.x, g.r.y),
+                (vij.x, vij.y),
+                pri + pr2_g,
+                f.m[j],
+                &own,
+                Values {
+                    rho: rho_g,
+                    inv_rho: inv_rho_g,
+                    c: c_g,
+                },
+            );
+            ax += tx;
+            ay += ty;
+        });
+        DVec2::new(ax, ay)
     }
 
     fn laminar_row(
