@@ -138,7 +138,7 @@ fn the_cavity_is_compared_with_the_table_of_its_reynolds_number() {
     let Ok(Some(Analytic::LidCavity(c))) = Analytic::of(&scene, 0.001) else {
         panic!("a cavity reference at Re = 1000");
     };
-    assert_eq!(c.tabulated, 1000.0);
+    assert_eq!(c.tabulated.number(), 1000.0);
     let (u, v) = c.tables();
     assert_eq!(u, &sph_core::analytic::GHIA_RE1000_U);
     assert_eq!(v, &sph_core::analytic::GHIA_RE1000_V);

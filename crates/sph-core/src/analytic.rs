@@ -684,23 +684,48 @@ pub const GHIA_RE1000_V: [(f64, f64); 17] = [
 /// One Ghia table: `(position/L, velocity/U)` pairs, the walls' included.
 pub type GhiaTable = [(f64, f64); 17];
 
-/// Ghia et al.'s `u` along `x = L/2` and `v` along `y = L/2` at the
-/// tabulated Reynolds number (100 or 1000) within 1% of `re`, with that
-/// number; `None` at any other.
-pub fn ghia_tables(re: f64) -> Option<(&'static GhiaTable, &'static GhiaTable, f64)> {
-    if (re / 100.0 - 1.0).abs() <= 0.01 {
-        Some((&GHIA_RE100_U, &GHIA_RE100_V, 100.0))
-    } else if (re / 1000.0 - 1.0).abs() <= 0.01 {
-        Some((&GHIA_RE1000_U, &GHIA_RE1000_V, 1000.0))
-    } else {
-        None
+/// A Reynolds number at which Ghia et al. tabulated the centrelines.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GhiaRe {
+    /// Re = 100 ([`GHIA_RE100_U`], [`GHIA_RE100_V`]).
+    Re100,
+    /// Re = 1000 ([`GHIA_RE1000_U`], [`GHIA_RE1000_V`]).
+    Re1000,
+}
+
+impl GhiaRe {
+    /// The tabulated number within 1% of `re`; `None` at any other.
+    pub fn of(re: f64) -> Option<Self> {
+        if (re / 100.0 - 1.0).abs() <= 0.01 {
+            Some(Self::Re100)
+        } else if (re / 1000.0 - 1.0).abs() <= 0.01 {
+            Some(Self::Re1000)
+        } else {
+            None
+        }
+    }
+
+    /// The Reynolds number itself.
+    pub fn number(self) -> f64 {
+        match self {
+            Self::Re100 => 100.0,
+            Self::Re1000 => 1000.0,
+        }
+    }
+
+    /// `u` along `x = L/2` and `v` along `y = L/2`.
+    pub fn tables(self) -> (&'static GhiaTable, &'static GhiaTable) {
+        match self {
+            Self::Re100 => (&GHIA_RE100_U, &GHIA_RE100_V),
+            Self::Re1000 => (&GHIA_RE1000_U, &GHIA_RE1000_V),
+        }
     }
 }
 
 /// The lid-driven square cavity of side `L` (lower-left corner `origin`),
 /// its top wall sliding at `U` along `+x`, at `Re = U L / ν`; compared with
 /// Ghia et al.'s centreline tables at the Reynolds number `tabulated`
-/// ([`ghia_tables`]).
+/// ([`GhiaRe`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LidCavity {
     /// Lower-left corner (m).
@@ -711,8 +736,8 @@ pub struct LidCavity {
     pub speed: f64,
     /// Kinematic viscosity `ν` (m²/s).
     pub nu: f64,
-    /// The Reynolds number of the tables it is compared with (100 or 1000).
-    pub tabulated: f64,
+    /// The Reynolds number of the tables it is compared with.
+    pub tabulated: GhiaRe,
 }
 
 impl LidCavity {
@@ -721,12 +746,9 @@ impl LidCavity {
         self.speed.abs() * self.side / self.nu
     }
 
-    /// Ghia et al.'s `u` and `v` tables at [`LidCavity::tabulated`] (those
-    /// at Re = 100 if it is neither tabulated number).
+    /// Ghia et al.'s `u` and `v` tables at [`LidCavity::tabulated`].
     pub fn tables(&self) -> (&'static GhiaTable, &'static GhiaTable) {
-        let (u, v, _) =
-            ghia_tables(self.tabulated).unwrap_or((&GHIA_RE100_U, &GHIA_RE100_V, 100.0));
-        (u, v)
+        self.tabulated.tables()
     }
 }
 

@@ -10,8 +10,8 @@
 use crate::scene::FieldError;
 use crate::scene::{Reference, Scene, ShapeSpec};
 use sph_core::analytic::{
-    ChannelFlow, CylinderArray, Hydrostatic, LidCavity, StokesPlate, TaylorCouette, TaylorGreen,
-    ghia_tables,
+    ChannelFlow, CylinderArray, GhiaRe, Hydrostatic, LidCavity, StokesPlate, TaylorCouette,
+    TaylorGreen,
 };
 
 /// A resolved analytic reference.
@@ -98,7 +98,7 @@ fn lid_cavity(scene: &Scene, nu: f64) -> Result<LidCavity, FieldError> {
         }
     };
     let re = speed.abs() * lx / scene_nu;
-    let Some((_, _, tabulated)) = ghia_tables(re) else {
+    let Some(tabulated) = GhiaRe::of(re) else {
         return refuse(
             "viscosity",
             format!(
