@@ -76,8 +76,9 @@ fn heun_and_verlet_give_the_same_poiseuille_flow() {
     // The one-pass Heun step changes only the pressure the force sees, by
     // O(dt²) of the density rate; in Poiseuille flow the pressure is uniform
     // and the rate is round-off, so its profile errors against the analytic
-    // one must equal Verlet's but for round-off (measured: 1e-9 relative).
-    // A slip in the fused pass's continuity or viscous sums would show here.
+    // one must equal Verlet's but for that (measured: 1.3e-10 of the peak,
+    // on errors of 5e-5 to 9e-4). A slip in the fused pass's continuity or
+    // viscous sums would show here.
     for wall in ["mirror", "dummy"] {
         let mut errors = Vec::new();
         for integrator in ["verlet", "heun"] {
@@ -95,7 +96,7 @@ fn heun_and_verlet_give_the_same_poiseuille_flow() {
         }
         for (v, h) in errors[0].iter().zip(&errors[1]) {
             assert!(
-                (v - h).abs() < 1e-6 * v,
+                (v - h).abs() < 1e-8,
                 "{wall}: Heun's L2 {h} against Verlet's {v}"
             );
         }
@@ -104,26 +105,24 @@ fn heun_and_verlet_give_the_same_poiseuille_flow() {
 
 #[test]
 fn mirror_and_dummy_walls_converge_for_every_kernel_and_h() {
-    // Steady Poiseuille (t = 1 s), L2 at the particles, 289 → 1225
-    // particles (dx ratio 2.06), each kernel at its usual h/dx and two
-    // others. Measured (mirror / dummy):
-    //   cubic 1.3   0.494% → 0.113% / 0.668% → 0.201%
-    //   cubic 1.0   0.356% → 0.093% / 0.357% → 0.094%
-    //   cubic 1.7   0.763% → 0.185% / 0.728% → 0.153%
-    //   Wendland 1.5 0.565% → 0.132% / 0.656% → 0.174%
-    //   Wendland 1.8 0.756% → 0.181% / 0.680% → 0.131%
-    //   Wendland 2.2 1.080% → 0.251% / 0.848% → 0.145%
-    //   quintic 1.0 0.452% → 0.108% / 0.524% → 0.144%
-    //   quintic 1.2 0.601% → 0.141% / 0.603% → 0.136%
-    //   quintic 1.5 0.888% → 0.207% / 0.720% → 0.117%
-    // Observed orders 1.66–2.5 here (1.62–2.34 over 300/1,200/3,000 in
-    // docs/validation.md). A bias of the operator that does not shrink at
-    // fixed h/dx (a regulariser, an uncorrected lattice sum) stalls the
-    // error and fails the order. The kernels and h/dx are those of the
+    // Poiseuille from rest, 289 → 1225 particles (dx ratio 2.06), each
+    // kernel at its usual h/dx and two others. The transient at t = 0.2 s
+    // converges at second order under both models and every kernel
+    // (measured 2.00–2.02; L2 at 1,225 particles 1.3e-4 to 5.4e-4 of the
+    // peak). A bias of the operator that does not shrink at fixed h/dx (a
+    // regulariser, an uncorrected lattice sum) stalls the error and fails
+    // the order. Near steady (t = 1 s) the ghosts' parabola leaves the
+    // profile within 2e-4 of the peak at 1,225 particles for every kernel
+    // (measured 5e-7 with the quintic at h = 1.5 dx to 1.3e-4 with the
+    // cubic at h = dx); continued by the odd reflection alone, it was
+    // 0.9e-3 to 2.5e-3. There the error no longer falls with the spacing:
+    // the rows have slid a fraction of a spacing past each other, the same
+    // fraction at every resolution, and the cubic spline's sums feel the
+    // deformed lattice most. The kernels and h/dx are those of the
     // validation tables (`cargo xtask validation`).
     for (kernel, ratio) in xtask::validation::KERNELS {
         for wall in ["mirror", "dummy"] {
-            let mut errors = Vec::new();
+            let (mut errors, mut steady) = (Vec::new(), Vec::new());
             let mut dx = Vec::new();
             for n in [300, 1200] {
                 let mut o = model(wall);
@@ -136,18 +135,23 @@ fn mirror_and_dummy_walls_converge_for_every_kernel_and_h() {
                     res.as_str(),
                     k.as_str(),
                     h.as_str(),
-                    "probes.error_times=[]",
+                    "probes.error_times=[0.2]",
                 ]);
                 let tag = format!("conv-{kernel}-{ratio}-{wall}-{n}");
                 let (s, out) = run(&case("poiseuille", &o), &tag);
-                errors.push(s.reference_errors.unwrap().l2);
+                errors.push(s.reference_errors_at[0].l2);
+                steady.push(s.reference_errors.unwrap().l2);
                 dx.push(s.derived.dx);
                 let _ = std::fs::remove_dir_all(out);
             }
             let order = (errors[0] / errors[1]).ln() / (dx[0] / dx[1]).ln();
             assert!(
                 order >= 1.5 && errors[1] < 0.004,
-                "{kernel} h/dx = {ratio}, {wall}: errors {errors:?}, order {order}"
+                "{kernel} h/dx = {ratio}, {wall}: errors at 0.2 s {errors:?}, order {order}"
+            );
+            assert!(
+                steady[1] < 2e-4,
+                "{kernel} h/dx = {ratio}, {wall}: errors at 1 s {steady:?}"
             );
         }
     }

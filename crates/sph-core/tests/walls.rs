@@ -128,6 +128,7 @@ fn ghosts_and_dummies_complete_the_summation_density() {
         motions: &wv,
         body_force: DVec2::ZERO,
         support: s.kernel.support(),
+        inv_nu: 0.0,
     });
     let mirror = MirrorGhosts {
         kernel: &s.kernel,
@@ -227,6 +228,7 @@ fn mirror_ghosts_continue_a_hydrostatic_pressure_and_a_shear_flow() {
         motions: &wv,
         body_force: g,
         support: s.kernel.support(),
+        inv_nu: 0.0,
     });
     let mirror = MirrorGhosts {
         kernel: &s.kernel,
@@ -257,6 +259,107 @@ fn mirror_ghosts_continue_a_hydrostatic_pressure_and_a_shear_flow() {
         // accuracy (0.5% at h = 1.3 dx).
         assert!((got.y - 9.81).abs() < 0.05 * 9.81, "row {}: {got}", i / NX);
         assert_eq!(mirror.accel(i, &f, Some(1)), DVec2::ZERO);
+    }
+}
+
+#[test]
+fn mirror_ghosts_continue_a_poiseuille_parabola() {
+    // The steady channel profile u = (g/2ν) y (H − y) under a body force g
+    // along the wall: at the wall ν ∂²u/∂y² = −g, so the profile continues
+    // behind it as −u(s) − (g/ν) s², which the images give with the wall
+    // balance's curvature (and not without it). The first rows then feel
+    // what the same rows feel inside the unbounded lattice carrying the
+    // continued parabola, and the viscous force balances g.
+    let s = setup();
+    let (nu, g, h_top) = (1e-3, 1e-2, 0.6);
+    let body = DVec2::new(g, 0.0);
+    let visc = Laminar::new(nu);
+    let profile = |x: &[DVec2]| -> Vec<DVec2> {
+        x.iter()
+            .map(|q| DVec2::new(g / (2.0 * nu) * q.y * (h_top - q.y), 0.0))
+            .collect()
+    };
+    let fields = |x: &[DVec2]| {
+        let n = x.len();
+        (
+            profile(x),
+            vec![RHO0; n],
+            vec![1.0 / RHO0; n],
+            vec![0.0; n],
+            vec![s.eos.sound_speed(RHO0); n],
+            vec![RHO0 * DX * DX; n],
+        )
+    };
+    let (v, rho, inv, pr2, c, m) = fields(&s.x);
+    let (v_f, rho_f, inv_f, pr2_f, c_f, m_f) = fields(&s.x_full);
+    let f = Fields {
+        x: &s.x,
+        v: &v,
+        rho: &rho,
+        inv_rho: &inv,
+        pr2: &pr2,
+        c: &c,
+        m: &m,
+    };
+    let f_full = Fields {
+        x: &s.x_full,
+        v: &v_f,
+        rho: &rho_f,
+        inv_rho: &inv_f,
+        pr2: &pr2_f,
+        c: &c_f,
+        m: &m_f,
+    };
+    let fr = frames(&s);
+    let near: Vec<u32> = (0..s.x.len() as u32).collect();
+    let wv = [RigidMotion::default()];
+    let accel_with = |inv_nu: f64, i: usize| {
+        let images = image_list(ImageSource {
+            list: &s.list,
+            domain: &s.domain,
+            x: &s.x,
+            frames: &fr,
+            near: &near,
+            motions: &wv,
+            body_force: body,
+            support: s.kernel.support(),
+            inv_nu,
+        });
+        let mirror = MirrorGhosts {
+            kernel: &s.kernel,
+            viscosity: &visc,
+            m: &m,
+            near: &near,
+            images: &images,
+            eos: &s.eos,
+        };
+        particle_accel(&s.kernel, &visc, &s.list, &s.domain, &f, i) + mirror.accel(i, &f, None)
+    };
+    for i in 0..3 * NX {
+        let want = particle_accel(
+            &s.kernel,
+            &visc,
+            &s.list_full,
+            &s.domain,
+            &f_full,
+            s.below + i,
+        );
+        let got = accel_with(1.0 / nu, i);
+        assert!(
+            (got - want).length() < 1e-12 * g,
+            "row {}: {got} vs {want}",
+            i / NX
+        );
+        // The lattice's Laplacian of a parabola is exact to its sum's
+        // accuracy (0.5% at h = 1.3 dx): the viscous force balances g.
+        assert!((got.x + g).abs() < 0.05 * g, "row {}: {got}", i / NX);
+        if i < NX {
+            // The odd reflection alone misses the parabola's curvature
+            // behind the wall: the first row's force is off by more than
+            // a tenth of g.
+            let odd = accel_with(0.0, i);
+            assert!((odd.x + g).abs() > 0.1 * g, "row 0: {odd}");
+        }
     }
 }
 
@@ -344,6 +447,7 @@ fn corner_images_complete_the_density_in_a_right_angled_corner() {
         motions: &wv,
         body_force: DVec2::ZERO,
         support: kernel.support(),
+        inv_nu: 0.0,
     });
     let mirror = MirrorGhosts {
         kernel: &kernel,
@@ -425,5 +529,70 @@ fn dummy_ghosts_continue_a_shear_flow_behind_a_wall_off_the_lattice() {
         checked += 1;
     }
     // Two rows of wall particles reach the fluid (a support is 2.6 dx).
+    assert_eq!(checked, 2 * NX);
+}
+
+#[test]
+fn dummy_ghosts_continue_a_poiseuille_parabola_behind_a_wall_off_the_lattice() {
+    // The same wall off the lattice (y = 0.15 dx) under a body force g
+    // along it: the channel's parabola u = (g/2ν) s (H − s), s = y − y_w,
+    // continues behind the wall as itself, and the wall particles carry it
+    // to their depths exactly once the extrapolation takes the wall
+    // balance's curvature ∂²u/∂s² = −g/ν (the Shepard mean of a quadratic
+    // is its value at the centroid plus the curvature times the heights'
+    // second moment). The linear extrapolation alone misses it.
+    use sph_boundary::{BoundarySurface, Contact, ContactSpec, HalfPlane, Shape};
+    let s = setup();
+    let (nu, g, h) = (1e-3, 1e-2, 0.6);
+    let y_w = 0.15 * DX;
+    let wall = BoundarySurface::fixed(
+        Shape::HalfPlane(HalfPlane::new(DVec2::new(0.0, y_w), DVec2::Y)),
+        Contact::new(ContactSpec::Stiffness { k_s: 1.0, b_s: 0.0 }, 1.0),
+    );
+    let u = |y: f64| g / (2.0 * nu) * (y - y_w) * (h - (y - y_w));
+    let v: Vec<DVec2> = s.x.iter().map(|q| DVec2::new(u(q.y), 0.0)).collect();
+    let rho = vec![RHO0; s.x.len()];
+    let pr2 = vec![0.0; s.x.len()];
+    let ghosts = |inv_nu: f64| {
+        let mut d = dummies(&s);
+        d.inv_nu = inv_nu;
+        d.place(std::slice::from_ref(&wall), &s.domain);
+        sph_core::walls::extrapolate_dummies(
+            &s.kernel,
+            &mut d,
+            &s.domain,
+            &s.x,
+            &v,
+            &rho,
+            &pr2,
+            DVec2::new(g, 0.0),
+            &s.eos,
+        );
+        d
+    };
+    let (d, linear) = (ghosts(1.0 / nu), ghosts(0.0));
+    let scale = u(y_w + DX);
+    let mut checked = 0;
+    for (b, st) in d.state.iter().enumerate() {
+        if d.wall_to_fluid.neighbors(b).is_empty() {
+            continue;
+        }
+        let want = u(d.x[b].y);
+        assert!(
+            (st.v_ghost.x - want).abs() < 1e-10 * scale && st.v_ghost.y.abs() < 1e-12,
+            "wall particle {b} at depth {}: {} vs {want}",
+            y_w - d.x[b].y,
+            st.v_ghost.x
+        );
+        // Without the curvature the ghost misses c d (d + ⟨s²⟩/h̄), more
+        // than c d² (c = g/2ν).
+        let depth = y_w - d.x[b].y;
+        let missed = (linear.state[b].v_ghost.x - want).abs();
+        assert!(
+            missed > g / (2.0 * nu) * depth * depth,
+            "wall particle {b}: {missed}"
+        );
+        checked += 1;
+    }
     assert_eq!(checked, 2 * NX);
 }

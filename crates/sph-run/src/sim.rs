@@ -668,8 +668,40 @@ impl Simulation {
             .zip(&walls)
             .zip(&served)
             .any(|((m, w), &s)| s && (!m.is_steady() || !w.motion_is_tangential()));
+        // The wall models' ghost velocities carry the laminar wall
+        // balance's curvature.
+        let laminar_nu = match scene.viscosity {
+            ViscositySpec::Laminar { nu } => Some(nu),
+            _ => None,
+        };
+        // The wall particles are found among the lattice sites of the
+        // domain (widened by a support along open sides): refuse a domain
+        // so much larger than the spacing that the search would not end.
+        if served.iter().any(|&s| s) {
+            let (lo, hi) = (domain.min, domain.max);
+            let sites = |axis: usize| {
+                let widen = if domain.periodic[axis] {
+                    0.0
+                } else {
+                    2.0 * support
+                };
+                ((hi[axis] - lo[axis] + widen) / spacing[axis]).ceil() + 1.0
+            };
+            let count = sites(0) * sites(1);
+            if !(count <= MAX_WALL_LATTICE_SITES) {
+                return Err(StepError::Scene {
+                    field: "domain".into(),
+                    message: format!(
+                        "the wall particles are sought among the domain's lattice sites, \
+                         {count:.3e} of them at spacing {:.3e} m, more than {MAX_WALL_LATTICE_SITES:.0e}: \
+                         shrink the domain to the liquid and its walls, or coarsen the resolution",
+                        spacing.x.min(spacing.y)
+                    ),
+                });
+            }
+        }
         let layer = || {
-            with_kernel!(scene.kernel, h, |k| {
+            let layer = with_kernel!(scene.kernel, h, |k| {
                 DummyModel::behind(
                     &k,
                     &walls,
@@ -681,7 +713,15 @@ impl Simulation {
                     &eos,
                     dummies_follow,
                 )
-            })
+            });
+            match laminar_nu {
+                Some(nu) => layer.with_laminar_viscosity(nu),
+                None => layer,
+            }
+        };
+        let mirror = |m: MirrorModel| match laminar_nu {
+            Some(nu) => m.with_laminar_viscosity(nu),
+            None => m,
         };
         let model = match scene.wall_model {
             _ if walls.is_empty() => AnyWallModel::Penalty(PenaltyOnly),
@@ -689,12 +729,12 @@ impl Simulation {
             WallModel::Mirror if served.iter().any(|&s| s) => {
                 let flat: Vec<bool> = served.iter().map(|s| !s).collect();
                 AnyWallModel::MirrorLayered(Box::new(MirrorWithWallLayer::new(
-                    MirrorModel::of_walls(&walls, &flat),
+                    mirror(MirrorModel::of_walls(&walls, &flat)),
                     layer(),
                     served.clone(),
                 )))
             }
-            WallModel::Mirror => AnyWallModel::Mirror(MirrorModel::new(&walls)),
+            WallModel::Mirror => AnyWallModel::Mirror(mirror(MirrorModel::new(&walls))),
             WallModel::Dummy => AnyWallModel::Dummy(Box::new(layer())),
         };
         let torque_centres: Vec<DVec2> = scene
@@ -1751,6 +1791,11 @@ impl Passes for Simulation {
             });
     }
 }
+
+/// The most lattice sites of the domain among which a run seeks its wall
+/// particles (model 3's, or model 2's behind walls it does not image): a
+/// hundred times the largest benchmark's liquid, about a second of search.
+pub const MAX_WALL_LATTICE_SITES: f64 = 1e8;
 
 /// The particles in grid-cell order: cells of side `cell` (doubled while
 /// there would be more than four cells per particle; the last cell

@@ -362,6 +362,17 @@ fn bad_scenes_are_refused_with_their_field_named() {
             "field `fluid[0]`: keeps no liquid",
         ),
         (
+            "a domain whose wall-particle search would not end",
+            Box::new(|s| {
+                s.replace(
+                    "domain: DomainSpec(min: (0.0, 0.0), max: (0.02, 0.01), periodic: (true, false))",
+                    "domain: DomainSpec(min: (-1e4, -1e4), max: (1e4, 1e4), periodic: (false, false))",
+                )
+                .replace("    time: TimeSpec", "    wall_model: dummy,\n    time: TimeSpec")
+            }),
+            "field `domain`: the wall particles are sought among the domain's lattice sites",
+        ),
+        (
             "a domain whose width overflows",
             Box::new(|s| {
                 s.replace(

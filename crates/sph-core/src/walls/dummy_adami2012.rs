@@ -28,6 +28,16 @@
 //!   with it; beside a circle the drag of a cylinder array then scatters by
 //!   ±10% with the lattice's offset (`docs/validation.md`).
 //!
+//! Under a laminar viscosity `ν` the extrapolation is quadratic: where the
+//! liquid moves with the wall the tangential momentum balance gives the
+//! profile's curvature, `∂²v_t/∂n² = −(g − a_w)_t/ν` (the pressure's
+//! tangential gradient left out, as under model 2:
+//! `super::mirror_ghosts`), and a profile `v_w + a s + c s²` sampled by
+//! the Shepard sum at its heights `s_f` continues to depth `d_b` as
+//! `v_b = v_w + β_b (v_w − ṽ_b) + c d_b (d_b + ⟨s²⟩/h̄_b)`, with
+//! `c = ∂²v_t/∂n²/2` and `⟨s²⟩ = Σ_f s_f² W_bf / Σ_f W_bf`. A
+//! body-force-driven channel's parabola is then continued exactly.
+//!
 //! The fluid then sums the wall particles like its own neighbours: with the
 //! mass `m_b = ρ0 V_b` of the lattice cell in the summation density, with the
 //! wall's own velocity in the continuity equation, and with `p_b/ρ_b²` and the
@@ -117,6 +127,10 @@ pub struct DummyParticles {
     /// The least height above the surface the ghost velocity's
     /// extrapolation divides by: a quarter of the lattice spacing.
     pub lever_floor: f64,
+    /// `1/ν` of the laminar viscosity whose wall balance the ghost
+    /// velocities carry (zero: the linear extrapolation alone;
+    /// [`DummyModel::with_laminar_viscosity`]).
+    pub inv_nu: f64,
     /// Mass `ρ0 V_b`.
     pub m: Vec<f64>,
     /// Extrapolated state.
@@ -147,6 +161,7 @@ impl DummyParticles {
             depth: vec![f64::NAN; n],
             normal: vec![DVec2::ZERO; n],
             lever_floor: 0.25 * volume.sqrt(),
+            inv_nu: 0.0,
             m: vec![rho0 * volume; n],
             state: vec![
                 DummyState {
@@ -265,6 +280,14 @@ fn lattice_coupling<K: Kernel>(kernel: &K, spacing: DVec2) -> f64 {
 }
 
 impl DummyModel {
+    /// The ghost velocities carry the profile's curvature that the
+    /// momentum balance at the wall implies for the laminar kinematic
+    /// viscosity `nu` (m²/s) (module docs).
+    pub fn with_laminar_viscosity(mut self, nu: f64) -> Self {
+        self.particles.inv_nu = 1.0 / nu;
+        self
+    }
+
     /// The lattice of origin `origin` and spacings `spacing` (the first
     /// fluid region's) continued a kernel support deep behind every wall,
     /// within the domain along periodic axes and up to a support beyond it
@@ -588,15 +611,17 @@ pub fn extrapolate_dummies<K: Kernel>(
         normal,
         state,
         lever_floor,
+        inv_nu,
         wall_to_fluid,
         ..
     } = dummies;
     let floor = *lever_floor;
+    let inv_nu = *inv_nu;
     let p_rest = eos.pressure(eos.rho0());
     par::for_each_mut(state, |b, s| {
         let (mut sw, mut sp, mut sr, mut sv) = (0.0, 0.0, DVec2::ZERO, DVec2::ZERO);
-        let mut sg = DVec2::ZERO;
-
+        let (mut sg, mut ss) = (DVec2::ZERO, 0.0);
+        let (nb, db) = (normal[b], depth[b]);
         for &f in wall_to_fluid.neighbors(b) {
             let f = f as usize;
             let r = domain.min_image(xb[b] - x[f]);
@@ -606,6 +631,10 @@ pub fn extrapolate_dummies<K: Kernel>(
             sr += (rho[f] * w) * r;
             sv += w * v[f];
             sg += w * r;
+            if inv_nu != 0.0 {
+                let s = -nb.dot(r) - db;
+                ss += w * s * s;
+            }
         }
         let vw = v_wall[b];
         let (pb, v_tilde) = if sw > 0.0 {
@@ -616,11 +645,19 @@ pub fn extrapolate_dummies<K: Kernel>(
         // The lever of the linear extrapolation through the surface: the
         // depth of the wall particle over the height above the surface of
         // its fluid neighbours' kernel-weighted centroid, `x_b − sg/sw`.
-        let beta = if sw > 0.0 && depth[b].is_finite() {
-            let above = -normal[b].dot(sg / sw) - depth[b];
-            depth[b] / above.max(floor)
+        let (beta, lever) = if sw > 0.0 && db.is_finite() {
+            let above = (-nb.dot(sg / sw) - db).max(floor);
+            (db / above, above)
         } else {
-            1.0
+            (1.0, f64::NAN)
+        };
+        // The quadratic term of the wall balance's curvature.
+        let bend = if inv_nu != 0.0 && lever.is_finite() {
+            let forcing = body_force - a_wall[b];
+            let half_curvature = -0.5 * inv_nu * (forcing - forcing.dot(nb) * nb);
+            half_curvature * (db * (db + ss / sw / lever))
+        } else {
+            DVec2::ZERO
         };
         let rho_b = eos.density(pb);
         let inv = 1.0 / rho_b;
@@ -629,7 +666,7 @@ pub fn extrapolate_dummies<K: Kernel>(
             inv_rho: inv,
             pr2: pb * inv * inv,
             c: eos.sound_speed(rho_b),
-            v_ghost: vw + beta * (vw - v_tilde),
+            v_ghost: vw + beta * (vw - v_tilde) + bend,
             gain: if sw > 0.0 {
                 (beta - 1.0).max(0.0) / sw
             } else {

@@ -13,7 +13,26 @@
 //! `p_j' = p_j + ρ_j (g − a_w)·(x_j' − x_j)` (the normal momentum balance at
 //! a no-slip wall, where the liquid moves with the wall). `v_w` and `a_w`
 //! are those of the wall's point at `j`'s foot `x_j − d_j n_j`: one value
-//! for a wall in uniform translation, `v + ω × (x − c)` for a turning one. This is the
+//! for a wall in uniform translation, `v + ω × (x − c)` for a turning one.
+//!
+//! Under a laminar viscosity `ν` the no-slip image also carries the
+//! curvature of the velocity profile that the tangential momentum balance
+//! at the wall implies. Where the liquid moves with the wall,
+//! `ν ∂²v_t/∂n² = (∇p/ρ − g + a_w)·t`, so the profile
+//! `v_t(s) = v_w + a s + b s²` continues behind the wall as
+//! `v_w − a s + b s²`, not as the odd reflection `v_w − a s − b s²`. The
+//! image of `j` takes the difference, `v_j' = 2 v_w − v_j + d_j² ∂²v_t/∂n²`,
+//! from the body force and the wall's acceleration:
+//! `v_j' = 2 v_w − v_j − (d_j²/ν) (g − a_w)_t`. With it the images of a
+//! body-force-driven channel continue its parabola exactly. The pressure's
+//! tangential gradient is left out: estimated from the particles' pressures
+//! it would carry their acoustic noise into the no-slip condition,
+//! multiplied by `d²/ν` (a corrected gradient over the fluid neighbours
+//! left the cavity's centrelines as they were).
+//! On a curved wall the balance has further terms in the wall's curvature;
+//! only planes and boxes are imaged, so none arise here.
+//!
+//! This is the
 //! fictitious-particle idea of Libersky et al. (1993) and Morris, Fox & Zhu
 //! (1997, whose boundary particles carry the velocity extrapolated so that
 //! it vanishes on the wall), with the ghosts taken from the surface
@@ -65,6 +84,9 @@ pub struct MirrorModel {
     near_list: Vec<u32>,
     /// Their images, listed once an evaluation for the passes to read.
     images: ImageList,
+    /// `1/ν` of the laminar viscosity whose wall balance the no-slip
+    /// images carry (zero: the odd reflection alone).
+    inv_nu: f64,
 }
 
 impl MirrorModel {
@@ -88,6 +110,14 @@ impl MirrorModel {
             motions,
             ..Self::default()
         }
+    }
+
+    /// The no-slip images carry the profile's curvature that the momentum
+    /// balance at the wall implies for the laminar kinematic viscosity `nu`
+    /// (m²/s): `v_j' = 2 v_w − v_j − (d_j²/ν) (g − a_w)_t`.
+    pub fn with_laminar_viscosity(mut self, nu: f64) -> Self {
+        self.inv_nu = 1.0 / nu;
+        self
     }
 
     /// The faces, each with the index of its wall.
@@ -162,6 +192,7 @@ impl WallModel for MirrorModel {
             motions: &self.motions,
             body_force: setting.body_force,
             support,
+            inv_nu: self.inv_nu,
         };
         self.images.rebuild(&source, &self.near_list);
     }
@@ -251,6 +282,9 @@ pub struct ImageSource<'a> {
     pub body_force: DVec2,
     /// The kernel's support radius.
     pub support: f64,
+    /// `1/ν` for the no-slip images' curvature
+    /// ([`MirrorModel::with_laminar_viscosity`]); zero for none.
+    pub inv_nu: f64,
 }
 
 /// One image of a fluid particle `j` as particle `i` sees it.
@@ -323,6 +357,24 @@ impl ImageSource<'_> {
         (self.body_force - acc).dot(shift)
     }
 
+    /// The curvature term of `j`'s no-slip image across face `a`,
+    /// `−(d_j²/ν) (g − a_w)_t` at `j`'s foot (zero without a laminar
+    /// viscosity).
+    #[inline(always)]
+    fn curvature(&self, a: usize, j: usize, fj: Frame) -> DVec2 {
+        if self.inv_nu == 0.0 {
+            return DVec2::ZERO;
+        }
+        let m = &self.motions[a];
+        let mut forcing = self.body_force;
+        if !m.is_uniform() {
+            let foot = self.domain.min_image(self.x[j] - fj.d * fj.n - m.centre);
+            forcing -= m.acceleration_at(m.centre + foot);
+        }
+        let tangential = forcing - forcing.dot(fj.n) * fj.n;
+        -(fj.d * fj.d * self.inv_nu) * tangential
+    }
+
     /// Particle `j`'s frame to face `a`.
     #[inline(always)]
     fn frame(&self, j: usize, a: usize) -> Frame {
@@ -361,7 +413,7 @@ impl ImageSource<'_> {
                     r: rij + 2.0 * fj.d * fj.n,
                     lift: self.lift(a, j, fj, shift),
                     sign: -1.0,
-                    offset: 2.0 * vw,
+                    offset: 2.0 * vw + self.curvature(a, j, fj),
                     face: a as u32,
                     normals: [(fj.n, vw), (DVec2::ZERO, DVec2::ZERO)],
                 }
@@ -393,7 +445,8 @@ impl ImageSource<'_> {
                         r: rij - shift,
                         lift,
                         sign: 1.0,
-                        offset: 2.0 * (vb - va),
+                        offset: 2.0 * (vb - va) + self.curvature(b, j, jb)
+                            - self.curvature(a, j, ja),
                         face: a as u32,
                         normals: [(ja.n, va), (jb.n, vb)],
                     }
