@@ -24,17 +24,17 @@ fn model(name: &str) -> Vec<&'static str> {
 fn every_wall_model_gives_the_poiseuille_and_couette_profiles_at_300_particles() {
     // Measured at 289 particles, L2 at the particles of the steady scale,
     // t = 1 s:
-    //   Poiseuille: penalty 2.06%, mirror 0.49%, dummy 0.67%
-    //   Couette:    penalty 2.44%, mirror 0.0001%, dummy 0.032%
-    // Transient (t = 0.1, 0.2, 0.4 s) under 0.65% for models 2 and 3 of the
-    // steady scale, under 0.65% of the scale at that time U(t).
+    //   Poiseuille: penalty 2.06%, mirror 0.0049%, dummy 0.0054%
+    //   Couette:    penalty 2.44%, mirror 0.0001%, dummy 0.007%
+    // Transient (t = 0.1, 0.2, 0.4 s) under 0.13% for models 2 and 3 of the
+    // steady scale, under 0.21% of the scale at that time U(t).
     let table = [
         ("poiseuille", "penalty", 0.025),
-        ("poiseuille", "mirror", 0.01),
-        ("poiseuille", "dummy", 0.012),
+        ("poiseuille", "mirror", 1e-4),
+        ("poiseuille", "dummy", 1e-4),
         ("couette", "penalty", 0.03),
-        ("couette", "mirror", 0.002),
-        ("couette", "dummy", 0.002),
+        ("couette", "mirror", 2e-4),
+        ("couette", "dummy", 2e-4),
     ];
     for (case_name, wall, bound) in table {
         let mut o = model(wall);
@@ -48,7 +48,7 @@ fn every_wall_model_gives_the_poiseuille_and_couette_profiles_at_300_particles()
         if wall != "penalty" {
             for t in &s.reference_errors_at {
                 assert!(
-                    t.l2 < 0.02 && t.l2_at_time < 0.02,
+                    t.l2 < 0.004 && t.l2_at_time < 0.004,
                     "{case_name}/{wall} at t = {}: {}",
                     t.time,
                     t.l2

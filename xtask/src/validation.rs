@@ -28,6 +28,19 @@ struct Spec {
     overrides: Vec<String>,
 }
 
+/// The time (s) the transient error's order is taken at: the flow has
+/// risen to 86% of its steady peak, and the operator's discretisation,
+/// not the lattice's slow deformation, sets the error.
+const TRANSIENT_TIME: f64 = 0.2;
+
+/// The L2 error at [`TRANSIENT_TIME`] among a run's probe times.
+fn transient_l2(r: &Summary) -> Option<f64> {
+    r.reference_errors_at
+        .iter()
+        .find(|t| (t.time - TRANSIENT_TIME).abs() < 1e-9)
+        .map(|t| t.l2)
+}
+
 fn spec(
     table: &'static str,
     case: &'static str,
@@ -47,7 +60,7 @@ fn spec(
         overrides.push("material.background_pressure=0.001".into());
     }
     if table == "kernels" {
-        overrides.push("probes.error_times=[]".into());
+        overrides.push(format!("probes.error_times=[{TRANSIENT_TIME}]"));
     }
     Spec {
         table,
@@ -319,9 +332,20 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
                 );
             } else if rows.len() >= 2 {
                 let (dx, e): (Vec<f64>, Vec<f64>) = rows.into_iter().unzip();
+                let transient: Vec<(f64, f64)> = ok
+                    .iter()
+                    .filter(|(s, _)| s.table == table && s.walls == walls)
+                    .filter_map(|(_, r)| Some((r.derived.dx, transient_l2(r)?)))
+                    .collect();
+                let at_transient = if transient.len() >= 2 {
+                    let (tdx, te): (Vec<f64>, Vec<f64>) = transient.into_iter().unzip();
+                    format!(", {:.2} at t = {TRANSIENT_TIME} s", order(&tdx, &te))
+                } else {
+                    String::new()
+                };
                 let _ = writeln!(
                     md,
-                    "\nObserved order ({walls}, least squares over the counts): {:.2}",
+                    "\nObserved order ({walls}, least squares over the counts): {:.2} at t = 1 s{at_transient}",
                     order(&dx, &e)
                 );
             }
@@ -330,11 +354,11 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
     }
     let _ = writeln!(
         md,
-        "### Kernels: steady Poiseuille (t = 1 s), L2 at the particles\n\n| kernel | h/dx | wall model | L2 by particle count | observed order |\n|---|---|---|---|---|"
+        "### Kernels: Poiseuille, L2 at the particles\n\n| kernel | h/dx | wall model | L2 at t = {TRANSIENT_TIME} s by particle count | observed order | L2 at t = 1 s |\n|---|---|---|---|---|---|"
     );
     for (k, ratio) in KERNELS {
         for walls in ["mirror", "dummy"] {
-            let rows: Vec<(usize, f64, f64)> = ok
+            let rows: Vec<(usize, f64, f64, f64)> = ok
                 .iter()
                 .filter(|(s, _)| {
                     s.table == "kernels"
@@ -346,14 +370,16 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
                     (
                         r.derived.particles,
                         r.derived.dx,
+                        transient_l2(r).unwrap_or(f64::NAN),
                         r.reference_errors.as_ref().unwrap().l2,
                     )
                 })
                 .collect();
             let cells: Vec<String> = rows
                 .iter()
-                .map(|(n, _, e)| format!("{n}: {}", pct(*e)))
+                .map(|(n, _, e, _)| format!("{n}: {}", pct(*e)))
                 .collect();
+            let steady: Vec<String> = rows.iter().map(|r| pct(r.3)).collect();
             let ord = if rows.len() >= 2 {
                 let dx: Vec<f64> = rows.iter().map(|r| r.1).collect();
                 let e: Vec<f64> = rows.iter().map(|r| r.2).collect();
@@ -363,8 +389,9 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
             };
             let _ = writeln!(
                 md,
-                "| {k} | {ratio} | {walls} | {} | {ord} |",
-                cells.join(", ")
+                "| {k} | {ratio} | {walls} | {} | {ord} | {} |",
+                cells.join(", "),
+                steady.join(" / ")
             );
         }
     }
