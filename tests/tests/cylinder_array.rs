@@ -24,6 +24,11 @@ const K_01: f64 = 24.83;
 const K_02: f64 = 51.53;
 
 fn drag(fraction: f64, particles: usize, tag: &str) -> f64 {
+    drag_at(fraction, particles, 0.6, tag)
+}
+
+/// `K` over the last tenth of a run to `end` (s).
+fn drag_at(fraction: f64, particles: usize, end: f64, tag: &str) -> f64 {
     let a = L * (fraction / std::f64::consts::PI).sqrt();
     let scene = case(
         "cylinder_array",
@@ -31,9 +36,7 @@ fn drag(fraction: f64, particles: usize, tag: &str) -> f64 {
             &format!("resolution.particles={particles}"),
             &format!("walls.0.shape.circle.radius={a}"),
             "time.until_settled=false",
-            // Past the spin-up (the flux is steady to 0.1% from t = 0.4 s
-            // at 8 spacings), before the particles have moved a spacing.
-            "time.end=0.6",
+            &format!("time.end={end}"),
             "output.particles=true",
         ],
     );
@@ -73,8 +76,10 @@ fn drag(fraction: f64, particles: usize, tag: &str) -> f64 {
 
 #[test]
 fn the_drag_of_a_square_array_matches_sangani_and_acrivos() {
-    // Radius 8 spacings: within 1% (measured −0.4% to +0.3% over lattice
-    // offsets at c = 0.1); radius 4: within 3% (−2.1%).
+    // At t = 0.6 s: past the spin-up (the flux is steady to 0.1% from
+    // t = 0.4 s at 8 spacings), before the particles have moved a spacing.
+    // Radius 8 spacings: within 1% (measured −0.5% to +0.2% over lattice
+    // offsets at c = 0.1, −0.4% at c = 0.2); radius 4: within 3% (−2.1%).
     for (c, n, k_ref, tol) in [
         (0.1, 1800, K_01, 0.01),
         (0.2, 800, K_02, 0.01),
@@ -107,4 +112,20 @@ fn a_cell_that_is_not_one_square_cylinder_is_refused() {
             .to_string();
         assert!(e.contains(field), "{set}: {e}");
     }
+}
+
+#[test]
+fn the_drag_holds_as_the_particles_carry_the_lattice_around_the_cylinder() {
+    // From t = 0.6 s to 3 s the liquid in the gaps moves about three
+    // spacings and deforms the lattice around the cylinder. The steady
+    // flux must stay: measured +0.05 points at 4 spacings (450 particles,
+    // Wendland C2 at 1.5 dx, the case's kernel); the cubic spline at 1.3
+    // drifts by 2.5 points there (and 2.7 at 8 spacings), which the bound
+    // of 0.5% refuses.
+    let early = drag_at(0.1, 450, 0.6, "hold_early");
+    let late = drag_at(0.1, 450, 3.0, "hold_late");
+    assert!(
+        (late / early - 1.0).abs() < 5e-3,
+        "K = {early} at 0.6 s, {late} at 3 s"
+    );
 }

@@ -688,7 +688,7 @@ impl Simulation {
                 ((hi[axis] - lo[axis] + widen) / spacing[axis]).ceil() + 1.0
             };
             let count = sites(0) * sites(1);
-            if !(count <= MAX_WALL_LATTICE_SITES) {
+            if count.is_nan() || count > MAX_WALL_LATTICE_SITES {
                 return Err(StepError::Scene {
                     field: "domain".into(),
                     message: format!(
