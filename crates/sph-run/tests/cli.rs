@@ -366,7 +366,7 @@ fn bad_scenes_are_refused_with_their_field_named() {
             Box::new(|s| {
                 s.replace(
                     "domain: DomainSpec(min: (0.0, 0.0), max: (0.02, 0.01), periodic: (true, false))",
-                    "domain: DomainSpec(min: (-1e4, -1e4), max: (1e4, 1e4), periodic: (false, false))",
+                    "domain: DomainSpec(min: (-1e4, 0.0), max: (1e4, 0.01), periodic: (true, false))",
                 )
                 .replace("    time: TimeSpec", "    wall_model: dummy,\n    time: TimeSpec")
             }),
