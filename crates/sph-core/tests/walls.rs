@@ -90,6 +90,47 @@ fn frames(s: &Setup) -> Vec<Frame> {
         .collect()
 }
 
+/// The fluid's fields at positions `x` with pressure `p(x)` (the density
+/// from the equation of state) and velocity `v(x)`, lattice-cell masses.
+struct State {
+    x: Vec<DVec2>,
+    v: Vec<DVec2>,
+    rho: Vec<f64>,
+    inv_rho: Vec<f64>,
+    pr2: Vec<f64>,
+    c: Vec<f64>,
+    m: Vec<f64>,
+}
+
+impl State {
+    fn new(eos: &Eos, x: &[DVec2], p: impl Fn(DVec2) -> f64, v: impl Fn(DVec2) -> DVec2) -> Self {
+        let p: Vec<f64> = x.iter().map(|&q| p(q)).collect();
+        let rho: Vec<f64> = p.iter().map(|&p| eos.density(p)).collect();
+        let inv_rho: Vec<f64> = rho.iter().map(|r| 1.0 / r).collect();
+        Self {
+            x: x.to_vec(),
+            v: x.iter().map(|&q| v(q)).collect(),
+            c: rho.iter().map(|&r| eos.sound_speed(r)).collect(),
+            pr2: p.iter().zip(&inv_rho).map(|(p, i)| p * i * i).collect(),
+            m: vec![RHO0 * DX * DX; x.len()],
+            rho,
+            inv_rho,
+        }
+    }
+
+    fn fields(&self) -> Fields<'_> {
+        Fields {
+            x: &self.x,
+            v: &self.v,
+            rho: &self.rho,
+            inv_rho: &self.inv_rho,
+            pr2: &self.pr2,
+            c: &self.c,
+            m: &self.m,
+        }
+    }
+}
+
 /// Dummy particles filling 3 rows below the wall (a support is 2.6 dx).
 fn dummies(s: &Setup) -> DummyParticles {
     let pts: Vec<(DVec2, usize)> = rows(-3, 0).into_iter().map(|p| (p, 0)).collect();
@@ -186,36 +227,17 @@ fn mirror_ghosts_continue_a_hydrostatic_pressure_and_a_shear_flow() {
     let g = DVec2::new(0.0, -9.81);
     let (h_top, a_shear) = (0.6, 0.3);
     let state = |x: &[DVec2]| {
-        let p: Vec<f64> = x.iter().map(|q| RHO0 * 9.81 * (h_top - q.y)).collect();
-        let rho: Vec<f64> = p.iter().map(|&p| s.eos.density(p)).collect();
-        let c: Vec<f64> = rho.iter().map(|&r| s.eos.sound_speed(r)).collect();
-        let inv: Vec<f64> = rho.iter().map(|r| 1.0 / r).collect();
-        let pr2: Vec<f64> = p.iter().zip(&inv).map(|(p, i)| p * i * i).collect();
-        let v: Vec<DVec2> = x.iter().map(|q| DVec2::new(a_shear * q.y, 0.0)).collect();
-        let m = vec![RHO0 * DX * DX; x.len()];
-        (rho, c, inv, pr2, v, m)
+        State::new(
+            &s.eos,
+            x,
+            |q| RHO0 * 9.81 * (h_top - q.y),
+            |q| DVec2::new(a_shear * q.y, 0.0),
+        )
     };
-    let (rho, c, inv, pr2, v, m) = state(&s.x);
-    let (rho_f, c_f, inv_f, pr2_f, v_f, m_f) = state(&s.x_full);
+    let (bounded, full) = (state(&s.x), state(&s.x_full));
+    let (f, f_full) = (bounded.fields(), full.fields());
+    let m = &bounded.m;
     let visc = Laminar::new(1e-3);
-    let f = Fields {
-        x: &s.x,
-        v: &v,
-        rho: &rho,
-        inv_rho: &inv,
-        pr2: &pr2,
-        c: &c,
-        m: &m,
-    };
-    let f_full = Fields {
-        x: &s.x_full,
-        v: &v_f,
-        rho: &rho_f,
-        inv_rho: &inv_f,
-        pr2: &pr2_f,
-        c: &c_f,
-        m: &m_f,
-    };
     let fr = frames(&s);
     let near: Vec<u32> = (0..s.x.len() as u32).collect();
     let wv = [RigidMotion::default()];
@@ -233,7 +255,7 @@ fn mirror_ghosts_continue_a_hydrostatic_pressure_and_a_shear_flow() {
     let mirror = MirrorGhosts {
         kernel: &s.kernel,
         viscosity: &visc,
-        m: &m,
+        m,
         near: &near,
         images: &images,
         eos: &s.eos,
@@ -274,42 +296,18 @@ fn mirror_ghosts_continue_a_poiseuille_parabola() {
     let (nu, g, h_top) = (1e-3, 1e-2, 0.6);
     let body = DVec2::new(g, 0.0);
     let visc = Laminar::new(nu);
-    let profile = |x: &[DVec2]| -> Vec<DVec2> {
-        x.iter()
-            .map(|q| DVec2::new(g / (2.0 * nu) * q.y * (h_top - q.y), 0.0))
-            .collect()
-    };
-    let fields = |x: &[DVec2]| {
-        let n = x.len();
-        (
-            profile(x),
-            vec![RHO0; n],
-            vec![1.0 / RHO0; n],
-            vec![0.0; n],
-            vec![s.eos.sound_speed(RHO0); n],
-            vec![RHO0 * DX * DX; n],
+    // At rest under no pressure: the density is ρ0 throughout.
+    let state = |x: &[DVec2]| {
+        State::new(
+            &s.eos,
+            x,
+            |_| 0.0,
+            |q| DVec2::new(g / (2.0 * nu) * q.y * (h_top - q.y), 0.0),
         )
     };
-    let (v, rho, inv, pr2, c, m) = fields(&s.x);
-    let (v_f, rho_f, inv_f, pr2_f, c_f, m_f) = fields(&s.x_full);
-    let f = Fields {
-        x: &s.x,
-        v: &v,
-        rho: &rho,
-        inv_rho: &inv,
-        pr2: &pr2,
-        c: &c,
-        m: &m,
-    };
-    let f_full = Fields {
-        x: &s.x_full,
-        v: &v_f,
-        rho: &rho_f,
-        inv_rho: &inv_f,
-        pr2: &pr2_f,
-        c: &c_f,
-        m: &m_f,
-    };
+    let (bounded, full) = (state(&s.x), state(&s.x_full));
+    let (f, f_full) = (bounded.fields(), full.fields());
+    let m = &bounded.m;
     let fr = frames(&s);
     let near: Vec<u32> = (0..s.x.len() as u32).collect();
     let wv = [RigidMotion::default()];
@@ -328,7 +326,7 @@ fn mirror_ghosts_continue_a_poiseuille_parabola() {
         let mirror = MirrorGhosts {
             kernel: &s.kernel,
             viscosity: &visc,
-            m: &m,
+            m,
             near: &near,
             images: &images,
             eos: &s.eos,
