@@ -140,7 +140,7 @@ fn polygon_densities(vertices: &[Point], inside: bool) -> Vec<(f64, f64)> {
     );
     let mut sim = at_rest(&[wall], false, "cubic_spline", 1.3);
     sim.step(1.0).expect("steps");
-    let wall = &sim.walls[0];
+    let wall = &sim.walls.surfaces()[0];
     let p = &sim.particles;
     (0..p.len())
         .map(|i| (p.rho[i] / 1000.0, wall.project(p.x[i]).distance.abs() / DX))
@@ -224,6 +224,7 @@ fn plane_densities(planes: &[PlaneSpec], channel: bool) -> Vec<(f64, f64, f64)> 
         .map(|i| {
             let d = sim
                 .walls
+                .surfaces()
                 .iter()
                 .map(|w| w.project(p.x[i]).distance.abs())
                 .fold(f64::INFINITY, f64::min);

@@ -18,7 +18,7 @@ fn state_and_builds(scene: &sph_run::Scene, steps: usize) -> (State, u64) {
         sim.step(f64::INFINITY).expect("steps");
     }
     let p = &sim.particles;
-    let builds = sim.rebuilds;
+    let builds = sim.list_builds();
     let state = (0..p.len())
         .map(|i| {
             (

@@ -17,7 +17,7 @@ fn by_id(scene: &sph_run::Scene, steps: usize) -> (Vec<(u32, [f64; 5])>, u64, bo
         .map(|i| (p.id[i], [p.x[i].x, p.x[i].y, p.v[i].x, p.v[i].y, p.rho[i]]))
         .collect();
     out.sort_by_key(|r| r.0);
-    (out, sim.rebuilds, in_id_order)
+    (out, sim.list_builds(), in_id_order)
 }
 
 #[test]

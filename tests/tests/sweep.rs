@@ -2,7 +2,7 @@
 //! and a second sweep over finished runs runs nothing.
 
 use std::path::PathBuf;
-use xtask::sweep::{self, SweepConfig, TIMING_COLUMNS, ViscModel, WallModel};
+use xtask::sweep::{self, SweepConfig, TIMING_COLUMNS, ViscModel, WallModelKind};
 
 fn config(out: PathBuf, shard: Option<(usize, usize)>) -> SweepConfig {
     let text = sph_run::cases::get("tube").unwrap().to_string();
@@ -15,7 +15,7 @@ fn config(out: PathBuf, shard: Option<(usize, usize)>) -> SweepConfig {
         ],
         particles: vec![120, 240],
         neighbors: vec!["grid".parse().unwrap(), "bvh".parse().unwrap()],
-        walls: vec![WallModel::Penalty],
+        walls: vec![WallModelKind::Penalty],
         viscosity: vec![ViscModel::Fixed, ViscModel::Laminar],
         out,
         shard,

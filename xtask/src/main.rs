@@ -16,7 +16,7 @@ use clap::{Args, Parser, Subcommand};
 use sph_neighbors::Strategy;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use xtask::sweep::{self, SweepConfig, ViscModel, WallModel};
+use xtask::sweep::{self, SweepConfig, ViscModel, WallModelKind};
 
 #[derive(Parser)]
 #[command(name = "xtask", about = "Studies made of many runs of the sph driver")]
@@ -180,7 +180,7 @@ enum Command {
         /// Wall models to cross, e.g. `penalty,mirror,dummy` (default: the
         /// scene's).
         #[arg(long, value_delimiter = ',')]
-        walls: Vec<WallModel>,
+        walls: Vec<WallModelKind>,
     },
 }
 
@@ -213,7 +213,7 @@ struct SweepArgs {
     neighbors: Vec<Strategy>,
     /// Wall models.
     #[arg(long, global = true, value_delimiter = ',', default_value = "penalty")]
-    walls: Vec<WallModel>,
+    walls: Vec<WallModelKind>,
     /// Viscosity models.
     #[arg(
         long,
@@ -483,7 +483,7 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 /// wall model, each a label and its overrides.
 fn bench_variants(
     kernels: &[String],
-    walls: &[WallModel],
+    walls: &[WallModelKind],
 ) -> Result<Vec<(String, Vec<String>)>, String> {
     let mut ks: Vec<(String, Vec<String>)> = Vec::new();
     for k in kernels {

@@ -67,8 +67,8 @@ impl std::str::FromStr for ViscModel {
 }
 
 /// Wall models a sweep can cross: the paper's penalty surfaces, mirror
-/// ghosts and dummy particles (`sph_run::scene::WallModel`).
-pub use sph_run::scene::WallModel;
+/// ghosts and dummy particles (`sph_run::scene::WallModelKind`).
+pub use sph_run::scene::WallModelKind;
 
 /// What a sweep runs.
 #[derive(Debug, Clone)]
@@ -82,7 +82,7 @@ pub struct SweepConfig {
     /// Neighbour strategies.
     pub neighbors: Vec<Strategy>,
     /// Wall models.
-    pub walls: Vec<WallModel>,
+    pub walls: Vec<WallModelKind>,
     /// Viscosity models.
     pub viscosity: Vec<ViscModel>,
     /// Sweep folder (`out/sweep/<scene name>` by default).
@@ -107,7 +107,7 @@ pub struct RunSpec {
     /// Strategy.
     pub neighbors: Strategy,
     /// Wall model.
-    pub walls: WallModel,
+    pub walls: WallModelKind,
     /// Viscosity model.
     pub viscosity: ViscModel,
     /// The resolved scene.
@@ -162,7 +162,7 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
     for o in &scoped {
         let (model, _) = scoped_override(o).expect("scoped");
         model
-            .parse::<WallModel>()
+            .parse::<WallModelKind>()
             .map_err(|e| format!("--set {o}: {e}"))?;
     }
     let base = Scene::load(text, file, &common).map_err(|e| e.to_string())?;
@@ -191,7 +191,7 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                     // Models 2 and 3 need no background pressure, and a
                     // background pressure stiffens the lattice against
                     // shear (README, "Validation"): they run without.
-                    if walls != WallModel::Penalty {
+                    if walls != WallModelKind::Penalty {
                         s.material.background_pressure = 0.0;
                     }
                     let mine: Vec<String> = scoped
@@ -854,14 +854,14 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
     }
     // Run time against error, and convergence, for every method (wall
     // model × viscosity) with the first strategy.
-    let mut methods: Vec<(WallModel, ViscModel)> = rows
+    let mut methods: Vec<(WallModelKind, ViscModel)> = rows
         .iter()
         .filter(|r| Some(r.0.neighbors) == first_strategy)
         .map(|r| (r.0.walls, r.0.viscosity))
         .collect();
     methods.sort();
     methods.dedup();
-    let method_rows = |w: WallModel, v: ViscModel| -> Vec<&(&RunSpec, RunResult)> {
+    let method_rows = |w: WallModelKind, v: ViscModel| -> Vec<&(&RunSpec, RunResult)> {
         let mut m: Vec<_> = rows
             .iter()
             .filter(|(s, _)| {
@@ -871,7 +871,7 @@ fn report(all: &[(&RunSpec, RunResult)], out: &Path, missing: usize) -> Result<(
         m.sort_by_key(|r| r.1.particles);
         m
     };
-    let label = |w: WallModel, v: ViscModel| format!("{} walls, {}", w.name(), v.name());
+    let label = |w: WallModelKind, v: ViscModel| format!("{} walls, {}", w.name(), v.name());
     let front: Vec<Series> = methods
         .iter()
         .map(|&(w, v)| {

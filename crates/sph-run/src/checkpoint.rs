@@ -17,7 +17,7 @@
 use crate::output::write_atomic;
 use crate::probes::Sample;
 use crate::scene::Scene;
-use crate::sim::{Extremes, PhaseTimes, Simulation, StepError};
+use crate::sim::{Extremes, ListMemory, PhaseTimes, Simulation, StepError, WallState};
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -27,7 +27,7 @@ const MAGIC: &[u8; 8] = b"SPHCKPT:";
 
 /// The layout version of the serialised state; a file of another version is
 /// refused by name.
-pub const FORMAT: u32 = 5;
+pub const FORMAT: u32 = 6;
 
 /// The run loop's own state, saved with the simulation.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -57,21 +57,6 @@ pub struct LoopState {
     pub cavity: crate::cavity::CavitySums,
 }
 
-/// One wall's pose and motion.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-struct WallState {
-    offset: DVec2,
-    /// Displacement at the last list build.
-    ref_offset: DVec2,
-    angle: f64,
-    /// Angle at the last list build.
-    ref_angle: f64,
-    velocity: DVec2,
-    angular_velocity: f64,
-    acceleration: DVec2,
-    angular_acceleration: f64,
-}
-
 /// The particle arrays, borrowed when saving and owned when loading.
 #[derive(Debug, Serialize, Deserialize)]
 struct Arrays<'a> {
@@ -79,8 +64,6 @@ struct Arrays<'a> {
     v: Cow<'a, [DVec2]>,
     v_eval: Cow<'a, [DVec2]>,
     a: Cow<'a, [DVec2]>,
-    /// Positions at the last list build.
-    x_ref: Cow<'a, [DVec2]>,
     rho: Cow<'a, [f64]>,
     drho: Cow<'a, [f64]>,
     rho_eval: Cow<'a, [f64]>,
@@ -104,42 +87,26 @@ struct Checkpoint<'a> {
     scene: String,
     time: f64,
     steps: u64,
-    stale: bool,
-    rebuilds: u64,
-    /// The list's radius (the adaptive skin chooses it per build).
-    list_radius: f64,
-    /// Step count at the last list build.
-    steps_at_build: u64,
+    /// The neighbour list's bookkeeping (the list is rebuilt from it).
+    lists: ListMemory,
     extremes: Extremes,
-    max_density_deviation: f64,
-    max_penetration: f64,
-    step_penetration: f64,
+    /// The watchdog's maxima over the run: density deviation, penetration,
+    /// the last step's penetration.
+    watchdog: [f64; 3],
     walls: Vec<WallState>,
     phases: PhaseTimes,
     /// The walls' contact impulses so far.
     contact_impulse: Vec<crate::sim::WallLoad>,
     run: LoopState,
     particles: Arrays<'a>,
-    /// The wall particles' implicit solve's memory, where the run has
-    /// wall particles.
-    ghost_iteration: Option<Cow<'a, sph_core::anderson::Anderson>>,
+    /// What the wall model keeps between steps.
+    wall_model: sph_core::walls::ModelMemory,
 }
 
 /// Writes `dir/checkpoint.bin`.
 pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()> {
     let p = &sim.particles;
-    let walls = (sim.walls.iter().enumerate())
-        .map(|(k, w)| WallState {
-            offset: w.offset,
-            ref_offset: sim.wall_ref_offsets[k],
-            angle: w.angle,
-            ref_angle: sim.wall_ref_angles[k],
-            velocity: w.velocity,
-            angular_velocity: w.angular_velocity,
-            acceleration: w.acceleration,
-            angular_acceleration: w.angular_acceleration,
-        })
-        .collect();
+    let w = &sim.watchdog;
     let c = Checkpoint {
         format: FORMAT,
         source_hash: crate::SOURCE_HASH.to_string(),
@@ -147,24 +114,22 @@ pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()
         scene: sim.scene.to_ron(),
         time: sim.time,
         steps: sim.steps,
-        stale: sim.lists.stale,
-        rebuilds: sim.rebuilds,
-        list_radius: sim.lists.list_radius,
-        steps_at_build: sim.lists.steps_at_build,
+        lists: sim.lists.memory(),
         extremes: sim.extremes,
-        max_density_deviation: sim.max_density_deviation,
-        max_penetration: sim.max_penetration,
-        step_penetration: sim.step_penetration,
-        walls,
+        watchdog: [
+            w.max_density_deviation,
+            w.max_penetration,
+            w.step_penetration,
+        ],
+        walls: sim.walls.states(),
         phases: sim.phases,
-        contact_impulse: sim.contact_impulse.clone(),
+        contact_impulse: sim.contact.impulse.clone(),
         run: run.clone(),
         particles: Arrays {
             x: Cow::Borrowed(&p.x),
             v: Cow::Borrowed(&p.v),
             v_eval: Cow::Borrowed(&p.v_eval),
             a: Cow::Borrowed(&p.a),
-            x_ref: Cow::Borrowed(&sim.lists.x_ref),
             rho: Cow::Borrowed(&p.rho),
             drho: Cow::Borrowed(&p.drho),
             rho_eval: Cow::Borrowed(&p.rho_eval),
@@ -174,7 +139,7 @@ pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()
             m: Cow::Borrowed(&p.m),
             id: Cow::Borrowed(&p.id),
         },
-        ghost_iteration: sim.model.dummy().map(|d| Cow::Borrowed(d.solver_memory())),
+        wall_model: sim.model.memory(),
     };
     let mut bytes = MAGIC.to_vec();
     bytes = postcard::to_extend(&c, bytes).map_err(std::io::Error::other)?;
@@ -283,12 +248,13 @@ pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), 
         a.v.len(),
         a.v_eval.len(),
         a.a.len(),
-        a.x_ref.len(),
+        h.lists.x_ref.len(),
     ]
     .into_iter()
     .chain([a.rho.len(), a.drho.len(), a.rho_eval.len(), a.c.len()])
     .chain([a.inv_rho.len(), a.pr2.len(), a.m.len(), a.id.len()]);
-    if lengths.into_iter().any(|l| l != n) || h.walls.len() != sim.walls.len() {
+    let walls_match = h.walls.len() == sim.walls.len();
+    if lengths.into_iter().any(|l| l != n) || !walls_match {
         return Err(ResumeError::Format(
             "particle or wall count does not match the scene".into(),
         ));
@@ -298,7 +264,6 @@ pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), 
     p.v = a.v.into_owned();
     p.v_eval = a.v_eval.into_owned();
     p.a = a.a.into_owned();
-    sim.lists.x_ref = a.x_ref.into_owned();
     p.rho = a.rho.into_owned();
     p.drho = a.drho.into_owned();
     p.rho_eval = a.rho_eval.into_owned();
@@ -309,46 +274,32 @@ pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), 
     p.id = a.id.into_owned();
     sim.time = h.time;
     sim.steps = h.steps;
-    sim.rebuilds = h.rebuilds;
+    sim.walls.restore(&h.walls);
     sim.extremes = h.extremes;
-    sim.max_density_deviation = h.max_density_deviation;
-    sim.max_penetration = h.max_penetration;
-    sim.step_penetration = h.step_penetration;
+    let w = &mut sim.watchdog;
+    [
+        w.max_density_deviation,
+        w.max_penetration,
+        w.step_penetration,
+    ] = h.watchdog;
     sim.phases = h.phases;
-    if h.contact_impulse.len() == sim.contact_impulse.len() {
-        sim.contact_impulse = h.contact_impulse;
+    if h.contact_impulse.len() == sim.contact.impulse.len() {
+        sim.contact.impulse = h.contact_impulse;
     }
-    for (k, s) in h.walls.iter().enumerate() {
-        let w = &mut sim.walls[k];
-        w.offset = s.offset;
-        w.angle = s.angle;
-        w.velocity = s.velocity;
-        w.angular_velocity = s.angular_velocity;
-        w.acceleration = s.acceleration;
-        w.angular_acceleration = s.angular_acceleration;
-        sim.wall_ref_offsets[k] = s.ref_offset;
-        sim.wall_ref_angles[k] = s.ref_angle;
-    }
-    sim.model.walls_restored(&sim.walls, &sim.domain);
-    match (sim.model.dummy_mut(), h.ghost_iteration) {
-        (Some(d), Some(m)) => d.set_solver_memory(m.into_owned()),
-        (None, None) => {}
-        _ => {
-            return Err(ResumeError::Format(
-                "the wall particles' solver memory does not match the scene's wall model".into(),
-            ));
-        }
-    }
-    sim.lists.stale = h.stale;
-    sim.lists.steps_at_build = h.steps_at_build;
-    let r = h.list_radius;
+    sim.model.walls_restored(sim.walls.surfaces(), &sim.domain);
+    sim.model.restore(h.wall_model).map_err(|e| {
+        ResumeError::Format(format!(
+            "the wall model's memory does not match the scene's wall model: {e}"
+        ))
+    })?;
+    let r = h.lists.radius;
     if !(r.is_finite() && r >= sim.derived.support) {
         return Err(ResumeError::Format(format!(
             "list radius {r} is below the kernel support {}",
             sim.derived.support
         )));
     }
-    sim.lists.list_radius = r;
+    sim.lists.restore(h.lists);
     // The list as it was: built from the positions of its last build.
     sim.rebuild_as_before()?;
     Ok((sim, h.run))

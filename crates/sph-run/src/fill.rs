@@ -32,11 +32,7 @@ use sph_boundary::{Shape, Surface};
 /// An aligned lattice's first row, half a spacing from a wall along the
 /// region's edge, is liquid under every model.
 pub fn clearance(scene: &Scene, dx: f64) -> f64 {
-    match scene.wall_model {
-        crate::scene::WallModel::Penalty => 0.5 * dx * (1.0 - 1e-9),
-        crate::scene::WallModel::Mirror => 0.25 * dx,
-        crate::scene::WallModel::Dummy => sph_core::walls::DUMMY_BAND * dx,
-    }
+    scene.wall_model.fill_clearance() * dx
 }
 
 /// The particles a scene starts with, and how the regions were cut.
@@ -227,7 +223,7 @@ pub fn sample(s: &Scene, dx: f64, walls: &[Shape]) -> Fill {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{ShapeSpec, WallModel, WallSpec};
+    use crate::scene::{ShapeSpec, WallModelKind, WallSpec};
 
     fn channel() -> Scene {
         let mut s = Scene::default();
@@ -235,7 +231,7 @@ mod tests {
         s.domain.max = [0.02, 0.01];
         s.fluid = vec![Region::rect([0.0, 0.0], [0.02, 0.01])];
         s.resolution = Resolution::Particles(800);
-        s.wall_model = WallModel::Mirror;
+        s.wall_model = WallModelKind::Mirror;
         s.walls = vec![
             wall(ShapeSpec::Plane {
                 point: [0.0, 0.0],
@@ -274,7 +270,7 @@ mod tests {
     #[test]
     fn an_obstacle_under_penalty_walls_removes_the_sites_within_half_a_spacing() {
         let mut s = channel();
-        s.wall_model = crate::scene::WallModel::Penalty;
+        s.wall_model = crate::scene::WallModelKind::Penalty;
         let (c, r) = ([0.01, 0.005], 0.002);
         s.walls.push(wall(ShapeSpec::Circle {
             center: c,
@@ -310,7 +306,7 @@ mod tests {
     #[test]
     fn an_obstacle_under_dummy_walls_leaves_the_sites_beyond_a_quarter_spacing_liquid() {
         let mut s = channel();
-        s.wall_model = crate::scene::WallModel::Dummy;
+        s.wall_model = crate::scene::WallModelKind::Dummy;
         let (c, r) = ([0.01, 0.005], 0.002);
         s.walls.push(wall(ShapeSpec::Circle {
             center: c,

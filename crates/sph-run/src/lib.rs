@@ -43,6 +43,7 @@ pub mod checkpoint;
 pub mod expr;
 pub mod fill;
 pub mod fit;
+pub mod hash;
 pub mod initial;
 pub mod motion;
 pub mod outdir;
@@ -58,13 +59,9 @@ pub mod scene;
 pub mod sim;
 pub mod validate;
 
+pub use hash::{Fnv1a, SOURCE_HASH, fnv1a};
 pub use run::{RunError, RunOptions, Status, Summary, resume, run};
 
-/// A hash of the source of the crates that decide a run's result and of
-/// `Cargo.lock` (see `build.rs`): written into every `summary.json`, and
-/// part of the key under which `cargo xtask sweep` keeps finished runs, so
-/// a code change re-runs them.
-pub const SOURCE_HASH: &str = env!("SPH_SOURCE_HASH");
 pub use scene::{Scene, SceneError};
 pub use sim::Simulation;
 
@@ -145,42 +142,4 @@ pub fn read_scene_source(arg: Option<&str>) -> Result<(String, String), SceneErr
             names.join(", ")
         ),
     })
-}
-
-/// FNV-1a (64-bit) of `bytes`: the checksum of checkpoints and the hash
-/// behind state digests, run ids and scene identities.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h = Fnv1a::new();
-    h.write(bytes);
-    h.finish()
-}
-
-/// An FNV-1a (64-bit) hash fed piece by piece.
-#[derive(Debug, Clone, Copy)]
-pub struct Fnv1a(u64);
-
-impl Fnv1a {
-    /// The hash of nothing (the offset basis).
-    pub fn new() -> Self {
-        Self(0xcbf29ce484222325)
-    }
-
-    /// Feeds `bytes`.
-    pub fn write(&mut self, bytes: &[u8]) {
-        for b in bytes {
-            self.0 ^= *b as u64;
-            self.0 = self.0.wrapping_mul(0x100000001b3);
-        }
-    }
-
-    /// The hash so far.
-    pub fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-impl Default for Fnv1a {
-    fn default() -> Self {
-        Self::new()
-    }
 }

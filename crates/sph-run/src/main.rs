@@ -327,11 +327,7 @@ fn describe(sim: &Simulation) -> String {
             o,
             "walls        {} surface(s), wall model {}",
             s.walls.len(),
-            match s.wall_model {
-                sph_run::scene::WallModel::Penalty => "1 (penalty contact and friction)",
-                sph_run::scene::WallModel::Mirror => "2 (mirror ghosts, penalty guard)",
-                sph_run::scene::WallModel::Dummy => "3 (Adami dummy particles)",
-            }
+            s.wall_model.describe()
         );
     }
     let _ = writeln!(

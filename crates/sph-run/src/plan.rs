@@ -10,7 +10,6 @@
 
 use glam::DVec2;
 use serde::Serialize;
-use sph_core::shifting::Shifting;
 use sph_core::{Artificial, Kernel, KernelKind, Laminar, NoViscosity, PairViscosity, with_kernel};
 use std::sync::Arc;
 
@@ -24,12 +23,19 @@ pub enum Viscous {
     Laminar(Laminar),
 }
 
-/// The passes a step runs, generic over the kernel and the viscous term
+/// The step and its parts, generic over the kernel and the viscous term
 /// (the simulation implements them; a [`Plan`] calls them with its
 /// choices).
 pub(crate) trait Passes {
     /// Why a step failed.
     type Error;
+    /// One step, cut so as not to pass `t_max`; returns its size.
+    fn step_with<K: Kernel, V: PairViscosity>(
+        &mut self,
+        kernel: &K,
+        viscosity: &V,
+        t_max: f64,
+    ) -> Result<f64, Self::Error>;
     /// Neighbours, density, pressure and accelerations at the current
     /// positions; `half` is the half step.
     fn evaluate_with<K: Kernel, V: PairViscosity>(
@@ -45,23 +51,17 @@ pub(crate) trait Passes {
         kernel: &K,
         viscosity: &V,
     ) -> Vec<Vec<DVec2>>;
-    /// Particle shifting before the step's drift.
-    fn shift_with<K: Kernel>(&mut self, kernel: &K, dt: f64, shifting: Shifting);
-    /// Density diffusion over the step `dt`, before the step's drift.
-    fn diffuse_with<K: Kernel>(&mut self, kernel: &K, dt: f64, delta: f64);
 }
 
 /// The step's passes for one kernel and one viscous term, on a run `S`.
 pub(crate) trait Plan<S: Passes>: Send + Sync {
+    /// [`Passes::step_with`] with the force pass's viscous term.
+    fn step(&self, sim: &mut S, t_max: f64) -> Result<f64, S::Error>;
     /// [`Passes::evaluate_with`] with the force pass's viscous term.
     fn evaluate(&self, sim: &mut S, half: f64) -> Result<(), S::Error>;
     /// [`Passes::wall_accels_with`] with the scene's viscous term (also
     /// where an implicit solve takes it out of the force pass).
     fn wall_accels(&self, sim: &S) -> Vec<Vec<DVec2>>;
-    /// [`Passes::shift_with`].
-    fn shift(&self, sim: &mut S, dt: f64, shifting: Shifting);
-    /// [`Passes::diffuse_with`].
-    fn diffuse(&self, sim: &mut S, dt: f64, delta: f64);
 }
 
 /// A [`Plan`] for kernel `K`, the force pass's viscous term `V` and the
@@ -74,17 +74,14 @@ struct Resolved<K, V, R> {
 }
 
 impl<S: Passes, K: Kernel, V: PairViscosity, R: PairViscosity> Plan<S> for Resolved<K, V, R> {
+    fn step(&self, sim: &mut S, t_max: f64) -> Result<f64, S::Error> {
+        sim.step_with(&self.kernel, &self.force, t_max)
+    }
     fn evaluate(&self, sim: &mut S, half: f64) -> Result<(), S::Error> {
         sim.evaluate_with(&self.kernel, &self.force, half)
     }
     fn wall_accels(&self, sim: &S) -> Vec<Vec<DVec2>> {
         sim.wall_accels_with(&self.kernel, &self.scene)
-    }
-    fn shift(&self, sim: &mut S, dt: f64, shifting: Shifting) {
-        sim.shift_with(&self.kernel, dt, shifting);
-    }
-    fn diffuse(&self, sim: &mut S, dt: f64, delta: f64) {
-        sim.diffuse_with(&self.kernel, dt, delta);
     }
 }
 

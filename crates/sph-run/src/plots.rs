@@ -599,7 +599,7 @@ pub fn particles_svg(sim: &Simulation, title: &str) -> std::io::Result<String> {
             }))
             .map_err(plot_err)?;
         // The walls where they are now.
-        for wall in &sim.walls {
+        for wall in sim.walls.surfaces() {
             for line in wall_lines(wall, lo, hi) {
                 chart
                     .draw_series(LineSeries::new(line, BLACK.stroke_width(2)))

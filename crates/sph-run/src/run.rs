@@ -138,7 +138,7 @@ impl WallSample {
         Self {
             t: sim.time,
             loads: sim.wall_loads(),
-            contact_impulse: sim.contact_impulse.clone(),
+            contact_impulse: sim.contact.impulse.clone(),
         }
     }
 }
@@ -803,16 +803,16 @@ fn run_loop(
         array_drag,
         cavity,
         implicit: sim.implicit_counts(),
-        max_density_deviation: sim.max_density_deviation,
+        max_density_deviation: sim.watchdog.max_density_deviation,
         final_density_deviation: sim.extremes.density_dev,
         particles_outside: sim.particles_outside(),
         wall_loads,
         peak_memory_bytes: peak_memory(),
         state_bytes_per_particle: sim.state_bytes() as f64 / sim.derived.particles.max(1) as f64,
-        max_penetration_dx: sim.max_penetration,
+        max_penetration_dx: sim.watchdog.max_penetration,
         mean_neighbors: sim.neighbor_list().mean_neighbors(),
         source_hash: crate::SOURCE_HASH.to_string(),
-        list_builds: sim.rebuilds,
+        list_builds: sim.list_builds(),
         state_digest: sim.state_digest(),
         final_limits: sim.limits,
         final_binding: sim.limits.binding(),

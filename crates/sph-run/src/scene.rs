@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use sph_boundary::{BoxInterior, Circle, HalfPlane, Polygon, Polyline, Shape};
 pub use sph_core::implicit::ViscousScheme;
 pub use sph_core::integrate::Integrator;
+pub use sph_core::walls::WallModelKind;
 use sph_core::{Eos, KernelKind, Linear, Tait, TimeStepRule};
 use sph_neighbors::Strategy;
 use std::collections::BTreeMap;
@@ -77,7 +78,7 @@ pub struct Scene {
     pub walls: Vec<WallSpec>,
     /// How the walls act on the fluid beside them (the same surfaces for
     /// every model).
-    pub wall_model: WallModel,
+    pub wall_model: WallModelKind,
     /// Neighbour search strategy.
     pub neighbors: Strategy,
     /// Verlet skin, a fraction of the kernel support: the neighbour list is
@@ -442,55 +443,6 @@ pub enum DensityMode {
     Continuity,
 }
 
-/// How the walls act on the fluid: one scene field switches a scene's walls
-/// between the three models.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, Default,
-)]
-#[serde(rename_all = "snake_case")]
-pub enum WallModel {
-    /// Model 1, the paper's: penalty contact (25)–(26) and Coulomb friction
-    /// (27)–(28) on each particle that comes within the contact radius;
-    /// nothing else (a particle beside a wall misses the part of its kernel
-    /// support inside the wall).
-    #[default]
-    Penalty,
-    /// Model 2: mirror ghosts reflected across the analytic surfaces,
-    /// computed on the fly, with no-slip velocity and hydrostatic pressure;
-    /// the penalty contact stays as the guard against leaks, without
-    /// friction (the ghosts give the no-slip condition).
-    Mirror,
-    /// Model 3: fixed wall (dummy) particles, a kernel support deep behind
-    /// each surface on the fluid's lattice, with pressure and no-slip
-    /// velocity extrapolated from the fluid (Adami, Hu & Adams 2012); no
-    /// penalty contact.
-    Dummy,
-}
-
-impl WallModel {
-    /// Every model, in order.
-    pub const ALL: [WallModel; 3] = [WallModel::Penalty, WallModel::Mirror, WallModel::Dummy];
-
-    /// The name scenes and the command line use.
-    pub fn name(self) -> &'static str {
-        match self {
-            WallModel::Penalty => "penalty",
-            WallModel::Mirror => "mirror",
-            WallModel::Dummy => "dummy",
-        }
-    }
-}
-
-impl std::str::FromStr for WallModel {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        WallModel::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| format!("unknown wall model `{s}` (expected penalty, mirror or dummy)"))
-    }
-}
-
 /// A boundary surface.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -756,7 +708,7 @@ impl Default for Scene {
             h_over_dx: 1.3,
             body_force: [9.81, 0.0],
             walls: Vec::new(),
-            wall_model: WallModel::Penalty,
+            wall_model: WallModelKind::Penalty,
             neighbors: Strategy::Grid,
             neighbor_skin: 0.05,
             adaptive_skin: true,

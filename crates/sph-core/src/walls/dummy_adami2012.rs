@@ -53,7 +53,9 @@
 //! velocity, so the layer covers the wall at all times; any other wall
 //! carries its particles with it ([`DummyParticles::place`]).
 
-use super::{ImplicitStep, Setting, TermInputs, ViscousSolve, WallModel, WallTerm};
+use super::{
+    ImplicitStep, ModelMemory, Setting, TermInputs, ViscousSolve, WallModel, WallSetup, WallTerm,
+};
 use crate::anderson;
 use crate::eos::{Eos, EquationOfState};
 use crate::forces::Fields;
@@ -293,26 +295,26 @@ impl DummyModel {
         self
     }
 
-    /// The lattice of origin `origin` and spacings `spacing` (the first
-    /// fluid region's) continued a kernel support deep behind every wall,
-    /// within the domain along periodic axes and up to a support beyond it
-    /// along open ones, placed with the walls as they are now. `follow`:
-    /// whether the walls' particles must be placed again as they move
-    /// ([`DummyModel::follows`]). Only the walls `k` with `serve[k]` get
-    /// particles (a lattice site behind another wall, or nearer to it, is
-    /// left to that wall's model).
-    #[allow(clippy::too_many_arguments)]
-    pub fn behind<K: Kernel>(
-        kernel: &K,
-        walls: &[BoundarySurface],
-        serve: &[bool],
-        origin: DVec2,
-        spacing: DVec2,
-        domain: &Domain,
-        support: f64,
-        eos: &Eos,
-        follow: bool,
-    ) -> Self {
+    /// The wall particles of setup `s`: the lattice of the first liquid
+    /// region continued a kernel support deep behind every wall `k` with
+    /// `s.behind[k]`, within the domain along periodic axes and up to a
+    /// support beyond it along open ones, placed with the walls as they
+    /// are now (a lattice site behind another wall, or nearer to it, is
+    /// left to that wall's model), with the laminar wall balance where the
+    /// viscosity is laminar.
+    pub fn build(s: &WallSetup<'_>) -> Self {
+        let model = crate::with_kernel!(s.kernel, s.h, |k| Self::behind(&k, s));
+        match s.laminar_nu {
+            Some(nu) => model.with_laminar_viscosity(nu),
+            None => model,
+        }
+    }
+
+    /// [`DummyModel::build`] for kernel `kernel`, without the laminar
+    /// balance.
+    fn behind<K: Kernel>(kernel: &K, s: &WallSetup<'_>) -> Self {
+        let (origin, spacing) = s.lattice;
+        let (domain, support) = (s.domain, s.support);
         let (mut lo, mut hi) = (domain.min, domain.max);
         for axis in 0..2 {
             if !domain.periodic[axis] {
@@ -321,13 +323,13 @@ impl DummyModel {
             }
         }
         let band = BAND * spacing.x.min(spacing.y);
-        let mut points = wall_lattice(walls, origin, spacing, lo, hi, support, band);
-        points.retain(|p| serve[p.1]);
-        let mut particles = DummyParticles::new(&points, spacing.x * spacing.y, eos);
-        particles.place(walls, domain);
+        let mut points = wall_lattice(s.walls, origin, spacing, lo, hi, support, band);
+        points.retain(|p| s.behind[p.1]);
+        let mut particles = DummyParticles::new(&points, spacing.x * spacing.y, s.eos);
+        particles.place(s.walls, domain);
         Self {
             particles,
-            follow,
+            follow: s.follow,
             lattice_coupling: lattice_coupling(kernel, spacing),
             ..Self::default()
         }
@@ -377,18 +379,6 @@ impl DummyModel {
         &mut self.particles
     }
 
-    /// The implicit solve's memory of the directions its fixed points on
-    /// the ghost velocities explored ([`anderson::Anderson`]), which a
-    /// checkpoint keeps so that a resumed run goes on bit for bit.
-    pub fn solver_memory(&self) -> &anderson::Anderson {
-        &self.particles.anderson
-    }
-
-    /// Restores [`DummyModel::solver_memory`].
-    pub fn set_solver_memory(&mut self, memory: anderson::Anderson) {
-        self.particles.anderson = memory;
-    }
-
     /// Whether the wall particles move with their walls (or change their
     /// velocity) as the walls move.
     pub fn follows(&self) -> bool {
@@ -398,6 +388,24 @@ impl DummyModel {
 
 impl WallModel for DummyModel {
     type Term<'a, K: Kernel + 'a, V: PairViscosity + 'a> = AdamiDummies<'a, K, V>;
+
+    fn has_wall_particles(&self) -> bool {
+        true
+    }
+
+    fn memory(&self) -> ModelMemory {
+        ModelMemory::GhostIteration(Box::new(self.particles.anderson.clone()))
+    }
+
+    fn restore(&mut self, memory: ModelMemory) -> Result<(), String> {
+        match memory {
+            ModelMemory::GhostIteration(a) => {
+                self.particles.anderson = *a;
+                Ok(())
+            }
+            other => Err(format!("wall particles' memory expected, got {other:?}")),
+        }
+    }
 
     /// One build over the fluid and the wall particles together, then
     /// split: the fluid's list, each fluid particle's wall neighbours and

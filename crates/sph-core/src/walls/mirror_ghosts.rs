@@ -124,18 +124,15 @@ impl MirrorModel {
     pub fn faces(&self) -> &[(Shape, usize)] {
         &self.faces
     }
-
-    /// Each of the `n` particles' near mark, for the contact pass to set:
-    /// anything but `u32::MAX` for a particle within a support of some
-    /// wall. Marks of particles the pass does not visit keep their value.
-    pub fn near_marks(&mut self, n: usize) -> &mut [u32] {
-        self.near.resize(n, u32::MAX);
-        &mut self.near
-    }
 }
 
 impl WallModel for MirrorModel {
     type Term<'a, K: Kernel + 'a, V: PairViscosity + 'a> = MirrorGhosts<'a, K, V>;
+
+    fn near_marks(&mut self, n: usize) -> Option<&mut [u32]> {
+        self.near.resize(n, u32::MAX);
+        Some(&mut self.near)
+    }
 
     fn walls_moved(&mut self, walls: &[BoundarySurface], _: &Domain) {
         for (m, f) in self.motions.iter_mut().zip(&self.faces) {

@@ -29,8 +29,8 @@
 //! faces' ([`MirrorModel::parts_of`]), a layered wall's its particles'.
 
 use super::{
-    DummyModel, ImplicitStep, MirrorGhosts, MirrorModel, Setting, TermInputs, ViscousSolve,
-    WallModel, WallTerm, dummy_adami2012::ghost_fixed_point,
+    AnyWallModel, DummyModel, ImplicitStep, MirrorGhosts, MirrorModel, ModelMemory, Setting,
+    TermInputs, ViscousSolve, WallModel, WallSetup, WallTerm, dummy_adami2012::ghost_fixed_point,
 };
 use crate::Kernel;
 use crate::forces::Fields;
@@ -61,19 +61,23 @@ impl MirrorWithWallLayer {
         }
     }
 
-    /// The mirror part.
-    pub fn mirror_mut(&mut self) -> &mut MirrorModel {
-        &mut self.mirror
-    }
-
-    /// The wall particles behind the layered walls.
-    pub fn layer(&self) -> &DummyModel {
-        &self.layer
-    }
-
-    /// The wall particles' model, mutable.
-    pub fn layer_mut(&mut self) -> &mut DummyModel {
-        &mut self.layer
+    /// Model 2 of setup `s`: mirror images across every wall when none has
+    /// wall particles behind it ([`WallSetup::behind`]), else images across
+    /// the others and the wall particles behind those.
+    pub fn build(s: &WallSetup<'_>) -> AnyWallModel {
+        let mirror = |m: MirrorModel| match s.laminar_nu {
+            Some(nu) => m.with_laminar_viscosity(nu),
+            None => m,
+        };
+        if !s.behind.iter().any(|&b| b) {
+            return AnyWallModel::Mirror(mirror(MirrorModel::new(s.walls)));
+        }
+        let flat: Vec<bool> = s.behind.iter().map(|b| !b).collect();
+        AnyWallModel::MirrorLayered(Box::new(Self::new(
+            mirror(MirrorModel::of_walls(s.walls, &flat)),
+            DummyModel::build(s),
+            s.behind.to_vec(),
+        )))
     }
 }
 
@@ -133,6 +137,22 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorAndLayer<'_, K, V> {
 
 impl WallModel for MirrorWithWallLayer {
     type Term<'a, K: Kernel + 'a, V: PairViscosity + 'a> = MirrorAndLayer<'a, K, V>;
+
+    fn memory(&self) -> ModelMemory {
+        self.layer.memory()
+    }
+
+    fn near_marks(&mut self, n: usize) -> Option<&mut [u32]> {
+        self.mirror.near_marks(n)
+    }
+
+    fn has_wall_particles(&self) -> bool {
+        true
+    }
+
+    fn restore(&mut self, memory: ModelMemory) -> Result<(), String> {
+        self.layer.restore(memory)
+    }
 
     fn build_list(
         &mut self,

@@ -38,7 +38,8 @@ pub use dummy_adami2012::{
 pub use mirror_ghosts::{Frame, ImageList, ImageSource, MirrorGhosts, MirrorModel};
 pub use mirror_with_wall_layer::{MirrorAndLayer, MirrorWithWallLayer};
 pub use model::{
-    AnyWallModel, ImplicitStep, PenaltyOnly, Setting, TermInputs, ViscousSolve, WallModel,
+    AnyWallModel, ImplicitStep, ModelMemory, PenaltyOnly, Setting, TermInputs, ViscousSolve,
+    WallModel, WallModelKind, WallSetup,
 };
 pub use penalty_contact::{ContactInputs, ContactPass};
 

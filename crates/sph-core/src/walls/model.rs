@@ -1,13 +1,24 @@
-//! The wall model's lifecycle ([`WallModel`]) and the closed set a run
-//! chooses from ([`AnyWallModel`]).
+//! The wall model's lifecycle ([`WallModel`]) and the registry of the
+//! models a run chooses from: [`WallModelKind`] (the scene's name for each,
+//! and what the rest of the run must know of it), [`AnyWallModel`] (the
+//! built model with its state) and [`crate::with_wall_model`].
+//!
+//! Adding a wall model is one file in this folder with its state as a type
+//! implementing [`WallModel`] and the [`WallTerm`] it lends the passes,
+//! plus its entry here: a [`WallModelKind`] variant with an arm in each of
+//! its methods, an [`AnyWallModel`] variant with its arm of
+//! [`crate::with_wall_model`], and, if it keeps state that the scene does
+//! not rebuild, a [`ModelMemory`] variant.
 
 use super::{DummyModel, MirrorModel, MirrorWithWallLayer, NoWall, WallTerm};
-use crate::Kernel;
+use crate::anderson::Anderson;
 use crate::eos::Eos;
 use crate::forces::Fields;
 use crate::particles::Particles;
 use crate::viscosity::PairViscosity;
+use crate::{Kernel, KernelKind};
 use glam::DVec2;
+use serde::{Deserialize, Serialize};
 use sph_boundary::BoundarySurface;
 use sph_neighbors::{Domain, NeighborError, NeighborList, NeighborSearch};
 
@@ -171,10 +182,39 @@ pub trait WallModel: Send + Sync {
         Ok(1)
     }
 
+    /// Each of the `n` particles' mark of nearness to a wall, for the
+    /// contact pass to set where the model wants it (model 2's frames):
+    /// anything but `u32::MAX` for a particle within a support of some
+    /// wall. Marks of particles the pass does not visit keep their value.
+    fn near_marks(&mut self, _n: usize) -> Option<&mut [u32]> {
+        None
+    }
+
+    /// Whether wall particles stand behind some wall (a leak then got past
+    /// them, not past the contact alone).
+    fn has_wall_particles(&self) -> bool {
+        false
+    }
+
     /// The parts of wall `wall` whose terms add up to its force
     /// ([`WallTerm::accel`]'s `only`).
     fn parts_of(&self, wall: usize) -> Vec<usize> {
         vec![wall]
+    }
+
+    /// What the model keeps between steps that the scene does not rebuild
+    /// (a checkpoint carries it).
+    fn memory(&self) -> ModelMemory {
+        ModelMemory::None
+    }
+
+    /// Takes back what [`WallModel::memory`] gave; an error says what does
+    /// not match.
+    fn restore(&mut self, memory: ModelMemory) -> Result<(), String> {
+        match memory {
+            ModelMemory::None => Ok(()),
+            other => Err(format!("no memory expected, got {other:?}")),
+        }
     }
 
     /// Bytes held.
@@ -197,6 +237,161 @@ impl WallModel for PenaltyOnly {
     fn parts_of(&self, _: usize) -> Vec<usize> {
         Vec::new()
     }
+}
+
+/// How the walls act on the liquid: the scene's choice of wall model
+/// (`wall_model`), one for all its walls.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, Default,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum WallModelKind {
+    /// Model 1, the paper's: penalty contact (25)–(26) and Coulomb friction
+    /// (27)–(28) on each particle that comes within the contact radius;
+    /// nothing else (a particle beside a wall misses the part of its kernel
+    /// support inside the wall).
+    #[default]
+    Penalty,
+    /// Model 2: mirror ghosts reflected across the analytic surfaces,
+    /// computed on the fly, with no-slip velocity and hydrostatic pressure;
+    /// the penalty contact stays as the guard against leaks, without
+    /// friction (the ghosts give the no-slip condition).
+    Mirror,
+    /// Model 3: fixed wall (dummy) particles, a kernel support deep behind
+    /// each surface on the fluid's lattice, with pressure and no-slip
+    /// velocity extrapolated from the fluid (Adami, Hu & Adams 2012); no
+    /// penalty contact.
+    Dummy,
+}
+
+impl WallModelKind {
+    /// Every model, in order.
+    pub const ALL: [WallModelKind; 3] = [
+        WallModelKind::Penalty,
+        WallModelKind::Mirror,
+        WallModelKind::Dummy,
+    ];
+
+    /// The name scenes and the command line use.
+    pub fn name(self) -> &'static str {
+        match self {
+            WallModelKind::Penalty => "penalty",
+            WallModelKind::Mirror => "mirror",
+            WallModelKind::Dummy => "dummy",
+        }
+    }
+
+    /// One line on what the model is, for a run's description.
+    pub fn describe(self) -> &'static str {
+        match self {
+            WallModelKind::Penalty => "1 (penalty contact and friction)",
+            WallModelKind::Mirror => "2 (mirror ghosts, penalty guard)",
+            WallModelKind::Dummy => "3 (Adami dummy particles)",
+        }
+    }
+
+    /// How near a wall (in lattice spacings) the liquid's lattice sites are
+    /// kept when a region is filled: under model 1 the contact's rest
+    /// distance, half a spacing; beside mirror images a quarter (the
+    /// images then sit at least half a spacing from the particles); in
+    /// front of wall particles the band they leave ([`super::DUMMY_BAND`]).
+    pub fn fill_clearance(self) -> f64 {
+        match self {
+            WallModelKind::Penalty => 0.5 * (1.0 - 1e-9),
+            WallModelKind::Mirror => 0.25,
+            WallModelKind::Dummy => super::DUMMY_BAND,
+        }
+    }
+
+    /// Whether wall particles stand behind a wall, `images_continue` telling
+    /// whether the wall's mirror images would continue the liquid's lattice
+    /// (a plane or box whose faces lie midway between two rows of sites,
+    /// at rest across itself; see [`MirrorWithWallLayer`]).
+    pub fn stands_behind(self, images_continue: bool) -> bool {
+        match self {
+            WallModelKind::Penalty => false,
+            WallModelKind::Mirror => !images_continue,
+            WallModelKind::Dummy => true,
+        }
+    }
+
+    /// Whether the walls' Coulomb friction acts (where the model gives no
+    /// no-slip condition of its own: friction would add a second drag).
+    pub fn has_friction(self) -> bool {
+        match self {
+            WallModelKind::Penalty => true,
+            WallModelKind::Mirror | WallModelKind::Dummy => false,
+        }
+    }
+
+    /// The built model of walls `s.walls` (model 1 where there are none).
+    pub fn build(self, s: &WallSetup<'_>) -> AnyWallModel {
+        if s.walls.is_empty() {
+            return AnyWallModel::Penalty(PenaltyOnly);
+        }
+        match self {
+            WallModelKind::Penalty => AnyWallModel::Penalty(PenaltyOnly),
+            WallModelKind::Mirror => MirrorWithWallLayer::build(s),
+            WallModelKind::Dummy => AnyWallModel::Dummy(Box::new(DummyModel::build(s))),
+        }
+    }
+}
+
+impl std::str::FromStr for WallModelKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let names: Vec<&str> = WallModelKind::ALL.iter().map(|m| m.name()).collect();
+        WallModelKind::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                format!(
+                    "unknown wall model `{s}` (expected one of {})",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// What a wall model is built from: the walls, the liquid's lattice and
+/// what the models' stand-ins need of the physics.
+#[derive(Debug, Clone, Copy)]
+pub struct WallSetup<'a> {
+    /// The walls, placed at the start.
+    pub walls: &'a [BoundarySurface],
+    /// Whether wall particles stand behind each wall
+    /// ([`WallModelKind::stands_behind`]).
+    pub behind: &'a [bool],
+    /// Whether the wall particles move with a wall that does not map onto
+    /// itself, or carry a velocity that changes, so that they are placed
+    /// again as the walls move.
+    pub follow: bool,
+    /// The kernel and smoothing length `h` (m).
+    pub kernel: KernelKind,
+    /// Smoothing length (m).
+    pub h: f64,
+    /// The first liquid region's lattice: a site and the spacings (m).
+    pub lattice: (DVec2, DVec2),
+    /// Domain and periodic axes.
+    pub domain: &'a Domain,
+    /// Kernel support radius (m).
+    pub support: f64,
+    /// The equation of state.
+    pub eos: &'a Eos,
+    /// The laminar viscosity `ν` (m²/s), whose wall balance the ghost
+    /// velocities carry; `None` under the artificial viscosity.
+    pub laminar_nu: Option<f64>,
+}
+
+/// What a wall model keeps between steps that the scene does not rebuild,
+/// as a checkpoint carries it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum ModelMemory {
+    /// Nothing.
+    None,
+    /// The wall particles' implicit viscous fixed point (model 3, and model
+    /// 2's layer): the directions earlier steps explored.
+    GhostIteration(Box<Anderson>),
 }
 
 /// The wall model a run uses, with its state.
@@ -229,40 +424,6 @@ macro_rules! with_wall_model {
 }
 
 impl AnyWallModel {
-    /// The mirror model's state, if that is the model (with or without a
-    /// layer behind walls other than planes and boxes).
-    pub fn mirror_mut(&mut self) -> Option<&mut MirrorModel> {
-        match self {
-            AnyWallModel::Mirror(m) => Some(m),
-            AnyWallModel::MirrorLayered(m) => Some(m.mirror_mut()),
-            _ => None,
-        }
-    }
-
-    /// The wall particles' model, if the run has wall particles (model 3,
-    /// or model 2's layer behind walls other than planes and boxes).
-    pub fn dummy(&self) -> Option<&DummyModel> {
-        match self {
-            AnyWallModel::Dummy(d) => Some(d),
-            AnyWallModel::MirrorLayered(m) => Some(m.layer()),
-            _ => None,
-        }
-    }
-
-    /// [`AnyWallModel::dummy`], mutable.
-    pub fn dummy_mut(&mut self) -> Option<&mut DummyModel> {
-        match self {
-            AnyWallModel::Dummy(d) => Some(d),
-            AnyWallModel::MirrorLayered(m) => Some(m.layer_mut()),
-            _ => None,
-        }
-    }
-
-    /// Whether the model adds no term (model 1).
-    pub fn is_penalty(&self) -> bool {
-        matches!(self, AnyWallModel::Penalty(_))
-    }
-
     /// [`WallModel::build_list`].
     pub fn build_list(
         &mut self,
@@ -312,6 +473,16 @@ impl AnyWallModel {
         with_wall_model!(self, |m| m.viscous_gain())
     }
 
+    /// [`WallModel::near_marks`].
+    pub fn near_marks(&mut self, n: usize) -> Option<&mut [u32]> {
+        with_wall_model!(self, |m| m.near_marks(n))
+    }
+
+    /// [`WallModel::has_wall_particles`].
+    pub fn has_wall_particles(&self) -> bool {
+        with_wall_model!(self, |m| m.has_wall_particles())
+    }
+
     /// [`WallModel::parts_of`].
     pub fn parts_of(&self, wall: usize) -> Vec<usize> {
         with_wall_model!(self, |m| m.parts_of(wall))
@@ -320,5 +491,15 @@ impl AnyWallModel {
     /// [`WallModel::memory_bytes`].
     pub fn memory_bytes(&self) -> usize {
         with_wall_model!(self, |m| m.memory_bytes())
+    }
+
+    /// [`WallModel::memory`].
+    pub fn memory(&self) -> ModelMemory {
+        with_wall_model!(self, |m| m.memory())
+    }
+
+    /// [`WallModel::restore`].
+    pub fn restore(&mut self, memory: ModelMemory) -> Result<(), String> {
+        with_wall_model!(self, |m| m.restore(memory))
     }
 }

@@ -1,0 +1,455 @@
+//! Building a run from a validated scene, one named step at a time: the
+//! liquid's lattice, the viscous term with its lattice constants, the
+//! walls with their contact laws and motions, the quantities the summary
+//! reports, the particles' initial state, the wall model, the stages.
+
+use super::diffusion::DiffusionStage;
+use super::implicit::ImplicitStage;
+use super::lists::{ListPolicy, NeighborLists};
+use super::passes::DensityScheme;
+use super::report::{Derived, Extremes, PhaseTimes, WallInfo};
+use super::shift::ShiftStage;
+use super::walls::{Walls, set_motion};
+use super::watchdog::Watchdog;
+use super::{ContactStage, Simulation, Stages, StepError};
+use crate::fill::Fill;
+use crate::motion::Motion;
+use crate::plan::Viscous;
+use crate::reference::Analytic;
+use crate::scene::*;
+use glam::DVec2;
+use sph_boundary::{BoundarySurface, Contact, ContactSpec, Shape};
+use sph_core::viscosity::{
+    alpha_for_nu, artificial_effective_nu, artificial_lattice_constant, laminar_lattice_sum,
+};
+use sph_core::walls::{AnyWallModel, WallSetup};
+use sph_core::{Artificial, Domain, Eos, EquationOfState, Laminar, Particles, with_kernel};
+
+/// The most lattice sites of the domain among which a run seeks its wall
+/// particles (model 3's, or model 2's behind walls it does not image): a
+/// hundred times the largest benchmark's liquid, about a second of search.
+pub const MAX_WALL_LATTICE_SITES: f64 = 1e8;
+
+fn dvec(p: [f64; 2]) -> DVec2 {
+    DVec2::new(p[0], p[1])
+}
+
+fn scene_error(FieldError { field, message }: FieldError) -> StepError {
+    StepError::Scene { field, message }
+}
+
+/// The viscous term with `α` resolved, its kinematic viscosity, and the
+/// lattice constants of both operators on the lattice of spacing
+/// `spacing`.
+struct ViscousTerm {
+    viscous: Viscous,
+    nu: f64,
+    laminar_sum: f64,
+    artificial_constant: f64,
+}
+
+/// Resolves the scene's viscosity at smoothing length `h` and sound speed
+/// `c0` on the first region's lattice (the one the dummy wall particles
+/// continue).
+fn viscous_term(scene: &Scene, h: f64, spacing: DVec2) -> ViscousTerm {
+    let c0 = scene.material.sound_speed;
+    let (laminar_sum, artificial_constant) = with_kernel!(scene.kernel, h, |k| (
+        laminar_lattice_sum(&k, spacing),
+        artificial_lattice_constant(&k, spacing)
+    ));
+    let (viscous, nu) = match scene.viscosity {
+        ViscositySpec::Artificial { alpha, beta } => (
+            Viscous::Artificial(Artificial { alpha, beta }),
+            artificial_effective_nu(alpha, h, c0, artificial_constant),
+        ),
+        ViscositySpec::ArtificialForNu { nu, beta } => (
+            Viscous::Artificial(Artificial {
+                alpha: alpha_for_nu(nu, h, c0, artificial_constant),
+                beta,
+            }),
+            nu,
+        ),
+        ViscositySpec::Laminar { nu } => (
+            Viscous::Laminar(Laminar {
+                nu,
+                norm: 1.0 / laminar_sum,
+            }),
+            nu,
+        ),
+    };
+    ViscousTerm {
+        viscous,
+        nu,
+        laminar_sum,
+        artificial_constant,
+    }
+}
+
+/// The walls' surfaces with their contact laws and motions, and each
+/// wall's law for the summary; `served[k]` tells whether wall particles
+/// stand behind wall `k` (their contact then only guards against leaks).
+fn walls_of(
+    scene: &Scene,
+    served: &[bool],
+    (h, dx, mass): (f64, f64, f64),
+) -> Result<(Walls, Vec<WallInfo>), StepError> {
+    let c0 = scene.material.sound_speed;
+    let (mut surfaces, mut motions, mut infos) = (Vec::new(), Vec::new(), Vec::new());
+    for (w, &particles_behind) in scene.walls.iter().zip(served) {
+        let spec = match w.contact {
+            ContactLaw::Stiffness { k_s, b_s } => ContactSpec::Stiffness { k_s, b_s },
+            ContactLaw::Frequency { omega, zeta } => ContactSpec::Frequency { omega, zeta },
+            ContactLaw::Acoustic { ratio, zeta } => ContactSpec::Frequency {
+                omega: ratio * c0 / h,
+                zeta,
+            },
+        };
+        let slip_eps = w.slip_eps.unwrap_or(1e-3 * c0);
+        // Model 3's contact is a guard against leaks only: it acts on
+        // particles past the surface, where the dummy particles failed
+        // to hold them; so is model 2's on a circle, polygon or
+        // polyline, which has model 3's particles behind it.
+        let radius = w
+            .contact_radius
+            .unwrap_or(if particles_behind { 0.0 } else { 0.5 * dx });
+        // Model 2's ghosts give the no-slip condition; friction would
+        // add a second, unphysical wall drag on the first row.
+        let friction = if scene.wall_model.has_friction() {
+            w.friction
+        } else {
+            0.0
+        };
+        let contact = Contact::new(spec, mass)
+            .with_friction(friction, slip_eps)
+            .with_radius(radius);
+        let mut surface = BoundarySurface::fixed(w.shape.to_shape(), contact);
+        let pivot = match (w.torque_centre, &w.shape) {
+            (_, ShapeSpec::Circle { center, .. }) => dvec(*center),
+            (Some(c), _) => dvec(c),
+            _ => DVec2::ZERO,
+        };
+        let field = format!("walls[{}].motion", surfaces.len());
+        let motion = Motion::of(&w.motion, w.velocity, pivot, &field).map_err(scene_error)?;
+        surface.centre = motion.centre;
+        set_motion(&mut surface, motion.at(0.0, 0.0));
+        motions.push(motion);
+        infos.push(WallInfo {
+            k_s: contact.k_s,
+            b_s: contact.b_s,
+            omega: contact.natural_frequency(mass),
+            zeta: contact.damping_ratio(mass),
+            friction,
+            slip_eps,
+            contact_radius: radius,
+            dt_limit: contact.max_time_step(mass, scene.timestep.contact),
+        });
+        surfaces.push(surface);
+    }
+    let torque_centres: Vec<DVec2> = scene
+        .walls
+        .iter()
+        .map(|w| match (w.torque_centre, &w.shape) {
+            (Some(c), _) => dvec(c),
+            (None, ShapeSpec::Circle { center, .. }) => dvec(*center),
+            (None, _) => DVec2::ZERO,
+        })
+        .collect();
+    Ok((Walls::new(surfaces, motions, torque_centres), infos))
+}
+
+/// The particles on their lattice sites, at the reference's hydrostatic
+/// density where the liquid starts at rest under one, with the scene's
+/// initial velocity and pressure fields.
+fn initial_particles(
+    scene: &Scene,
+    filled: &Fill,
+    (mass, eos): (f64, &Eos),
+    reference: Option<Analytic>,
+) -> Result<Particles, StepError> {
+    let mut particles = Particles::at_rest(filled.x.clone(), mass, scene.material.rho0);
+    particles.m.clone_from(&filled.m);
+    let n = particles.len();
+    let initial = crate::initial::InitialField::of(scene, reference).map_err(scene_error)?;
+    if let Some(r) = reference
+        && r.pressure(0.0).is_some()
+    {
+        // A liquid at rest starts at its hydrostatic density.
+        for i in 0..n {
+            let p = r.pressure(particles.x[i].y).expect("pressure reference");
+            particles.rho[i] = eos.density(p);
+        }
+    }
+    if !initial.at_rest() {
+        for i in 0..n {
+            let u = initial.velocity(particles.x[i]);
+            particles.v[i] = u;
+            particles.v_eval[i] = u;
+        }
+    }
+    for i in 0..n {
+        if let Some(p) = initial.pressure(particles.x[i]) {
+            particles.rho[i] = eos.density(p);
+            particles.rho_eval[i] = particles.rho[i];
+        }
+    }
+    Ok(particles)
+}
+
+/// The quantities the summary reports of the scene before the run.
+fn derive(
+    scene: &Scene,
+    filled: &Fill,
+    visc: &ViscousTerm,
+    infos: Vec<WallInfo>,
+    contact_period: Option<f64>,
+) -> Derived {
+    let n = filled.x.len();
+    let dx = (filled.area / n as f64).sqrt();
+    let h = scene.h_over_dx * dx;
+    let (y0, y1) = crate::reference::across(scene);
+    let reference = Analytic::resolved(scene, visc.nu);
+    let expected_peak = reference.filter(|r| r.is_flow()).map(|r| r.scale());
+    let body = dvec(scene.body_force);
+    // An implicit viscous term sets no step limit.
+    let nu_limit = if scene.viscous_scheme.theta().is_some() {
+        0.0
+    } else {
+        visc.nu
+    };
+    let limits = scene.timestep.limits(
+        h,
+        scene.material.sound_speed,
+        expected_peak.unwrap_or(0.0).abs(),
+        nu_limit,
+        body.length(),
+        contact_period,
+    );
+    Derived {
+        particles: n,
+        lattice_sites: filled.sites.iter().sum(),
+        removed_by_wall: filled.removed_by_wall.clone(),
+        removed_by_subtract: filled.removed_by_subtract.clone(),
+        dx,
+        region_spacing: filled.spacing.clone(),
+        rows: filled.rows,
+        h,
+        support: h * scene.kernel.support_factor(),
+        mass: scene.material.rho0 * dx * dx,
+        viscous: visc.viscous,
+        nu: visc.nu,
+        laminar_lattice_sum: visc.laminar_sum,
+        artificial_constant: visc.artificial_constant,
+        channel_width: y1 - y0,
+        expected_peak,
+        reynolds: reference.and_then(|r| r.reynolds()),
+        expected_settling_time: reference.and_then(|r| r.settling_time(scene.time.settle_band)),
+        limits,
+        binding: limits.binding(),
+        predicted_steps: scene.time.end / limits.dt(),
+        walls: infos,
+    }
+}
+
+/// The wall particles are found among the lattice sites of the domain
+/// (widened by a support along open sides): refuses a domain so much
+/// larger than the spacing that the search would not end.
+fn check_wall_lattice(domain: &Domain, support: f64, spacing: DVec2) -> Result<(), StepError> {
+    let (lo, hi) = (domain.min, domain.max);
+    let sites = |axis: usize| {
+        let widen = if domain.periodic[axis] {
+            0.0
+        } else {
+            2.0 * support
+        };
+        ((hi[axis] - lo[axis] + widen) / spacing[axis]).ceil() + 1.0
+    };
+    let count = sites(0) * sites(1);
+    if count.is_nan() || count > MAX_WALL_LATTICE_SITES {
+        return Err(StepError::Scene {
+            field: "domain".into(),
+            message: format!(
+                "the wall particles are sought among the domain's lattice sites, \
+                 {count:.3e} of them at spacing {:.3e} m, more than {MAX_WALL_LATTICE_SITES:.0e}: \
+                 shrink the domain to the liquid and its walls, or coarsen the resolution",
+                spacing.x.min(spacing.y)
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The scene's wall model with its state, of the walls `walls` with wall
+/// particles behind those `behind` says.
+fn wall_model(scene: &Scene, walls: &Walls, behind: &[bool], s: WallSetup<'_>) -> AnyWallModel {
+    // The wall particles change with time where they move with a wall that
+    // does not map onto itself, or carry a velocity that changes (a belt's
+    // stay put with a fixed velocity, set once).
+    let follow = (walls.motions().iter())
+        .zip(walls.surfaces())
+        .zip(behind)
+        .any(|((m, w), &b)| b && (!m.is_steady() || !w.motion_is_tangential()));
+    scene.wall_model.build(&WallSetup { follow, ..s })
+}
+
+/// The stages the scene asks for.
+fn stages(scene: &Scene, d: &Derived, eos: &Eos, contact_period: Option<f64>) -> Stages {
+    let body = dvec(scene.body_force);
+    let one_pass = scene.density == DensityMode::Continuity && scene.integrator == Integrator::Heun;
+    let nu_implicit = match d.viscous {
+        Viscous::Laminar(l) => l.coefficient(),
+        Viscous::Artificial(_) => f64::NAN,
+    };
+    Stages {
+        shift: (scene.particle_shifting.law()).map(|law| ShiftStage::new(law, d)),
+        diffusion: match scene.density_diffusion {
+            DiffusionSpec::Molteni { delta } => {
+                Some(DiffusionStage::new(delta, d.h, eos.c0(), eos.rho0(), body))
+            }
+            DiffusionSpec::None => None,
+        },
+        implicit: (scene.viscous_scheme.theta())
+            .map(|theta| ImplicitStage::new(theta, nu_implicit)),
+        density: DensityScheme {
+            mode: scene.density,
+            one_pass,
+        },
+        body,
+        contact_period,
+    }
+}
+
+impl Simulation {
+    /// Builds the run of a validated scene and takes its first evaluation.
+    pub fn new(scene: &Scene) -> Result<Self, StepError> {
+        let scene = scene.clone();
+        let filled = crate::fill::fill(&scene);
+        let n = filled.x.len();
+        let dx = (filled.area / n as f64).sqrt();
+        let h = scene.h_over_dx * dx;
+        let mass = scene.material.rho0 * dx * dx;
+        let eos = scene.material.equation_of_state();
+        let lattice_origin = dvec(filled.origin[0]);
+        let spacing = dvec(filled.spacing[0]);
+        let visc = viscous_term(&scene, h, spacing);
+        let served: Vec<bool> = (scene.walls.iter())
+            .map(|w| {
+                let continues = images_continue_lattice(w, lattice_origin, spacing);
+                scene.wall_model.stands_behind(continues)
+            })
+            .collect();
+        let (walls, infos) = walls_of(&scene, &served, (h, dx, mass))?;
+        let contact_period = (walls.surfaces().iter())
+            .map(|w| w.contact.max_time_step(mass, 1.0))
+            .reduce(f64::min);
+        let derived = derive(&scene, &filled, &visc, infos, contact_period);
+        let domain = Domain::new(
+            dvec(scene.domain.min),
+            dvec(scene.domain.max),
+            scene.domain.periodic,
+        );
+        let reference = Analytic::resolved(&scene, visc.nu);
+        let particles = initial_particles(&scene, &filled, (mass, &eos), reference)?;
+        if scene.wall_model != WallModelKind::Penalty
+            && !walls.is_empty()
+            && eos.background() != 0.0
+        {
+            tracing::warn!(
+                "wall model {} with a background pressure of {} Pa: models 2 and 3 need none, and a background pressure gives the particle lattice a shear stiffness that slows sheared flow (3.5% on the Poiseuille benchmark); set material.background_pressure = 0",
+                scene.wall_model.name(),
+                eos.background()
+            );
+        }
+        if served.iter().any(|&s| s) {
+            check_wall_lattice(&domain, derived.support, spacing)?;
+        }
+        let setup = WallSetup {
+            walls: walls.surfaces(),
+            behind: &served,
+            follow: false,
+            kernel: scene.kernel,
+            h,
+            lattice: (lattice_origin, spacing),
+            domain: &domain,
+            support: derived.support,
+            eos: &eos,
+            // The ghost velocities carry the laminar wall balance's
+            // curvature.
+            laminar_nu: match scene.viscosity {
+                ViscositySpec::Laminar { nu } => Some(nu),
+                _ => None,
+            },
+        };
+        let model = wall_model(&scene, &walls, &served, setup);
+        let stages = stages(&scene, &derived, &eos, contact_period);
+        let policy = ListPolicy {
+            support: derived.support,
+            skin: scene.neighbor_skin,
+            adaptive: scene.adaptive_skin,
+            build_cost: if stages.density.one_pass { 4.0 } else { 2.0 },
+            reorder_every: u64::from(scene.reorder_every),
+        };
+        let theta = scene.viscous_scheme.theta();
+        let plan = crate::plan::resolve(scene.kernel, h, derived.viscous, theta.is_some());
+        let mut sim = Simulation {
+            lists: NeighborLists::new(scene.neighbors.make(), policy),
+            contact: ContactStage::new(walls.len()),
+            watchdog: Watchdog::new(scene.watchdog),
+            limits: derived.limits,
+            scene,
+            derived,
+            domain,
+            particles,
+            walls,
+            eos,
+            time: 0.0,
+            steps: 0,
+            phases: PhaseTimes::default(),
+            extremes: Extremes::default(),
+            model,
+            stages,
+            plan: std::sync::Arc::clone(&plan),
+        };
+        plan.evaluate(&mut sim, 0.0)?;
+        Ok(sim)
+    }
+}
+
+/// Whether a wall's mirror images continue the liquid's lattice: a plane
+/// or box (`Shape::mirrors_completely`) that neither turns nor moves
+/// across itself, whose every face is a lattice line midway between two
+/// rows of sites. Reflected
+/// across a face tilted against the lattice, or lying at another offset
+/// from its rows, the lattice becomes a rotated or shifted copy, and the
+/// summation density beside the wall is off by up to a fifth (a plane a
+/// fifth of a spacing from midway: +8% on average, 21% at worst; tilted by
+/// 20°: −7% and 24%).
+fn images_continue_lattice(wall: &WallSpec, origin: DVec2, spacing: DVec2) -> bool {
+    if wall.motion.angular_velocity != Signal::Constant(0.0) {
+        return false;
+    }
+    // `c` midway between rows `o + k s` (to a millionth of a spacing).
+    let midway = |c: f64, o: f64, s: f64| {
+        let k = (c - o) / s - 0.5;
+        (k - k.round()).abs() < 1e-6
+    };
+    // Whether the wall keeps still along axis `k`.
+    let still =
+        |k: usize| wall.velocity[k] == 0.0 && wall.motion.velocity[k] == Signal::Constant(0.0);
+    match wall.shape.to_shape() {
+        Shape::HalfPlane(p) if p.normal.y == 0.0 => {
+            still(0) && midway(p.point.x, origin.x, spacing.x)
+        }
+        Shape::HalfPlane(p) if p.normal.x == 0.0 => {
+            still(1) && midway(p.point.y, origin.y, spacing.y)
+        }
+        Shape::Box(b) => {
+            still(0)
+                && still(1)
+                && midway(b.min.x, origin.x, spacing.x)
+                && midway(b.max.x, origin.x, spacing.x)
+                && midway(b.min.y, origin.y, spacing.y)
+                && midway(b.max.y, origin.y, spacing.y)
+        }
+        _ => false,
+    }
+}

@@ -1,0 +1,336 @@
+//! The step, as a recipe over the stages (`docs/design.md`, "One step").
+//!
+//! [`Simulation::step_with`] is one kick-drift-kick step; its second half,
+//! [`Simulation::evaluate_with`], is also the evaluation a run starts
+//! from. Both are compiled for the scene's kernel and viscous term
+//! (`crate::plan`).
+
+use super::contact::ContactSetting;
+use super::lists::cell_order;
+use super::passes::{self, PairInputs};
+use super::shift::ShiftSetting;
+use super::watchdog::{Moment, Scan};
+use super::{Extremes, Simulation, StepError, setting, with_wall_term};
+use crate::plan::Passes;
+use glam::DVec2;
+use sph_boundary::Surface;
+use sph_core::forces::Fields;
+use sph_core::fused::{self, Displacement};
+use sph_core::{EquationOfState, Kernel, NoViscosity, PairViscosity};
+use std::time::Instant;
+
+/// Seconds since `t0`, added to a phase's time.
+fn lap(phase: &mut f64, t0: &mut Instant) {
+    let now = Instant::now();
+    *phase += (now - *t0).as_secs_f64();
+    *t0 = now;
+}
+
+impl Passes for Simulation {
+    type Error = StepError;
+
+    /// One step of the size the step rule gives, cut so as not to pass
+    /// `t_max`.
+    fn step_with<K: Kernel, V: PairViscosity>(
+        &mut self,
+        kernel: &K,
+        visc: &V,
+        t_max: f64,
+    ) -> Result<f64, StepError> {
+        // 1. The step rule: acoustic, viscous, force and contact limits.
+        let dt = self.time_step(t_max)?;
+        let mut t0 = Instant::now();
+        // 2. Particle shifting and 3. density diffusion, on the list of the
+        //    current positions.
+        if self.stages.shift.is_some() {
+            self.shift(kernel, dt);
+        }
+        if let Some(d) = self.stages.diffusion.as_mut() {
+            d.run(
+                kernel,
+                &self.lists.list,
+                &self.domain,
+                &mut self.particles,
+                dt,
+            );
+        }
+        // 4. First kick, drift and the predicted velocity (and density).
+        let kick_density = self.stages.density.one_pass;
+        let p = &mut self.particles;
+        let (moved, outside, finite) =
+            fused::begin_step(p, &self.lists.x_ref, kick_density, dt, &self.domain);
+        if !finite {
+            return Err(self.moment().first_non_finite(&self.particles));
+        }
+        // 5. The walls move; the list is stale once anything in it may
+        //    have closed half the skin.
+        let moved = self.move_walls(dt, moved);
+        self.lists.drifted(moved);
+        lap(&mut self.phases.integration, &mut t0);
+        // 6.–11. List, contact, density, forces and the closing kick.
+        self.evaluate_with(kernel, visc, 0.5 * dt)?;
+        self.time += dt;
+        self.steps += 1;
+        // 12. The watchdog.
+        let scan = Scan {
+            particles: &self.particles,
+            walls: self.walls.surfaces(),
+            domain: &self.domain,
+            dx: self.derived.dx,
+            rho0: self.eos.rho0(),
+            sound_speed: self.scene.material.sound_speed,
+            wall_particles: self.model.has_wall_particles(),
+            outside,
+        };
+        self.watchdog.check(scan, &self.extremes, self.moment())?;
+        Ok(dt)
+    }
+
+    /// Neighbours, density, pressure and accelerations at the current
+    /// positions and `v_eval`; `half` is the half step (0 at the start).
+    fn evaluate_with<K: Kernel, V: PairViscosity>(
+        &mut self,
+        kernel: &K,
+        visc: &V,
+        half: f64,
+    ) -> Result<(), StepError> {
+        let mut t0 = Instant::now();
+        // 6. The neighbour list (in cell order every `reorder_every` steps).
+        self.refresh_list()?;
+        lap(&mut self.phases.neighbors, &mut t0);
+        // 7. The penalty contact, then the wall model prepares (model 2's
+        //    frames of the particles the contact marked near a wall).
+        if !self.walls.is_empty() {
+            self.touch_walls(2.0 * half);
+            lap(&mut self.phases.contact, &mut t0);
+        }
+        // 8. Density and the equation of state.
+        let inputs = PairInputs {
+            kernel,
+            viscosity: visc,
+            model: &self.model,
+            setting: setting!(self),
+        };
+        let scheme = self.stages.density;
+        let dm = passes::density(inputs, scheme, &mut self.particles, half);
+        lap(&mut self.phases.density, &mut t0);
+        if !dm.finite {
+            return Err(self.moment().first_non_finite(&self.particles));
+        }
+        // 9. The wall model's work between the passes (model 3's
+        //    extrapolation of pressure and velocity).
+        if !self.walls.is_empty() {
+            (self.model).after_density(kernel, setting!(self), &self.particles);
+            lap(&mut self.phases.contact, &mut t0);
+        }
+        // 10. Forces (13) with the body force and the contact, and the
+        //     closing kick.
+        let inputs = PairInputs {
+            kernel,
+            viscosity: visc,
+            model: &self.model,
+            setting: setting!(self),
+        };
+        let touch = self.contact.accelerations();
+        let (fm, density_dev) = passes::forces(
+            inputs,
+            scheme,
+            &mut self.particles,
+            touch,
+            (half, dm.density_dev),
+        );
+        lap(&mut self.phases.forces, &mut t0);
+        if !fm.finite {
+            return Err(self.moment().first_non_finite(&self.particles));
+        }
+        // 11. The implicit viscous solve, if the scheme is implicit.
+        if let Some(stage) = self.stages.implicit.as_mut() {
+            let builds = self.lists.builds;
+            let s = setting!(self);
+            stage.close(
+                (kernel, visc),
+                &mut self.model,
+                s,
+                &mut self.particles,
+                2.0 * half,
+                builds,
+            )?;
+            if !self.particles.v.iter().all(|v| v.is_finite()) {
+                return Err(self.moment().first_non_finite(&self.particles));
+            }
+            lap(&mut self.phases.forces, &mut t0);
+        }
+        self.extremes = Extremes {
+            v_max: fm.v_max,
+            a_max: fm.a_max,
+            c_max: dm.c_max,
+            density_dev,
+            viscous_gain: self.model.viscous_gain(),
+        };
+        self.watchdog.saw_density(density_dev);
+        Ok(())
+    }
+
+    /// Per wall, the acceleration its ghosts or wall particles give each
+    /// fluid particle at the last evaluation (zeros under model 1).
+    fn wall_accels_with<K: Kernel, V: PairViscosity>(
+        &self,
+        kernel: &K,
+        visc: &V,
+    ) -> Vec<Vec<DVec2>> {
+        let p = &self.particles;
+        let f = Fields::of(p, &p.v_eval);
+        (0..self.walls.len())
+            .map(|w| {
+                // Model 2 counts faces: a wall's force is its faces' sum.
+                let parts = self.model.parts_of(w);
+                // Beyond a support of the surface no ghost or wall
+                // particle is within reach.
+                let wall = &self.walls.surfaces()[w];
+                let reach = self.derived.support;
+                with_wall_term!(
+                    &self.model,
+                    setting!(self),
+                    kernel,
+                    visc,
+                    &p.x,
+                    &p.m,
+                    |term| {
+                        (0..p.len())
+                            .map(|i| {
+                                let x = super::loads::nearest_copy(&self.domain, wall, p.x[i]);
+                                if parts.is_empty() || wall.signed_distance(x).abs() > reach {
+                                    DVec2::ZERO
+                                } else {
+                                    parts.iter().map(|&k| term.accel(i, &f, Some(k))).sum()
+                                }
+                            })
+                            .collect()
+                    }
+                )
+            })
+            .collect()
+    }
+}
+
+impl Simulation {
+    /// Where the run is, for a diagnosis.
+    fn moment(&self) -> Moment {
+        Moment {
+            step: self.steps,
+            time: self.time,
+            limits: self.limits,
+        }
+    }
+
+    /// The step from the time-step rule (`sph_core::timestep`) at the last
+    /// evaluation's maxima, cut so as not to pass `t_max`; the viscous
+    /// limit is divided by one plus the wall model's viscous gain, and an
+    /// implicit viscous term sets none.
+    fn time_step(&mut self, t_max: f64) -> Result<f64, StepError> {
+        let e = self.extremes;
+        let nu_limit = if self.stages.implicit.is_some() {
+            0.0
+        } else {
+            self.derived.nu
+        };
+        self.limits = self.scene.timestep.limits(
+            self.derived.h,
+            e.c_max,
+            e.v_max,
+            nu_limit * (1.0 + e.viscous_gain),
+            e.a_max,
+            self.stages.contact_period,
+        );
+        let mut dt = self.limits.dt();
+        if t_max > self.time {
+            dt = dt.min(t_max - self.time);
+        }
+        if !(dt > 0.0 && dt.is_finite()) {
+            let p = &self.particles;
+            let i = (0..p.len())
+                .max_by(|&a, &b| p.a[a].length().total_cmp(&p.a[b].length()))
+                .unwrap_or(0);
+            return Err(self.moment().diagnosis(
+                p,
+                i,
+                "time step (s)".into(),
+                dt,
+                0.0,
+                "the time step collapsed: the fastest or most accelerated particle (this one has the largest acceleration) outran the step rule; the body force or a contact may be too strong for this resolution",
+            ));
+        }
+        Ok(dt)
+    }
+
+    /// Particle shifting over the step `dt` with the wall model's
+    /// stand-ins.
+    fn shift<K: Kernel>(&mut self, kernel: &K, dt: f64) {
+        let Some(stage) = self.stages.shift.as_mut() else {
+            return;
+        };
+        let s = ShiftSetting {
+            list: &self.lists.list,
+            domain: &self.domain,
+            walls: self.walls.surfaces(),
+        };
+        let p = &self.particles;
+        let ws = setting!(self);
+        let filled = with_wall_term!(&self.model, ws, kernel, &NoViscosity, &p.x, &p.m, |t| {
+            stage.measure(kernel, t, s, p)
+        });
+        stage.apply(kernel, s, &mut self.particles, dt, filled);
+    }
+
+    /// The walls move over the step `dt` and the wall model is told; the
+    /// drift's displacements `moved` are joined by those of the wall
+    /// particles that move in the list.
+    fn move_walls(&mut self, dt: f64, moved: Displacement) -> Displacement {
+        if self.walls.at_rest() {
+            return moved;
+        }
+        self.walls.advance(self.time, dt);
+        (self.model).walls_moved(self.walls.surfaces(), &self.domain);
+        if !self.model.moves_in_list() {
+            return moved;
+        }
+        let support = self.derived.support;
+        (self.walls.carried_shifts(support, &self.domain)).fold(moved, |m, shift| {
+            Displacement::merge(m, Displacement::of(DVec2::new(shift, 0.0)))
+        })
+    }
+
+    /// Puts the particles in cell order when it is due (cells of the kernel
+    /// support, not the list radius, so that the order does not depend on
+    /// the skin either) and rebuilds the list when it is stale.
+    fn refresh_list(&mut self) -> Result<(), StepError> {
+        if self.lists.reorder_due(self.steps) {
+            let support = self.derived.support;
+            let mut order = cell_order(&self.particles.x, &self.domain, support);
+            self.particles.permute(&mut order);
+            self.lists.stale = true;
+        }
+        if self.lists.stale {
+            self.lists.widen_for(self.steps, &self.domain);
+            self.rebuild()?;
+            self.lists.count_build(self.steps);
+        }
+        Ok(())
+    }
+
+    /// The contact pass of a step `dt`, then the wall model's preparation.
+    fn touch_walls(&mut self, dt: f64) {
+        let s = ContactSetting {
+            domain: &self.domain,
+            dx: self.derived.dx,
+            support: self.derived.support,
+            moved: self.lists.moved_abs,
+        };
+        let deepest = (self.contact).run(&self.walls, &self.particles, &mut self.model, s, dt);
+        self.watchdog.saw_penetration(deepest);
+        let candidates = self.contact.pass.candidates();
+        let (x, support) = (&self.particles.x, self.derived.support);
+        let setting = setting!(self);
+        (self.model).prepare(self.walls.surfaces(), x, support, candidates, setting);
+    }
+}
