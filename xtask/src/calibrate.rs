@@ -385,13 +385,8 @@ pub fn calibrate(cfg: &CalibrateConfig) -> Result<Calibrated, String> {
     }
     let has_rule = cfg.params.len() == 1
         && cfg.params[0] == "viscosity.alpha"
-        && matches!(base.viscosity, ViscositySpec::Artificial { .. });
-    let beta = match base.viscosity {
-        ViscositySpec::Artificial { beta, .. } | ViscositySpec::ArtificialForNu { beta, .. } => {
-            beta
-        }
-        ViscositySpec::Laminar { .. } => 0.0,
-    };
+        && base.viscosity.is_hand_tuned();
+    let beta = base.viscosity.beta();
     let next = AtomicUsize::new(0);
     let fits: Mutex<Vec<Option<Result<CountFit, String>>>> =
         Mutex::new(vec![None; cfg.particles.len()]);

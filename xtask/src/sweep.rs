@@ -134,12 +134,10 @@ fn reference_nu(base: &Scene, finest: usize) -> Result<(f64, f64), String> {
     let mut s = base.clone();
     s.resolution = sph_run::scene::Resolution::Particles(finest);
     let sim = Simulation::new(&s).map_err(|e| e.to_string())?;
-    Ok(match base.viscosity {
-        // `α h c / C`, with the lattice constant `C` of that resolution.
-        ViscositySpec::Artificial { beta, .. } => (sim.derived.nu, beta),
-        ViscositySpec::ArtificialForNu { nu, beta } => (nu, beta),
-        ViscositySpec::Laminar { nu } => (nu, 0.0),
-    })
+    // A hand-tuned α stands for `α h c / C`, with the lattice constant `C`
+    // of that resolution.
+    let nu = base.viscosity.fixed_nu().unwrap_or(sim.derived.nu);
+    Ok((nu, base.viscosity.beta()))
 }
 
 /// `model:key=value` → `(model, key=value)`, for an override that names a
@@ -209,20 +207,15 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                     }
                     // At the finest count the compensated α is the fixed
                     // one (ν_ref is that run's ν): the same run, made once.
-                    let same_as_fixed = visc == ViscModel::Compensated
-                        && n == finest
-                        && matches!(base.viscosity, ViscositySpec::Artificial { .. });
-                    s.viscosity = match (visc, base.viscosity) {
-                        (ViscModel::Fixed, v @ ViscositySpec::Artificial { .. }) => v,
-                        (ViscModel::Compensated, v @ ViscositySpec::Artificial { .. })
-                            if same_as_fixed =>
-                        {
-                            v
-                        }
-                        (ViscModel::Fixed, _) | (ViscModel::Compensated, _) => {
+                    let hand_tuned = base.viscosity.is_hand_tuned();
+                    let same_as_fixed = visc == ViscModel::Compensated && n == finest && hand_tuned;
+                    s.viscosity = match visc {
+                        ViscModel::Fixed if hand_tuned => base.viscosity,
+                        ViscModel::Compensated if same_as_fixed => base.viscosity,
+                        ViscModel::Fixed | ViscModel::Compensated => {
                             ViscositySpec::ArtificialForNu { nu: nu_ref, beta }
                         }
-                        (ViscModel::Laminar | ViscModel::LaminarBe | ViscModel::LaminarCn, _) => {
+                        ViscModel::Laminar | ViscModel::LaminarBe | ViscModel::LaminarCn => {
                             ViscositySpec::Laminar { nu: nu_ref }
                         }
                     };
@@ -375,10 +368,7 @@ pub fn read_result(dir: &Path, scene: &Scene) -> Option<RunResult> {
     }
     let (profile, profile_bytes) = read_profile(&dir.join("profile.csv"), "u_mean");
     let (pressure, _) = read_profile(&dir.join("pressure.csv"), "p_mean");
-    let alpha = match s.derived.viscous {
-        sph_run::sim::Viscous::Artificial(a) => a.alpha,
-        sph_run::sim::Viscous::Laminar(_) => f64::NAN,
-    };
+    let alpha = s.derived.viscous.alpha().unwrap_or(f64::NAN);
     let nan = f64::NAN;
     let errors = s.reference_errors.as_ref();
     Some(RunResult {

@@ -72,9 +72,8 @@ pub fn study(
     cfls: &[f64],
     t: f64,
 ) -> Result<Study, String> {
-    let nu = match scene.viscosity {
-        sph_run::scene::ViscositySpec::Laminar { nu } => nu,
-        _ => return Err("the time-step study needs `viscosity: laminar(nu: ...)`".into()),
+    let Some(nu) = scene.viscosity.laminar_nu() else {
+        return Err("the time-step study needs `viscosity: laminar(nu: ...)`".into());
     };
     let reference = Analytic::resolved(scene, nu)
         .filter(|r| r.is_flow())

@@ -14,10 +14,9 @@
 //! refuses a file whose checksum, version, scene hash or run id does not
 //! match, and one written by other code unless told to go on.
 
-use crate::output::write_atomic;
-use crate::probes::Sample;
 use crate::scene::Scene;
 use crate::sim::{Extremes, ListMemory, PhaseTimes, Simulation, StepError, WallState};
+use crate::writer::{WriteError, Writer};
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -29,32 +28,22 @@ const MAGIC: &[u8; 8] = b"SPHCKPT:";
 /// refused by name.
 pub const FORMAT: u32 = 6;
 
+/// The checkpoint's file.
+pub const FILE: &str = "checkpoint.bin";
+/// The files this module writes.
+pub(crate) const FILES: &[&str] = &[FILE];
+
 /// The run loop's own state, saved with the simulation.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct LoopState {
-    /// Time series so far.
-    pub samples: Vec<Sample>,
-    /// Simulated time of the next sample.
-    pub next_sample: f64,
-    /// Simulated time of the next VTK frame.
-    pub next_vtk: f64,
-    /// VTK frames written so far: (time, file).
-    pub vtk_frames: Vec<(f64, String)>,
-    /// Simulated time of the next plain progress line.
-    pub next_log: f64,
-    /// Simulated time of the next checkpoint.
-    pub next_checkpoint: f64,
-    /// Wall-clock seconds spent before this piece of the run.
-    pub wall_before: f64,
-    /// Errors against the reference at the `probes.error_times` passed.
-    pub errors_at: Vec<crate::probes::ReferenceErrors>,
-    /// The walls' loads at each sample so far (scenes with walls).
-    pub wall_loads: Vec<crate::probes::WallSample>,
     /// The run id of the output folder the run writes into.
     pub run_id: String,
-    /// A lid-driven cavity's centreline sums over the averaging window.
-    #[serde(default)]
-    pub cavity: crate::cavity::CavitySums,
+    /// Wall-clock seconds spent before this piece of the run.
+    pub wall_before: f64,
+    /// Simulated time of the next checkpoint.
+    pub next_checkpoint: f64,
+    /// Each observer's state, by name.
+    pub observers: Vec<(String, Vec<u8>)>,
 }
 
 /// The particle arrays, borrowed when saving and owned when loading.
@@ -103,8 +92,8 @@ struct Checkpoint<'a> {
     wall_model: sph_core::walls::ModelMemory,
 }
 
-/// Writes `dir/checkpoint.bin`.
-pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()> {
+/// Writes the checkpoint of `sim` and the loop's state `run`.
+pub fn save(sim: &Simulation, run: &LoopState, out: &Writer) -> Result<(), WriteError> {
     let p = &sim.particles;
     let w = &sim.watchdog;
     let c = Checkpoint {
@@ -142,10 +131,11 @@ pub fn save(sim: &Simulation, run: &LoopState, dir: &Path) -> std::io::Result<()
         wall_model: sim.model.memory(),
     };
     let mut bytes = MAGIC.to_vec();
-    bytes = postcard::to_extend(&c, bytes).map_err(std::io::Error::other)?;
+    bytes = postcard::to_extend(&c, bytes)
+        .map_err(|e| WriteError::at(&out.path(FILE), std::io::Error::other(e)))?;
     let sum = crate::fnv1a(&bytes);
     bytes.extend_from_slice(&sum.to_le_bytes());
-    write_atomic(&dir.join("checkpoint.bin"), &bytes)
+    out.put(FILE, &bytes)
 }
 
 fn scene_hash(scene: &Scene) -> String {
@@ -181,7 +171,7 @@ pub struct ResumeCheck {
 
 /// Reads `dir/checkpoint.bin` back into a simulation and its loop state.
 pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), ResumeError> {
-    let file = std::fs::read(dir.join("checkpoint.bin"))?;
+    let file = std::fs::read(dir.join(FILE))?;
     if file.len() < 24 {
         return Err(ResumeError::Format("truncated".into()));
     }

@@ -41,6 +41,7 @@ pub mod cases;
 pub mod cavity;
 pub mod checkpoint;
 pub mod expr;
+pub mod fields;
 pub mod fill;
 pub mod fit;
 pub mod hash;
@@ -58,6 +59,8 @@ pub mod run;
 pub mod scene;
 pub mod sim;
 pub mod validate;
+pub mod viscosity;
+pub mod writer;
 
 pub use hash::{Fnv1a, SOURCE_HASH, fnv1a};
 pub use run::{RunError, RunOptions, Status, Summary, resume, run};

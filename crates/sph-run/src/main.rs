@@ -299,29 +299,12 @@ fn describe(sim: &Simulation) -> String {
         d.support
     );
     let _ = writeln!(o, "mass         {:.4e} kg/m", d.mass);
-    match d.viscous {
-        sph_run::sim::Viscous::Artificial(a) => {
-            let _ = writeln!(
-                o,
-                "viscosity    artificial, alpha = {:.4}, beta = {}; effective nu = alpha h c / C = {:.4e} m²/s (C = {:.3} on this lattice)",
-                a.alpha, a.beta, d.nu, d.artificial_constant
-            );
-        }
-        sph_run::sim::Viscous::Laminar(l) => {
-            let _ = writeln!(
-                o,
-                "viscosity    laminar (Morris), nu = {:.4e} m²/s, {}",
-                l.nu,
-                match s.viscous_scheme {
-                    sph_run::scene::ViscousScheme::Explicit => "explicit",
-                    sph_run::scene::ViscousScheme::BackwardEuler =>
-                        "implicit backward Euler (no viscous step limit)",
-                    sph_run::scene::ViscousScheme::CrankNicolson =>
-                        "implicit Crank-Nicolson (no viscous step limit)",
-                }
-            );
-        }
-    }
+    let _ = writeln!(
+        o,
+        "viscosity    {}",
+        d.viscous
+            .describe(d.nu, d.artificial_constant, s.viscous_scheme)
+    );
     if !s.walls.is_empty() {
         let _ = writeln!(
             o,

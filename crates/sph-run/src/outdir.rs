@@ -13,24 +13,10 @@
 use std::fs::{File, OpenOptions, TryLockError};
 use std::path::{Path, PathBuf};
 
-/// Every file (and the VTK folder) a run may write, `summary.json` first:
-/// what a fresh run removes before it writes.
-pub const OUTPUTS: [&str; 14] = [
-    "summary.json",
-    "profile.csv",
-    "pressure.csv",
-    "timeseries.csv",
-    "wall_forces.csv",
-    "particles.csv",
-    "particles_at_failure.csv",
-    "profile.svg",
-    "settling.svg",
-    "particles.svg",
-    "particles.pvd",
-    "checkpoint.bin",
-    "vtk",
-    ".run",
-];
+/// The run id of the run that last started fresh in the folder.
+pub const RUN_ID: &str = ".run";
+/// The files this module writes (besides the lock, which stays).
+pub(crate) const FILES: &[&str] = &[RUN_ID];
 
 /// A claimed output folder; the lock is released when it is dropped.
 #[derive(Debug)]
@@ -80,7 +66,7 @@ impl OutDir {
             Err(TryLockError::WouldBlock) => return Err(ClaimError::Busy(dir.to_path_buf())),
             Err(TryLockError::Error(e)) => return Err(io(&lock_path)(e)),
         }
-        crate::output::prepare_dir(dir).map_err(io(dir))?;
+        crate::writer::prepare_dir(dir).map_err(io(dir))?;
         let out = OutDir {
             path: dir.to_path_buf(),
             _lock: lock,
@@ -108,12 +94,13 @@ impl OutDir {
         }
     }
 
-    /// Removes every output of an earlier run (`summary.json` first), for a
-    /// fresh run; `keep` names the ones a resumed run continues
-    /// (`checkpoint.bin`, the VTK series, the run id).
-    pub fn clear(&self, keep: &[&str]) -> std::io::Result<()> {
-        for name in OUTPUTS.iter().filter(|n| !keep.contains(n)) {
-            let p = self.path.join(name);
+    /// Removes every output `outputs` names (the first first: the summary,
+    /// whose absence marks the folder's set incomplete; a name ending in
+    /// `/` is a folder), but those `keep` names (a resumed run continues
+    /// its checkpoint, its VTK series and its run id).
+    pub fn clear(&self, outputs: &[&str], keep: &[&str]) -> std::io::Result<()> {
+        for name in outputs.iter().filter(|n| !keep.contains(n)) {
+            let p = self.path.join(name.trim_end_matches('/'));
             let r = if p.is_dir() {
                 std::fs::remove_dir_all(&p)
             } else {
@@ -127,17 +114,18 @@ impl OutDir {
         Ok(())
     }
 
-    /// Starts a fresh run: clears the folder and writes a new run id.
-    pub fn start_fresh(&self) -> std::io::Result<String> {
-        self.clear(&[])?;
+    /// Starts a fresh run: clears every output `outputs` names and writes a
+    /// new run id.
+    pub fn start_fresh(&self, outputs: &[&str]) -> std::io::Result<String> {
+        self.clear(outputs, &[])?;
         let id = new_run_id();
-        crate::output::write_atomic(&self.path.join(".run"), id.as_bytes())?;
+        crate::writer::write_atomic(&self.path.join(RUN_ID), id.as_bytes())?;
         Ok(id)
     }
 
     /// The run id of the run that last started fresh in this folder.
     pub fn run_id(&self) -> Option<String> {
-        std::fs::read_to_string(self.path.join(".run"))
+        std::fs::read_to_string(self.path.join(RUN_ID))
             .ok()
             .map(|s| s.trim().to_string())
     }
@@ -178,7 +166,9 @@ mod tests {
         drop(again);
         let again = OutDir::claim(&dir).unwrap();
         assert!(!dir.join(".profile.csv.tmp-1").exists());
-        let id = again.start_fresh().unwrap();
+        let id = again
+            .start_fresh(&["summary.json", "vtk/", RUN_ID])
+            .unwrap();
         assert!(!dir.join("summary.json").exists() && !dir.join("vtk").exists());
         assert_eq!(again.run_id().as_deref(), Some(id.as_str()));
         drop(again);

@@ -1,59 +1,11 @@
-//! Output files, each written whole or not at all (write a temporary file
-//! in the same folder, then rename it over the target).
+//! The contents of a run's output files: the profiles, time series and
+//! wall loads as CSV, the particles as CSV and as VTK frames.
 
 use crate::probes::{Bin, Sample};
 use crate::sim::Simulation;
 use std::fmt::Write as _;
-use std::io::Write as _;
-use std::path::{Path, PathBuf};
 
-/// Writes `bytes` to `path` atomically.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    fault_point();
-    let written = std::fs::File::create(&tmp).and_then(|mut f| {
-        f.write_all(bytes)?;
-        f.sync_all()
-    });
-    // A failed write (a full disk) leaves no partial temporary behind.
-    written
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .inspect_err(|_| {
-            let _ = std::fs::remove_file(&tmp);
-        })
-}
-
-/// Test hook: with `SPH_TEST_ABORT_AT_WRITE=k` in the environment the
-/// process aborts (as a `kill -9` would end it) at the `k`-th atomic write
-/// (from 0), so tests can stop a run at every write point in turn.
-fn fault_point() {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    static WRITES: AtomicUsize = AtomicUsize::new(0);
-    static AT: std::sync::OnceLock<Option<usize>> = std::sync::OnceLock::new();
-    let at = AT.get_or_init(|| {
-        std::env::var("SPH_TEST_ABORT_AT_WRITE")
-            .ok()
-            .and_then(|v| v.parse().ok())
-    });
-    if let Some(k) = at
-        && WRITES.fetch_add(1, Ordering::SeqCst) == *k
-    {
-        std::process::abort();
-    }
-}
-
-/// Creates the output folder and proves it writable, before any work.
-pub fn prepare_dir(dir: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let probe = dir.join(format!(".write-test-{}", std::process::id()));
-    std::fs::write(&probe, b"")?;
-    std::fs::remove_file(&probe)
-}
+pub use crate::writer::write_atomic;
 
 fn num(v: f64) -> String {
     if v.is_finite() {
@@ -156,47 +108,22 @@ pub fn particles_csv(sim: &Simulation) -> String {
     s
 }
 
-/// VTK frames for ParaView: one binary `.vtu` (raw appended data) per frame
-/// under `vtk/` and a `particles.pvd` collection listing them.
-pub struct VtkSeries {
-    dir: PathBuf,
-    frames: Vec<(f64, String)>,
-}
-
-impl VtkSeries {
-    /// A series written into `out/vtk/`, continuing `frames` (empty for a
-    /// new run).
-    pub fn new(out: &Path, frames: Vec<(f64, String)>) -> std::io::Result<Self> {
-        let dir = out.join("vtk");
-        std::fs::create_dir_all(&dir)?;
-        Ok(Self { dir, frames })
+/// A `particles.pvd` collection listing the VTK frames `frames` (time,
+/// file relative to the output folder).
+pub fn pvd(frames: &[(f64, String)]) -> String {
+    let mut pvd = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n<Collection>\n",
+    );
+    for (t, f) in frames {
+        let _ = writeln!(pvd, "<DataSet timestep=\"{t:e}\" part=\"0\" file=\"{f}\"/>");
     }
-
-    /// The frames written so far: (time, file relative to the output folder).
-    pub fn frames(&self) -> &[(f64, String)] {
-        &self.frames
-    }
-
-    /// Writes the current state as the next frame and rewrites the `.pvd`.
-    pub fn write_frame(&mut self, sim: &Simulation) -> std::io::Result<()> {
-        let name = format!("frame_{:05}.vtu", self.frames.len());
-        write_atomic(&self.dir.join(&name), &vtu(sim))?;
-        self.frames.push((sim.time, format!("vtk/{name}")));
-        let mut pvd = String::from(
-            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n<Collection>\n",
-        );
-        for (t, f) in &self.frames {
-            let _ = writeln!(pvd, "<DataSet timestep=\"{t:e}\" part=\"0\" file=\"{f}\"/>");
-        }
-        pvd.push_str("</Collection>\n</VTKFile>\n");
-        let parent = self.dir.parent().unwrap_or(Path::new("."));
-        write_atomic(&parent.join("particles.pvd"), pvd.as_bytes())
-    }
+    pvd.push_str("</Collection>\n</VTKFile>\n");
+    pvd
 }
 
 /// A `.vtu` of the particles as vertices, with velocity, density, pressure
 /// and mass, in raw appended binary (UInt64 block headers).
-fn vtu(sim: &Simulation) -> Vec<u8> {
+pub fn vtu(sim: &Simulation) -> Vec<u8> {
     let p = &sim.particles;
     let n = p.len();
     let mut arrays: Vec<(&str, usize, Vec<u8>, &str)> = Vec::new();

@@ -1,27 +1,16 @@
 //! The scene's numerical choices resolved once, when the run is built.
 //!
 //! A run's kernel and viscous pair term are chosen by its scene; the
-//! passes are monomorphised for each pair of them. `resolve` makes that
-//! choice once and returns the step's `Plan`: each step then makes one
-//! dynamic call into code compiled for its kernel and viscosity, instead
-//! of matching on the scene's choices at every pass. The wall model (an
+//! step is monomorphised for each pair of them. `Viscous::plan`
+//! (`crate::viscosity`) makes that choice once and returns the step's
+//! `Plan`: each step then makes one dynamic call into code compiled for
+//! its kernel and viscosity, instead of matching on the scene's choices at
+//! every pass. The wall model (an
 //! enum with its state, `sph_core::walls::AnyWallModel`), the density
 //! scheme and the equation of state are matched inside, once per pass.
 
 use glam::DVec2;
-use serde::Serialize;
-use sph_core::{Artificial, Kernel, KernelKind, Laminar, NoViscosity, PairViscosity, with_kernel};
-use std::sync::Arc;
-
-/// The viscous term a run uses.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Viscous {
-    /// Monaghan's artificial viscosity with the resolved `α`.
-    Artificial(Artificial),
-    /// Morris laminar viscosity.
-    Laminar(Laminar),
-}
+use sph_core::{Kernel, PairViscosity};
 
 /// The step and its parts, generic over the kernel and the viscous term
 /// (the simulation implements them; a [`Plan`] calls them with its
@@ -67,10 +56,13 @@ pub(crate) trait Plan<S: Passes>: Send + Sync {
 /// A [`Plan`] for kernel `K`, the force pass's viscous term `V` and the
 /// scene's viscous term `R` (the same as `V` unless an implicit solve
 /// takes the laminar term out of the force pass, where `V` is none).
-struct Resolved<K, V, R> {
-    kernel: K,
-    force: V,
-    scene: R,
+pub(crate) struct Resolved<K, V, R> {
+    /// The kernel.
+    pub(crate) kernel: K,
+    /// The force pass's viscous term.
+    pub(crate) force: V,
+    /// The scene's viscous term.
+    pub(crate) scene: R,
 }
 
 impl<S: Passes, K: Kernel, V: PairViscosity, R: PairViscosity> Plan<S> for Resolved<K, V, R> {
@@ -83,31 +75,4 @@ impl<S: Passes, K: Kernel, V: PairViscosity, R: PairViscosity> Plan<S> for Resol
     fn wall_accels(&self, sim: &S) -> Vec<Vec<DVec2>> {
         sim.wall_accels_with(&self.kernel, &self.scene)
     }
-}
-
-/// The plan of kernel `kind` at smoothing length `h` with the viscous term
-/// `viscous`, taken out of the force pass when `implicit`.
-pub(crate) fn resolve<S: Passes + 'static>(
-    kind: KernelKind,
-    h: f64,
-    viscous: Viscous,
-    implicit: bool,
-) -> Arc<dyn Plan<S>> {
-    with_kernel!(kind, h, |kernel| match viscous {
-        Viscous::Laminar(l) if implicit => Arc::new(Resolved {
-            kernel,
-            force: NoViscosity,
-            scene: l,
-        }) as Arc<dyn Plan<S>>,
-        Viscous::Laminar(l) => Arc::new(Resolved {
-            kernel,
-            force: l,
-            scene: l,
-        }),
-        Viscous::Artificial(a) => Arc::new(Resolved {
-            kernel,
-            force: a,
-            scene: a,
-        }),
-    })
 }

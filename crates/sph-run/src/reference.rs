@@ -87,15 +87,11 @@ fn lid_cavity(scene: &Scene, nu: f64) -> Result<LidCavity, FieldError> {
             "`lid_driven_cavity` needs a top plane wall sliding along x",
         );
     };
-    let scene_nu = match scene.viscosity {
-        crate::scene::ViscositySpec::Laminar { nu } => nu,
-        crate::scene::ViscositySpec::ArtificialForNu { nu, .. } => nu,
-        crate::scene::ViscositySpec::Artificial { .. } => {
-            return refuse(
-                "viscosity",
-                "`lid_driven_cavity` needs the Reynolds number fixed by the scene: `laminar(nu)` or `artificial_for_nu(nu, beta)`",
-            );
-        }
+    let Some(scene_nu) = scene.viscosity.fixed_nu() else {
+        return refuse(
+            "viscosity",
+            "`lid_driven_cavity` needs the Reynolds number fixed by the scene: `laminar(nu)` or `artificial_for_nu(nu, beta)`",
+        );
     };
     let re = speed.abs() * lx / scene_nu;
     let Some(tabulated) = GhiaRe::of(re) else {

@@ -1,39 +1,8 @@
 //! Range and consistency checks of a scene; each failure names its field.
 
+use crate::fields::{Check, fail, finite, non_negative, positive};
 use crate::scene::*;
 use sph_core::EquationOfState;
-
-type Check = Result<(), FieldError>;
-
-fn fail(field: impl Into<String>, message: impl Into<String>) -> Check {
-    Err(FieldError::new(field.into(), message))
-}
-
-fn finite(field: &str, v: f64) -> Check {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        fail(field, format!("must be a finite number, got {v}"))
-    }
-}
-
-fn positive(field: &str, v: f64) -> Check {
-    finite(field, v)?;
-    if v > 0.0 {
-        Ok(())
-    } else {
-        fail(field, format!("must be positive, got {v}"))
-    }
-}
-
-fn non_negative(field: &str, v: f64) -> Check {
-    finite(field, v)?;
-    if v >= 0.0 {
-        Ok(())
-    } else {
-        fail(field, format!("must not be negative, got {v}"))
-    }
-}
 
 fn point(field: &str, p: [f64; 2]) -> Check {
     finite(&format!("{field}[0]"), p[0])?;
@@ -240,17 +209,7 @@ pub fn validate(s: &Scene) -> Check {
         );
     }
     non_negative("material.background_pressure", m.background_pressure)?;
-    match s.viscosity {
-        ViscositySpec::Artificial { alpha, beta } => {
-            non_negative("viscosity.alpha", alpha)?;
-            non_negative("viscosity.beta", beta)?;
-        }
-        ViscositySpec::ArtificialForNu { nu, beta } => {
-            positive("viscosity.nu", nu)?;
-            non_negative("viscosity.beta", beta)?;
-        }
-        ViscositySpec::Laminar { nu } => positive("viscosity.nu", nu)?,
-    }
+    s.viscosity.check()?;
     if let Some(sph_core::shifting::Shifting { law, max_shift, .. }) = s.particle_shifting.law() {
         match law {
             sph_core::shifting::Law::Fickian { coefficient } => {
@@ -343,9 +302,7 @@ pub fn validate(s: &Scene) -> Check {
             format!("must lie in (0, 1), got {}", t.settle_band),
         );
     }
-    if s.viscous_scheme != ViscousScheme::Explicit
-        && !matches!(s.viscosity, ViscositySpec::Laminar { .. })
-    {
+    if s.viscous_scheme != ViscousScheme::Explicit && s.viscosity.laminar_nu().is_none() {
         return fail(
             "viscous_scheme",
             format!(

@@ -315,3 +315,72 @@ fn a_kill_at_any_write_never_leaves_files_of_two_runs() {
     assert!(k >= 5, "only {k} write points");
     let _ = std::fs::remove_dir_all(d);
 }
+
+/// Every file under `dir`, folders' files by their relative path.
+fn tree(dir: &Path) -> Vec<String> {
+    let mut v = Vec::new();
+    for name in files(dir) {
+        let p = dir.join(&name);
+        if p.is_dir() {
+            v.extend(files(&p).into_iter().map(|f| format!("{name}/{f}")));
+        } else {
+            v.push(name);
+        }
+    }
+    v
+}
+
+/// Every shipped case run in turn into one folder, with checkpoints and VTK
+/// frames on every other one: after each, the folder holds exactly the
+/// files the same run writes into a folder of its own (the outputs a fresh
+/// run clears are the outputs the run's writers name, so none of an
+/// earlier run's can stay behind).
+#[test]
+fn every_case_in_turn_into_one_folder_leaves_the_last_runs_files_only() {
+    let shared = temp("cases-shared");
+    let alone = temp("cases-alone");
+    // The first case again at the end, so that the last one's files must
+    // go too.
+    let cases = sph_run::cases::CASES
+        .iter()
+        .chain(&sph_run::cases::CASES[..1]);
+    for (k, (case, _)) in cases.enumerate() {
+        // Forty steps of the case at 400 particles, so that the case
+        // analyses (the cavity's window, the decay's fit) have samples.
+        let over = vec!["resolution.particles=400".to_string()];
+        let scene = sph_run::Scene::load(sph_run::cases::get(case).unwrap(), case, &over).unwrap();
+        let dt = sph_run::Simulation::new(&scene)
+            .unwrap()
+            .derived
+            .limits
+            .dt();
+        let end = format!("time.end={:e}", 40.0 * dt);
+        let mut args = vec![*case, "--particles", "400", "--set", end.as_str()];
+        args.extend(["--set", "probes.error_times=[]"]);
+        let (vtk, every) = (
+            format!("output.vtk_interval={:e}", 10.0 * dt),
+            format!("{:e}", 20.0 * dt),
+        );
+        if k % 2 == 0 {
+            args.extend(["--set", vtk.as_str(), "--checkpoint-every", every.as_str()]);
+        }
+        let _ = std::fs::remove_dir_all(&alone);
+        let o = run(&args, &alone);
+        assert!(
+            o.status.success(),
+            "{case}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let o = run(&args, &shared);
+        assert!(
+            o.status.success(),
+            "{case}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let want: Vec<String> = tree(&alone).into_iter().filter(|f| f != ".run").collect();
+        let got: Vec<String> = tree(&shared).into_iter().filter(|f| f != ".run").collect();
+        assert_eq!(got, want, "{case}: the folder holds another run's files");
+    }
+    let _ = std::fs::remove_dir_all(shared);
+    let _ = std::fs::remove_dir_all(alone);
+}

@@ -14,16 +14,13 @@ use super::watchdog::Watchdog;
 use super::{ContactStage, Simulation, Stages, StepError};
 use crate::fill::Fill;
 use crate::motion::Motion;
-use crate::plan::Viscous;
 use crate::reference::Analytic;
 use crate::scene::*;
+use crate::viscosity::Resolution;
 use glam::DVec2;
 use sph_boundary::{BoundarySurface, Contact, ContactSpec, Shape};
-use sph_core::viscosity::{
-    alpha_for_nu, artificial_effective_nu, artificial_lattice_constant, laminar_lattice_sum,
-};
 use sph_core::walls::{AnyWallModel, WallSetup};
-use sph_core::{Artificial, Domain, Eos, EquationOfState, Laminar, Particles, with_kernel};
+use sph_core::{Domain, Eos, EquationOfState, Particles};
 
 /// The most lattice sites of the domain among which a run seeks its wall
 /// particles (model 3's, or model 2's behind walls it does not image): a
@@ -36,53 +33,6 @@ fn dvec(p: [f64; 2]) -> DVec2 {
 
 fn scene_error(FieldError { field, message }: FieldError) -> StepError {
     StepError::Scene { field, message }
-}
-
-/// The viscous term with `α` resolved, its kinematic viscosity, and the
-/// lattice constants of both operators on the lattice of spacing
-/// `spacing`.
-struct ViscousTerm {
-    viscous: Viscous,
-    nu: f64,
-    laminar_sum: f64,
-    artificial_constant: f64,
-}
-
-/// Resolves the scene's viscosity at smoothing length `h` and sound speed
-/// `c0` on the first region's lattice (the one the dummy wall particles
-/// continue).
-fn viscous_term(scene: &Scene, h: f64, spacing: DVec2) -> ViscousTerm {
-    let c0 = scene.material.sound_speed;
-    let (laminar_sum, artificial_constant) = with_kernel!(scene.kernel, h, |k| (
-        laminar_lattice_sum(&k, spacing),
-        artificial_lattice_constant(&k, spacing)
-    ));
-    let (viscous, nu) = match scene.viscosity {
-        ViscositySpec::Artificial { alpha, beta } => (
-            Viscous::Artificial(Artificial { alpha, beta }),
-            artificial_effective_nu(alpha, h, c0, artificial_constant),
-        ),
-        ViscositySpec::ArtificialForNu { nu, beta } => (
-            Viscous::Artificial(Artificial {
-                alpha: alpha_for_nu(nu, h, c0, artificial_constant),
-                beta,
-            }),
-            nu,
-        ),
-        ViscositySpec::Laminar { nu } => (
-            Viscous::Laminar(Laminar {
-                nu,
-                norm: 1.0 / laminar_sum,
-            }),
-            nu,
-        ),
-    };
-    ViscousTerm {
-        viscous,
-        nu,
-        laminar_sum,
-        artificial_constant,
-    }
 }
 
 /// The walls' surfaces with their contact laws and motions, and each
@@ -199,7 +149,7 @@ fn initial_particles(
 fn derive(
     scene: &Scene,
     filled: &Fill,
-    visc: &ViscousTerm,
+    visc: &Resolution,
     infos: Vec<WallInfo>,
     contact_period: Option<f64>,
 ) -> Derived {
@@ -295,10 +245,7 @@ fn wall_model(scene: &Scene, walls: &Walls, behind: &[bool], s: WallSetup<'_>) -
 fn stages(scene: &Scene, d: &Derived, eos: &Eos, contact_period: Option<f64>) -> Stages {
     let body = dvec(scene.body_force);
     let one_pass = scene.density == DensityMode::Continuity && scene.integrator == Integrator::Heun;
-    let nu_implicit = match d.viscous {
-        Viscous::Laminar(l) => l.coefficient(),
-        Viscous::Artificial(_) => f64::NAN,
-    };
+    let nu_implicit = d.viscous.implicit_coefficient().unwrap_or(f64::NAN);
     Stages {
         shift: (scene.particle_shifting.law()).map(|law| ShiftStage::new(law, d)),
         diffusion: match scene.density_diffusion {
@@ -330,7 +277,8 @@ impl Simulation {
         let eos = scene.material.equation_of_state();
         let lattice_origin = dvec(filled.origin[0]);
         let spacing = dvec(filled.spacing[0]);
-        let visc = viscous_term(&scene, h, spacing);
+        let c0 = scene.material.sound_speed;
+        let visc = scene.viscosity.resolve(scene.kernel, h, spacing, c0);
         let served: Vec<bool> = (scene.walls.iter())
             .map(|w| {
                 let continues = images_continue_lattice(w, lattice_origin, spacing);
@@ -374,10 +322,7 @@ impl Simulation {
             eos: &eos,
             // The ghost velocities carry the laminar wall balance's
             // curvature.
-            laminar_nu: match scene.viscosity {
-                ViscositySpec::Laminar { nu } => Some(nu),
-                _ => None,
-            },
+            laminar_nu: scene.viscosity.laminar_nu(),
         };
         let model = wall_model(&scene, &walls, &served, setup);
         let stages = stages(&scene, &derived, &eos, contact_period);
@@ -389,7 +334,7 @@ impl Simulation {
             reorder_every: u64::from(scene.reorder_every),
         };
         let theta = scene.viscous_scheme.theta();
-        let plan = crate::plan::resolve(scene.kernel, h, derived.viscous, theta.is_some());
+        let plan = derived.viscous.plan(scene.kernel, h, theta.is_some());
         let mut sim = Simulation {
             lists: NeighborLists::new(scene.neighbors.make(), policy),
             contact: ContactStage::new(walls.len()),

@@ -35,7 +35,7 @@ mod step;
 mod walls;
 mod watchdog;
 
-pub use crate::plan::Viscous;
+pub use crate::viscosity::Viscous;
 pub use build::MAX_WALL_LATTICE_SITES;
 pub use contact::ContactStage;
 pub use loads::{WallLoad, WallLoads};

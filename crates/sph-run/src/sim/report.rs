@@ -2,7 +2,7 @@
 //! before it starts, the time per phase, the running maxima, the implicit
 //! solver's counts.
 
-use crate::plan::Viscous;
+use crate::viscosity::Viscous;
 use serde::Serialize;
 use sph_core::TimeStepLimits;
 
