@@ -4,6 +4,7 @@
 //! is its own), repeated, reported as medians with their spread.
 
 use crate::plot::{Series, chart};
+use crate::say;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -154,6 +155,31 @@ fn run_one(
 /// Runs the bench and writes `bench.csv`, `bench.md` and `bench.svg`.
 pub fn run(cfg: &BenchConfig) -> Result<(), String> {
     std::fs::create_dir_all(&cfg.out).map_err(|e| format!("{}: {e}", cfg.out.display()))?;
+    let samples = measure(cfg)?;
+    write_csv(cfg, &samples)?;
+    let mut md = String::new();
+    let series = tables(cfg, &samples, &mut md);
+    md.push_str("\n![](bench.svg)\n");
+    let svg = chart(
+        "Cost per particle-step",
+        "particles",
+        "ns per particle-step",
+        &series,
+        true,
+        true,
+    )?;
+    sph_run::output::write_atomic(&cfg.out.join("bench.svg"), svg.as_bytes())
+        .map_err(|e| e.to_string())?;
+    sph_run::output::write_atomic(&cfg.out.join("bench.md"), md.as_bytes())
+        .map_err(|e| e.to_string())?;
+    say!("wrote {}", cfg.out.join("bench.md").display());
+    Ok(())
+}
+
+/// Every configuration once per repetition, the repetitions outermost, so
+/// that a configuration's runs are spread over the bench's time (a shared
+/// machine's slow minutes then fall on all configurations alike).
+fn measure(cfg: &BenchConfig) -> Result<Vec<Sample>, String> {
     let mut samples = Vec::new();
     let plain = vec![(String::new(), Vec::new())];
     let variants = if cfg.variants.is_empty() {
@@ -161,17 +187,17 @@ pub fn run(cfg: &BenchConfig) -> Result<(), String> {
     } else {
         &cfg.variants
     };
-    for scene in &cfg.scenes {
-        for variant in variants {
-            for &n in &cfg.particles {
-                for strategy in &cfg.neighbors {
-                    if strategy == "brute" && n > 10_000 {
-                        continue;
-                    }
-                    for &t in &cfg.threads {
-                        for rep in 0..cfg.repeats {
+    for rep in 0..cfg.repeats {
+        for scene in &cfg.scenes {
+            for variant in variants {
+                for &n in &cfg.particles {
+                    for strategy in &cfg.neighbors {
+                        if strategy == "brute" && n > 10_000 {
+                            continue;
+                        }
+                        for &t in &cfg.threads {
                             let s = run_one(cfg, scene, variant, n, strategy, t, rep)?;
-                            println!(
+                            say!(
                                 "{:<10} {:>8} {:<5} {} thr #{}: {:.3e} particle-steps/s, {:.0} B/particle peak",
                                 s.scene,
                                 s.particles,
@@ -188,10 +214,15 @@ pub fn run(cfg: &BenchConfig) -> Result<(), String> {
             }
         }
     }
+    Ok(samples)
+}
+
+/// `bench.csv`: every run.
+fn write_csv(cfg: &BenchConfig, samples: &[Sample]) -> Result<(), String> {
     let mut csv = String::from(
         "scene,particles,strategy,threads,repeat,steps,wall_time,particle_steps_per_second,neighbors_s_per_step,density_s_per_step,forces_s_per_step,contact_s_per_step,integration_s_per_step,probes_s_per_step,peak_memory_bytes,state_bytes_per_particle,mean_neighbors\n",
     );
-    for s in &samples {
+    for s in samples {
         let _ = write!(
             csv,
             "{},{},{},{},{},{},{:e},{:e}",
@@ -208,17 +239,24 @@ pub fn run(cfg: &BenchConfig) -> Result<(), String> {
     }
     sph_run::output::write_atomic(&cfg.out.join("bench.csv"), csv.as_bytes())
         .map_err(|e| e.to_string())?;
+    Ok(())
+}
 
+/// The tables of `bench.md` (medians and spreads per configuration, the
+/// thread scaling); returns the figure's series.
+fn tables(cfg: &BenchConfig, samples: &[Sample], md: &mut String) -> Vec<Series> {
     // Medians and spreads per configuration.
-    let mut keys: Vec<(String, u64, String, usize)> = samples
-        .iter()
-        .map(|s| (s.scene.clone(), s.particles, s.strategy.clone(), s.threads))
-        .collect();
-    keys.dedup();
-    let mut md = String::from(
+    let mut keys: Vec<(String, u64, String, usize)> = Vec::new();
+    for s in samples {
+        let k = (s.scene.clone(), s.particles, s.strategy.clone(), s.threads);
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    md.push_str(
         "# Benchmark\n\nEach configuration ran in its own `sph` process, repeated; figures are medians with the min–max spread in brackets. Throughput counts the step loop only (set-up excluded). The machine is shared and noisy: compare ratios measured in one run.\n\nOVERRIDES| scene | particles | strategy | threads | particle-steps/s | ns per particle-step | neighbours | density | forces | contact | integration | peak B/particle | state B/particle | neighbours/particle |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
-    md = md.replace(
+    *md = md.replace(
         "OVERRIDES",
         &if cfg.set.is_empty() {
             String::new()
@@ -285,6 +323,12 @@ pub fn run(cfg: &BenchConfig) -> Result<(), String> {
                 .collect(),
         )
     };
+    let best_of = |scene: &str, n: u64, st: &str, t: usize| {
+        (samples.iter())
+            .filter(|s| s.scene == scene && s.particles == n && s.strategy == st && s.threads == t)
+            .map(|s| s.rate)
+            .fold(f64::NAN, f64::max)
+    };
     let mut scaling = String::new();
     for (scene, n, st, t) in &keys {
         if *t == 1 {
@@ -294,31 +338,17 @@ pub fn run(cfg: &BenchConfig) -> Result<(), String> {
         if one.is_finite() {
             let _ = writeln!(
                 scaling,
-                "| {scene} | {n} | {st} | {t} | {:.2}× |",
-                med_of(scene, *n, st, *t) / one
+                "| {scene} | {n} | {st} | {t} | {:.2}× | {:.2}× |",
+                med_of(scene, *n, st, *t) / one,
+                best_of(scene, *n, st, *t) / best_of(scene, *n, st, 1)
             );
         }
     }
     if !scaling.is_empty() {
         let _ = write!(
             md,
-            "\n| scene | particles | strategy | threads | throughput over one thread |\n|---|---|---|---|---|\n{scaling}"
+            "\n| scene | particles | strategy | threads | over one thread (medians) | (best of each) |\n|---|---|---|---|---|---|\n{scaling}"
         );
     }
-    md.push_str("\n![](bench.svg)\n");
-    let series: Vec<Series> = series.into_iter().collect();
-    let svg = chart(
-        "Cost per particle-step",
-        "particles",
-        "ns per particle-step",
-        &series,
-        true,
-        true,
-    )?;
-    sph_run::output::write_atomic(&cfg.out.join("bench.svg"), svg.as_bytes())
-        .map_err(|e| e.to_string())?;
-    sph_run::output::write_atomic(&cfg.out.join("bench.md"), md.as_bytes())
-        .map_err(|e| e.to_string())?;
-    println!("wrote {}", cfg.out.join("bench.md").display());
-    Ok(())
+    series.into_iter().collect()
 }

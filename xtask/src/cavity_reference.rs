@@ -23,6 +23,7 @@
 //! [`sph_core::analytic::CavityConverged`], which every cavity run is
 //! compared with besides Ghia's tables.
 
+use crate::{say, say_err};
 use faer::Mat;
 use faer::prelude::Solve;
 use faer::sparse::{SparseColMat, Triplet};
@@ -357,7 +358,7 @@ pub fn run(re: GhiaRe, levels: usize, runs: &[std::path::PathBuf]) -> Result<(),
         let n = 128 << k;
         let t = std::time::Instant::now();
         let g = solve(n, reynolds, grids.last())?;
-        eprintln!(
+        say_err!(
             "grid {n} x {n}: {} iterations, {:.1} s",
             g.iterations,
             t.elapsed().as_secs_f64()
@@ -367,11 +368,11 @@ pub fn run(re: GhiaRe, levels: usize, runs: &[std::path::PathBuf]) -> Result<(),
     let cu = column(tu, &grids, Grid::u_centre);
     let cv = column(tv, &grids, Grid::v_centre);
     let ns: Vec<String> = grids.iter().map(|g| format!("n={}", g.n)).collect();
-    println!(
+    say!(
         "| line | s | {} | extrapolated | Ghia | order |",
         ns.join(" | ")
     );
-    println!("|---|---|{}---|---|---|", "---|".repeat(ns.len()));
+    say!("|---|---|{}---|---|---|", "---|".repeat(ns.len()));
     let mut orders = Vec::new();
     for (name, c) in [("u", &cu), ("v", &cv)] {
         for (p, &(s, ghia)) in c.points.iter().enumerate() {
@@ -381,7 +382,7 @@ pub fn run(re: GhiaRe, levels: usize, runs: &[std::path::PathBuf]) -> Result<(),
             let order = (d1 / d2).abs().log2();
             orders.push(order);
             let vals: Vec<String> = c.grids.iter().map(|g| format!("{:.5}", g[p])).collect();
-            println!(
+            say!(
                 "| {name} | {s:.4} | {} | {:.5} | {ghia:.5} | {order:.2} |",
                 vals.join(" | "),
                 c.extrapolated[p]
@@ -404,16 +405,16 @@ pub fn run(re: GhiaRe, levels: usize, runs: &[std::path::PathBuf]) -> Result<(),
     let ex_star: Vec<f64> = (0..3)
         .map(|e| ex[k - 1][e] + (ex[k - 1][e] - ex[k - 2][e]) / 3.0)
         .collect();
-    println!();
+    say!();
     for (e, name) in ["u_min", "v_max", "v_min"].iter().enumerate() {
         let vals: Vec<String> = ex.iter().map(|x| format!("{:.5}", x[e])).collect();
-        println!(
+        say!(
             "{name}: {} -> extrapolated {:.5}",
             vals.join(", "),
             ex_star[e]
         );
     }
-    println!(
+    say!(
         "\nas sph_core::analytic::CavityConverged:\n    u: [{}],\n    v: [{}],\n    extrema: [{}],",
         cu.extrapolated
             .iter()
@@ -432,19 +433,19 @@ pub fn run(re: GhiaRe, levels: usize, runs: &[std::path::PathBuf]) -> Result<(),
             .join(", ")
     );
     orders.sort_by(f64::total_cmp);
-    println!(
+    say!(
         "\nobserved order between the three finest grids: median {:.2} (range {:.2}-{:.2})",
         orders[orders.len() / 2],
         orders[0],
         orders[orders.len() - 1]
     );
-    println!(
+    say!(
         "Ghia against the extrapolation: RMS {:.3}% of U",
         100.0 * rms(&ghia, &exact)
     );
     for (k, g) in grids.iter().enumerate() {
         let mine: Vec<f64> = cu.grids[k].iter().chain(&cv.grids[k]).copied().collect();
-        println!(
+        say!(
             "grid {} against the extrapolation: RMS {:.4}%, against Ghia {:.3}%",
             g.n,
             100.0 * rms(&mine, &exact),
@@ -464,7 +465,7 @@ pub fn run(re: GhiaRe, levels: usize, runs: &[std::path::PathBuf]) -> Result<(),
             ));
         }
         let sph: Vec<f64> = u.iter().chain(&v).copied().collect();
-        println!(
+        say!(
             "{}: RMS against Ghia {:.3}%, against the extrapolation {:.3}%",
             dir.display(),
             100.0 * rms(&sph, &ghia),

@@ -27,8 +27,29 @@
 pub mod bench;
 pub mod calibrate;
 pub mod cavity_reference;
+pub mod jobs;
 pub mod plot;
 pub mod stress;
 pub mod sweep;
 pub mod timestep;
 pub mod validation;
+
+/// Prints a line to standard output. A line nobody can read (the reader
+/// has gone, the disk that holds the output is full) is dropped: a study's
+/// progress line is not worth a panic.
+#[macro_export]
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+/// [`say!`] to standard error.
+#[macro_export]
+macro_rules! say_err {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}

@@ -17,6 +17,7 @@ use sph_neighbors::Strategy;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use xtask::sweep::{self, SweepConfig, ViscModel, WallModelKind};
+use xtask::{say, say_err};
 
 #[derive(Parser)]
 #[command(name = "xtask", about = "Studies made of many runs of the sph driver")]
@@ -56,76 +57,10 @@ enum Command {
     },
     /// The cheapest particle count that reproduces a reference run: a scene
     /// parameter (the artificial viscosity's α by default) fitted per count.
-    Calibrate {
-        /// Scene file or built-in case (default: the tube).
-        #[arg(long)]
-        scene: Option<String>,
-        /// Particle count of the reference run.
-        #[arg(long, default_value_t = 3000)]
-        reference: usize,
-        /// Particle counts to calibrate.
-        #[arg(long, value_delimiter = ',', default_value = "300,600,1000")]
-        particles: Vec<usize>,
-        /// What to match: the final velocity profile, the peak, the settling
-        /// time, or the sum of the three.
-        #[arg(long = "match", default_value = "profile")]
-        matching: xtask::calibrate::Match,
-        /// Scene paths of the parameters to fit (positive numbers), e.g.
-        /// `viscosity.alpha` or `viscosity.alpha,walls.*.friction`.
-        #[arg(
-            long = "param",
-            value_delimiter = ',',
-            default_value = "viscosity.alpha"
-        )]
-        params: Vec<String>,
-        /// Start values, one per parameter (default: the rule's α, or the
-        /// scene's values).
-        #[arg(long, value_delimiter = ',')]
-        start: Option<Vec<f64>>,
-        /// The mismatch accepted: the report names the cheapest count within it.
-        #[arg(long, default_value_t = 0.02)]
-        tolerance: f64,
-        /// Stop once the parameter is known to this relative width.
-        #[arg(long, default_value_t = 0.002)]
-        xtol: f64,
-        /// Stop once the mismatch is below this.
-        #[arg(long, default_value_t = 1e-3)]
-        ftol: f64,
-        /// Most runs per count.
-        #[arg(long, default_value_t = 20)]
-        max_runs: usize,
-        /// Override a scene value for every run.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Counts calibrated at once.
-        #[arg(long, default_value_t = 2)]
-        jobs: usize,
-        /// Output folder (default out/calibrate/<scene name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Calibrate(CalibrateArgs),
     /// The transient error of the implicit viscous schemes against the time
     /// step, and their observed orders.
-    Timestep {
-        /// Scene file or built-in case.
-        #[arg(long, default_value = "poiseuille_implicit")]
-        scene: String,
-        /// Particle count.
-        #[arg(long, default_value_t = 1000)]
-        particles: usize,
-        /// Time-step rule `cfl` values (the step scales with them).
-        #[arg(long, value_delimiter = ',', default_value = "0.2,0.1,0.05,0.025")]
-        cfl: Vec<f64>,
-        /// Simulated time the runs are compared at (s).
-        #[arg(long, default_value_t = 0.1)]
-        time: f64,
-        /// Override a scene value.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Output folder.
-        #[arg(long, default_value = "out/timestep")]
-        out: PathBuf,
-    },
+    Timestep(TimestepArgs),
     /// A converged finite-difference reference for the lid-driven cavity's
     /// centrelines at Ghia et al.'s points (Richardson-extrapolated), Ghia's
     /// tables against it, and runs' `cavity.csv` against both.
@@ -142,46 +77,121 @@ enum Command {
     },
     /// Throughput, time per phase and peak memory across particle counts,
     /// strategies and thread counts.
-    Bench {
-        /// Scenes (built-in names or files).
-        #[arg(long, value_delimiter = ',', default_value = "poiseuille,box")]
-        scenes: Vec<String>,
-        /// Particle counts.
-        #[arg(
-            long,
-            value_delimiter = ',',
-            default_value = "300,1000,3000,10000,100000,1000000"
-        )]
-        particles: Vec<usize>,
-        /// Neighbour strategies (brute only up to 10,000 particles).
-        #[arg(long, value_delimiter = ',', default_value = "grid,bvh")]
-        neighbors: Vec<String>,
-        /// Thread counts.
-        #[arg(long, value_delimiter = ',', default_value = "1,2")]
-        threads: Vec<usize>,
-        /// Repetitions.
-        #[arg(long, default_value_t = 3)]
-        repeats: usize,
-        /// Particle-steps per run (steps = work / N, within 10..2000).
-        #[arg(long, default_value_t = 2e7)]
-        work: f64,
-        /// Output folder.
-        #[arg(long, default_value = "out/bench")]
-        out: PathBuf,
-        /// A scene override for every run (repeatable), e.g.
-        /// `--set integrator=heun`.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Kernels to cross, each with its `h/dx`, e.g.
-        /// `cubic_spline:1.3,wendland_c2:1.5,quintic_spline:1.0` (default:
-        /// the scene's).
-        #[arg(long, value_delimiter = ',')]
-        kernels: Vec<String>,
-        /// Wall models to cross, e.g. `penalty,mirror,dummy` (default: the
-        /// scene's).
-        #[arg(long, value_delimiter = ',')]
-        walls: Vec<WallModelKind>,
-    },
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct CalibrateArgs {
+    /// Scene file or built-in case (default: the tube).
+    #[arg(long)]
+    scene: Option<String>,
+    /// Particle count of the reference run.
+    #[arg(long, default_value_t = 3000)]
+    reference: usize,
+    /// Particle counts to calibrate.
+    #[arg(long, value_delimiter = ',', default_value = "300,600,1000")]
+    particles: Vec<usize>,
+    /// What to match: the final velocity profile, the peak, the settling
+    /// time, or the sum of the three.
+    #[arg(long = "match", default_value = "profile")]
+    matching: xtask::calibrate::Match,
+    /// Scene paths of the parameters to fit (positive numbers), e.g.
+    /// `viscosity.alpha` or `viscosity.alpha,walls.*.friction`.
+    #[arg(
+        long = "param",
+        value_delimiter = ',',
+        default_value = "viscosity.alpha"
+    )]
+    params: Vec<String>,
+    /// Start values, one per parameter (default: the rule's α, or the
+    /// scene's values).
+    #[arg(long, value_delimiter = ',')]
+    start: Option<Vec<f64>>,
+    /// The mismatch accepted: the report names the cheapest count within it.
+    #[arg(long, default_value_t = 0.02)]
+    tolerance: f64,
+    /// Stop once the parameter is known to this relative width.
+    #[arg(long, default_value_t = 0.002)]
+    xtol: f64,
+    /// Stop once the mismatch is below this.
+    #[arg(long, default_value_t = 1e-3)]
+    ftol: f64,
+    /// Most runs per count.
+    #[arg(long, default_value_t = 20)]
+    max_runs: usize,
+    /// Override a scene value for every run.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Counts calibrated at once.
+    #[arg(long, default_value_t = 2)]
+    jobs: usize,
+    /// Output folder (default out/calibrate/<scene name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct TimestepArgs {
+    /// Scene file or built-in case.
+    #[arg(long, default_value = "poiseuille_implicit")]
+    scene: String,
+    /// Particle count.
+    #[arg(long, default_value_t = 1000)]
+    particles: usize,
+    /// Time-step rule `cfl` values (the step scales with them).
+    #[arg(long, value_delimiter = ',', default_value = "0.2,0.1,0.05,0.025")]
+    cfl: Vec<f64>,
+    /// Simulated time the runs are compared at (s).
+    #[arg(long, default_value_t = 0.1)]
+    time: f64,
+    /// Override a scene value.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Output folder.
+    #[arg(long, default_value = "out/timestep")]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Scenes (built-in names or files).
+    #[arg(long, value_delimiter = ',', default_value = "poiseuille,box")]
+    scenes: Vec<String>,
+    /// Particle counts.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "300,1000,3000,10000,100000,1000000"
+    )]
+    particles: Vec<usize>,
+    /// Neighbour strategies (brute only up to 10,000 particles).
+    #[arg(long, value_delimiter = ',', default_value = "grid,bvh")]
+    neighbors: Vec<String>,
+    /// Thread counts.
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    threads: Vec<usize>,
+    /// Repetitions.
+    #[arg(long, default_value_t = 3)]
+    repeats: usize,
+    /// Particle-steps per run (steps = work / N, within 10..2000).
+    #[arg(long, default_value_t = 2e7)]
+    work: f64,
+    /// Output folder.
+    #[arg(long, default_value = "out/bench")]
+    out: PathBuf,
+    /// A scene override for every run (repeatable), e.g.
+    /// `--set integrator=heun`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Kernels to cross, each with its `h/dx`, e.g.
+    /// `cubic_spline:1.3,wendland_c2:1.5,quintic_spline:1.0` (default:
+    /// the scene's).
+    #[arg(long, value_delimiter = ',')]
+    kernels: Vec<String>,
+    /// Wall models to cross, e.g. `penalty,mirror,dummy` (default: the
+    /// scene's).
+    #[arg(long, value_delimiter = ',')]
+    walls: Vec<WallModelKind>,
 }
 
 #[derive(Subcommand)]
@@ -263,137 +273,88 @@ fn parse_strategy_steps(s: &str) -> Result<StrategySteps, String> {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let (args, action) = match cli.command {
-        Command::Sweep { args, action } => (args, action),
-        Command::Stress { quick, out } => {
-            return match xtask::stress::run(&out, quick) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
-            };
-        }
-        Command::Validation { quick, out } => {
-            return match xtask::validation::run(&out, quick) {
-                Ok(()) => {
-                    println!("report: {}", out.join("validation.md").display());
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
-            };
-        }
-        Command::Calibrate {
-            scene,
-            reference,
-            particles,
-            matching,
-            params,
-            start,
-            tolerance,
-            xtol,
-            ftol,
-            max_runs,
-            set,
-            jobs,
-            out,
-        } => {
-            let source = match scene_source(scene.as_deref()) {
-                Ok(s) => s,
-                Err(code) => return code,
-            };
-            for (flag, v) in [
-                ("--tolerance", tolerance),
-                ("--xtol", xtol),
-                ("--ftol", ftol),
-            ] {
-                if !(v.is_finite() && v >= 0.0) {
-                    eprintln!("error: {flag} must be a number ≥ 0, got {v}");
-                    return ExitCode::from(2);
-                }
-            }
-            let name = sph_run::Scene::parse(&source.0, &source.1)
-                .map(|s| s.name)
-                .unwrap_or_else(|_| "scene".into());
-            let cfg = xtask::calibrate::CalibrateConfig {
-                scene: source,
-                overrides: set,
-                reference,
-                particles,
-                matching,
-                params,
-                start,
-                tolerance,
-                xtol,
-                ftol,
-                max_runs: max_runs.max(3),
-                out: out.unwrap_or_else(|| PathBuf::from("out").join("calibrate").join(&name)),
-                jobs,
-            };
-            return match xtask::calibrate::calibrate(&cfg)
-                .and_then(|c| xtask::calibrate::report(&cfg, &c))
-            {
-                Ok(()) => {
-                    println!("report: {}", cfg.out.join("report.md").display());
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
-            };
-        }
-        Command::Timestep {
-            scene,
-            particles,
-            cfl,
-            time,
-            set,
-            out,
-        } => {
-            return timestep(&scene, particles, &cfl, time, set, &out);
-        }
+    match Cli::parse().command {
+        Command::Sweep { args, action } => sweep_command(args, action),
+        Command::Stress { quick, out } => finish(xtask::stress::run(&out, quick), None),
+        Command::Validation { quick, out } => finish(
+            xtask::validation::run(&out, quick),
+            Some(out.join("validation.md")),
+        ),
+        Command::Calibrate(a) => calibrate(a),
+        Command::Timestep(a) => timestep(a),
         Command::CavityReference { re, levels, runs } => {
             let Some(tabulated) = sph_core::analytic::GhiaRe::of(re) else {
-                eprintln!("error: --re: Ghia et al. tabulated Re = 100 and 1000, not {re}");
+                say_err!("error: --re: Ghia et al. tabulated Re = 100 and 1000, not {re}");
                 return ExitCode::from(2);
             };
-            return match xtask::cavity_reference::run(tabulated, levels, &runs) {
+            match xtask::cavity_reference::run(tabulated, levels, &runs) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
-                    eprintln!("error: {e}");
+                    say_err!("error: {e}");
                     ExitCode::from(2)
                 }
-            };
+            }
         }
-        Command::Bench {
-            scenes,
-            particles,
-            neighbors,
-            threads,
-            repeats,
-            work,
-            out,
-            set,
-            kernels,
-            walls,
-        } => {
-            let variants = match bench_variants(&kernels, &walls) {
-                Ok(v) => v,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
-            return bench(
-                scenes, particles, neighbors, threads, repeats, work, out, set, variants,
-            );
+        Command::Bench(a) => bench(a),
+    }
+}
+
+/// Exit 0 (naming the report, if there is one) or 1 with the error.
+fn finish(r: Result<(), String>, report: Option<PathBuf>) -> ExitCode {
+    match r {
+        Ok(()) => {
+            if let Some(p) = report {
+                say!("report: {}", p.display());
+            }
+            ExitCode::SUCCESS
         }
+        Err(e) => {
+            say_err!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// `cargo xtask calibrate`.
+fn calibrate(a: CalibrateArgs) -> ExitCode {
+    let source = match scene_source(a.scene.as_deref()) {
+        Ok(s) => s,
+        Err(code) => return code,
     };
+    for (flag, v) in [
+        ("--tolerance", a.tolerance),
+        ("--xtol", a.xtol),
+        ("--ftol", a.ftol),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            say_err!("error: {flag} must be a number ≥ 0, got {v}");
+            return ExitCode::from(2);
+        }
+    }
+    let name = sph_run::Scene::parse(&source.0, &source.1)
+        .map(|s| s.name)
+        .unwrap_or_else(|_| "scene".into());
+    let cfg = xtask::calibrate::CalibrateConfig {
+        scene: source,
+        overrides: a.set,
+        reference: a.reference,
+        particles: a.particles,
+        matching: a.matching,
+        params: a.params,
+        start: a.start,
+        tolerance: a.tolerance,
+        xtol: a.xtol,
+        ftol: a.ftol,
+        max_runs: a.max_runs.max(3),
+        out: (a.out).unwrap_or_else(|| PathBuf::from("out").join("calibrate").join(&name)),
+        jobs: a.jobs,
+    };
+    let r = xtask::calibrate::calibrate(&cfg).and_then(|c| xtask::calibrate::report(&cfg, &c));
+    finish(r, Some(cfg.out.join("report.md")))
+}
+
+/// `cargo xtask sweep` and `cargo xtask sweep collect`.
+fn sweep_command(args: SweepArgs, action: Option<SweepAction>) -> ExitCode {
     let scene = match scene_source(args.scene.as_deref()) {
         Ok(s) => s,
         Err(code) => return code,
@@ -404,7 +365,7 @@ fn main() -> ExitCode {
     let shard = match args.shard.as_deref().map(parse_shard).transpose() {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: --shard: {e}");
+            say_err!("error: --shard: {e}");
             return ExitCode::from(2);
         }
     };
@@ -425,14 +386,14 @@ fn main() -> ExitCode {
     let specs = match sweep::plan(&cfg) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return ExitCode::from(2);
         }
     };
     let result = match action {
         Some(SweepAction::Collect { from }) => {
             sweep::collect(&specs, &from, &cfg.out).map(|missing| {
-                println!(
+                say!(
                     "collected {} of {} runs into {}",
                     specs.len() - missing,
                     specs.len(),
@@ -442,29 +403,23 @@ fn main() -> ExitCode {
         }
         None => sweep::run(&cfg, &specs).and_then(|_| {
             if cfg.shard.is_some() {
-                println!("shard done; merge the shards with `cargo xtask sweep collect --from …`");
+                say!("shard done; merge the shards with `cargo xtask sweep collect --from …`");
                 Ok(())
             } else {
                 sweep::collect(&specs, std::slice::from_ref(&cfg.out), &cfg.out).map(|_| {
-                    println!("report: {}", cfg.out.join("report.md").display());
+                    say!("report: {}", cfg.out.join("report.md").display());
                 })
             }
         }),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(1)
-        }
-    }
+    finish(result, None)
 }
 
 /// The scene's text and name from a file or built-in case, or the exit
 /// code of a bad one (its error printed).
 fn scene_source(arg: Option<&str>) -> Result<(String, String), ExitCode> {
     sph_run::read_scene_source(arg).map_err(|e| {
-        eprintln!("error: {e}");
+        say_err!("error: {e}");
         ExitCode::from(2)
     })
 }
@@ -531,24 +486,20 @@ fn bench_variants(
 }
 
 /// Builds the `sph` binary (release) and runs the bench with it.
-#[allow(clippy::too_many_arguments)]
-fn bench(
-    scenes: Vec<String>,
-    particles: Vec<usize>,
-    neighbors: Vec<String>,
-    threads: Vec<usize>,
-    repeats: usize,
-    work: f64,
-    out: PathBuf,
-    set: Vec<String>,
-    variants: Vec<(String, Vec<String>)>,
-) -> ExitCode {
+fn bench(a: BenchArgs) -> ExitCode {
+    let variants = match bench_variants(&a.kernels, &a.walls) {
+        Ok(v) => v,
+        Err(e) => {
+            say_err!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = std::process::Command::new(cargo)
         .args(["build", "--release", "-p", "sph-run", "--bin", "sph"])
         .status();
     if !status.is_ok_and(|s| s.success()) {
-        eprintln!("error: could not build the sph binary");
+        say_err!("error: could not build the sph binary");
         return ExitCode::from(1);
     }
     let exe = std::env::current_exe().ok();
@@ -558,42 +509,31 @@ fn bench(
         .map(|d| d.join("sph"))
         .unwrap_or_else(|| PathBuf::from("target/release/sph"));
     let cfg = xtask::bench::BenchConfig {
-        scenes,
-        particles,
-        neighbors,
-        threads,
-        repeats,
-        work,
-        out,
-        set,
+        scenes: a.scenes,
+        particles: a.particles,
+        neighbors: a.neighbors,
+        threads: a.threads,
+        repeats: a.repeats,
+        work: a.work,
+        out: a.out,
+        set: a.set,
         variants,
         sph,
     };
-    match xtask::bench::run(&cfg) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(1)
-        }
-    }
+    finish(xtask::bench::run(&cfg), None)
 }
 
-fn timestep(
-    scene: &str,
-    particles: usize,
-    cfl: &[f64],
-    time: f64,
-    mut set: Vec<String>,
-    out: &std::path::Path,
-) -> ExitCode {
-    let loaded = sph_run::read_scene_source(Some(scene)).and_then(|(text, file)| {
+/// `cargo xtask timestep`.
+fn timestep(a: TimestepArgs) -> ExitCode {
+    let (particles, cfl, time, mut set, out) = (a.particles, &a.cfl, a.time, a.set, &a.out);
+    let loaded = sph_run::read_scene_source(Some(&a.scene)).and_then(|(text, file)| {
         set.insert(0, format!("resolution.particles={particles}"));
         sph_run::Scene::load(&text, &file, &set)
     });
     let scene = match loaded {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return ExitCode::from(2);
         }
     };
@@ -606,13 +546,13 @@ fn timestep(
     {
         Ok(s) => {
             for (scheme, order) in &s.orders {
-                println!("{}: observed order {:?}", scheme.name(), order);
+                say!("{}: observed order {:?}", scheme.name(), order);
             }
-            println!("report: {}", out.join("timestep.md").display());
+            say!("report: {}", out.join("timestep.md").display());
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             ExitCode::from(1)
         }
     }

@@ -2,13 +2,12 @@
 //! unstable with the watchdog's reason, and the stable region compared
 //! with the time-step rule's prediction (stable at a step factor ≤ 1).
 
+use crate::say;
 use plotters::prelude::*;
 use sph_run::sim::StepError;
 use sph_run::{RunError, RunOptions, Scene};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One stress run.
 #[derive(Debug, Clone)]
@@ -55,6 +54,48 @@ fn load(name: &str, overrides: &[String]) -> Result<Scene, String> {
 /// mode; contact stiffness from too soft to too stiff; low and high
 /// particle counts; the dam break at several step factors.
 pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
+    let mut cases = Vec::new();
+    step_against_force_cases(quick, &mut cases)?;
+    wall_cases(quick, &mut cases)?;
+    contact_cases(quick, &mut cases)?;
+    size_and_dam_break_cases(quick, &mut cases)?;
+    Ok(cases)
+}
+
+/// The overrides every tube case starts from.
+fn base() -> Vec<String> {
+    vec![
+        "resolution.particles=300".to_string(),
+        "time.end=0.04".into(),
+        "time.until_settled=false".into(),
+        "output.plots=false".into(),
+        "output.particles=false".into(),
+    ]
+}
+
+/// Every limit of the step rule scaled by `f`.
+fn scaled(f: f64) -> Vec<String> {
+    vec![
+        format!("timestep.cfl={}", 0.25 * f),
+        format!("timestep.viscous={}", 0.125 * f),
+        format!("timestep.force={}", 0.25 * f),
+        format!("timestep.contact={}", 0.1 * f),
+    ]
+}
+
+/// Density update: continuity under either integrator, or summation.
+const DENSITIES: [(&str, &[&str]); 3] = [
+    ("continuity", &["density=continuity"]),
+    (
+        "continuity_heun",
+        &["density=continuity", "integrator=heun"],
+    ),
+    ("summation", &["density=summation"]),
+];
+
+/// The time step against the body force, for every kernel and density
+/// update.
+fn step_against_force_cases(quick: bool, cases: &mut Vec<Case>) -> Result<(), String> {
     let dt_factors: &[f64] = if quick {
         &[1.0, 4.0]
     } else {
@@ -65,31 +106,8 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
     } else {
         &[1.0, 10.0, 100.0, 1000.0]
     };
-    let mut cases = Vec::new();
-    let base = [
-        "resolution.particles=300".to_string(),
-        "time.end=0.04".into(),
-        "time.until_settled=false".into(),
-        "output.plots=false".into(),
-        "output.particles=false".into(),
-    ];
-    let scaled = |f: f64| {
-        vec![
-            format!("timestep.cfl={}", 0.25 * f),
-            format!("timestep.viscous={}", 0.125 * f),
-            format!("timestep.force={}", 0.25 * f),
-            format!("timestep.contact={}", 0.1 * f),
-        ]
-    };
-    // Density update: continuity under either integrator, or summation.
-    let densities: [(&str, &[&str]); 3] = [
-        ("continuity", &["density=continuity"]),
-        (
-            "continuity_heun",
-            &["density=continuity", "integrator=heun"],
-        ),
-        ("summation", &["density=summation"]),
-    ];
+    let densities = DENSITIES;
+    let base = base();
     for kernel in ["cubic_spline", "wendland_c2", "quintic_spline"] {
         for (density, set) in densities {
             let h = if kernel == "wendland_c2" { 1.5 } else { 1.3 };
@@ -114,6 +132,13 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
             }
         }
     }
+    Ok(())
+}
+
+/// Every wall model under each density update.
+fn wall_cases(quick: bool, cases: &mut Vec<Case>) -> Result<(), String> {
+    let densities = DENSITIES;
+    let base = base();
     // Wall models: does each keep summation and continuity density stable
     // next to its walls, and up to which step? Models 2 and 3 run without
     // background pressure, as the sweep runs them.
@@ -146,6 +171,12 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
             }
         }
     }
+    Ok(())
+}
+
+/// The contact's stiffness against a push into the lower wall.
+fn contact_cases(quick: bool, cases: &mut Vec<Case>) -> Result<(), String> {
+    let base = base();
     // Contact stiffness: the push is a strong body force into the lower wall.
     let ratios: &[f64] = if quick {
         &[0.01, 1.0]
@@ -176,6 +207,13 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
             });
         }
     }
+    Ok(())
+}
+
+/// The smallest and a large particle count, and the dam break.
+fn size_and_dam_break_cases(quick: bool, cases: &mut Vec<Case>) -> Result<(), String> {
+    let densities = DENSITIES;
+    let base = base();
     for &n in if quick {
         &[100usize][..]
     } else {
@@ -213,7 +251,7 @@ pub fn plan(quick: bool) -> Result<Vec<Case>, String> {
             });
         }
     }
-    Ok(cases)
+    Ok(())
 }
 
 fn classify(r: Result<sph_run::Summary, RunError>, out: &Path) -> Outcome {
@@ -256,55 +294,33 @@ fn classify(r: Result<sph_run::Summary, RunError>, out: &Path) -> Outcome {
 pub fn run(out: &Path, quick: bool) -> Result<(), String> {
     let cases = plan(quick)?;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let results: Mutex<Vec<Option<Outcome>>> = Mutex::new(vec![None; cases.len()]);
-    let next = AtomicUsize::new(0);
     let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
-    std::thread::scope(|scope| {
-        for _ in 0..cores {
-            scope.spawn(|| {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(1)
-                    .build()
-                    .expect("pool");
-                loop {
-                    let k = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(c) = cases.get(k) else { break };
-                    let dir: PathBuf = out.join("runs").join(format!("{k:03}"));
-                    let r = pool.install(|| {
-                        sph_run::run(
-                            &c.scene,
-                            &RunOptions {
-                                out: dir.clone(),
-                                progress: false,
-                                ..Default::default()
-                            },
-                        )
-                    });
-                    let o = classify(r, &dir);
-                    println!(
-                        "[{}/{}] {:<10} {:<28} dt×{:<4} force×{:<5} contact {:<5} N={:<5} {:<8} {}",
-                        k + 1,
-                        cases.len(),
-                        c.group,
-                        c.method,
-                        c.dt_factor,
-                        c.force_factor,
-                        c.contact_ratio,
-                        c.particles,
-                        o.status,
-                        o.reason
-                    );
-                    results.lock().expect("lock")[k] = Some(o);
-                }
-            });
-        }
+    let results: Vec<Outcome> = crate::jobs::map(&cases, cores, 1, |k, c| {
+        let dir: PathBuf = out.join("runs").join(format!("{k:03}"));
+        let r = sph_run::run(
+            &c.scene,
+            &RunOptions {
+                out: dir.clone(),
+                progress: false,
+                ..Default::default()
+            },
+        );
+        let o = classify(r, &dir);
+        say!(
+            "[{}/{}] {:<10} {:<28} dt×{:<4} force×{:<5} contact {:<5} N={:<5} {:<8} {}",
+            k + 1,
+            cases.len(),
+            c.group,
+            c.method,
+            c.dt_factor,
+            c.force_factor,
+            c.contact_ratio,
+            c.particles,
+            o.status,
+            o.reason
+        );
+        o
     });
-    let results: Vec<Outcome> = results
-        .into_inner()
-        .expect("lock")
-        .into_iter()
-        .map(|o| o.expect("every case ran"))
-        .collect();
     let mut csv = String::from(
         "group,method,dt_factor,force_factor,contact_ratio,particles,status,reason,step,time,max_penetration_dx,max_density_deviation\n",
     );
@@ -388,7 +404,25 @@ fn region_svg(method: &str, pts: &[(f64, f64, bool)]) -> Result<String, String> 
 }
 
 fn report(cases: &[Case], results: &[Outcome], out: &Path) -> Result<(), String> {
-    let mut md = String::from(
+    let mut md = String::new();
+    step_against_force(cases, results, out, &mut md)?;
+    verlet_against_heun(cases, results, &mut md);
+    wall_models(cases, results, &mut md);
+    walls_section(cases, results, &mut md);
+    sph_run::output::write_atomic(&out.join("report.md"), md.as_bytes())
+        .map_err(|e| e.to_string())?;
+    say!("wrote {}", out.join("report.md").display());
+    Ok(())
+}
+
+/// The time step against the body force: each method's stable region.
+fn step_against_force(
+    cases: &[Case],
+    results: &[Outcome],
+    out: &Path,
+    md: &mut String,
+) -> Result<(), String> {
+    md.push_str(
         "# Stress report\n\nEach run is classified stable (it reached its end time) or unstable (the watchdog stopped it; the reason is the broken bound). `stress.csv` has every run.\n\n## Time step against body force\n\nThe rule's step is `min(0.25 h/(c+|v|), 0.125 h²/ν, 0.25 sqrt(h/|a|), 0.1 π sqrt(m/k_s))`; factor 1 is what it predicts to be safe. Each cell gives, for one method and force, the largest step factor up to which every run was stable and the first factor that failed (with the reason); \"fails at every step\" means even half the rule's step failed, so the limit is not the step's but the model's (the reason says which bound).\n\n| method | force ×1 | ×10 | ×100 | ×1000 |\n|---|---|---|---|---|\n",
     );
     let mut methods: Vec<String> = cases
@@ -495,6 +529,11 @@ fn report(cases: &[Case], results: &[Outcome], out: &Path) -> Result<(), String>
         " {model_limited} of {cells} method-and-force cells fail at every step; there the broken bound belongs to the model, not to the step ({}). Summation density loses a large part of its value in the rows next to a wall without wall particles (the truncated kernel sum), which the density bound catches at once; a driving force strong enough that the steady flow would outrun the sound speed is caught by the speed bound however small the step.\n",
         why.join("; ")
     );
+    Ok(())
+}
+
+/// Verlet against Heun on the same scenes, continuity density.
+fn verlet_against_heun(cases: &[Case], results: &[Outcome], md: &mut String) {
     // Verlet against Heun: the same scenes, continuity density.
     let _ = writeln!(
         md,
@@ -558,6 +597,10 @@ fn report(cases: &[Case], results: &[Outcome], out: &Path) -> Result<(), String>
         }
     }
     md.push('\n');
+}
+
+/// The wall models under the same stress.
+fn wall_models(cases: &[Case], results: &[Outcome], md: &mut String) {
     // Wall models.
     let _ = writeln!(
         md,
@@ -594,6 +637,10 @@ fn report(cases: &[Case], results: &[Outcome], out: &Path) -> Result<(), String>
             summation_ok.join(", ")
         }
     );
+}
+
+/// The walls: leaks and the contact's stiffness.
+fn walls_section(cases: &[Case], results: &[Outcome], md: &mut String) {
     // Walls.
     let _ = writeln!(
         md,
@@ -641,8 +688,4 @@ fn report(cases: &[Case], results: &[Outcome], out: &Path) -> Result<(), String>
             c.group, c.particles, c.dt_factor, o.status, o.reason, o.density_dev
         );
     }
-    sph_run::output::write_atomic(&out.join("report.md"), md.as_bytes())
-        .map_err(|e| e.to_string())?;
-    println!("wrote {}", out.join("report.md").display());
-    Ok(())
 }

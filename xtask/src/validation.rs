@@ -10,11 +10,10 @@
 //! tables of `docs/validation.md`) and `runs.csv`; `--quick` runs the
 //! smallest counts only.
 
+use crate::say_err;
 use sph_run::{RunOptions, Scene, Summary};
 use std::fmt::Write as _;
 use std::path::Path;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One run of the matrix.
 #[derive(Debug, Clone)]
@@ -132,20 +131,14 @@ fn run_one(s: &Spec, out: &Path) -> Result<Summary, String> {
         "{}-{}-{}-{}-{}",
         s.table, s.walls, s.kernel, s.h_over_dx, s.particles
     ));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .map_err(|e| e.to_string())?;
-    pool.install(|| {
-        sph_run::run(
-            &scene,
-            &RunOptions {
-                out: dir,
-                progress: false,
-                ..Default::default()
-            },
-        )
-    })
+    sph_run::run(
+        &scene,
+        &RunOptions {
+            out: dir,
+            progress: false,
+            ..Default::default()
+        },
+    )
     .map_err(|e| e.to_string())
 }
 
@@ -171,35 +164,31 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
     // Two runs at a time, each on its own one-thread pool, longest first.
     let mut queue: Vec<usize> = (0..specs.len()).collect();
     queue.sort_by_key(|&k| std::cmp::Reverse(specs[k].particles));
-    let next = AtomicUsize::new(0);
-    let slots: Vec<Mutex<Option<Result<Summary, String>>>> =
-        specs.iter().map(|_| Mutex::new(None)).collect();
-    std::thread::scope(|scope| {
-        for _ in 0..2 {
-            scope.spawn(|| {
-                while let Some(&k) = queue.get(next.fetch_add(1, Ordering::SeqCst)) {
-                    let s = &specs[k];
-                    let r = run_one(s, out);
-                    eprintln!(
-                        "{} {} {} {} {}: {}",
-                        s.table,
-                        s.walls,
-                        s.kernel,
-                        s.h_over_dx,
-                        s.particles,
-                        match &r {
-                            Ok(s) => format!("{} in {:.1} s", s.status, s.wall_time),
-                            Err(e) => e.clone(),
-                        }
-                    );
-                    *slots[k].lock().expect("lock") = Some(r);
-                }
-            });
-        }
+    let ran = crate::jobs::map(&queue, 2, 1, |_, &k| {
+        let s = &specs[k];
+        let r = run_one(s, out);
+        say_err!(
+            "{} {} {} {} {}: {}",
+            s.table,
+            s.walls,
+            s.kernel,
+            s.h_over_dx,
+            s.particles,
+            match &r {
+                Ok(s) => format!("{} in {:.1} s", s.status, s.wall_time),
+                Err(e) => e.clone(),
+            }
+        );
+        r
     });
-    let results: Vec<Result<Summary, String>> = slots
+    // Back in the matrix's order.
+    let mut results: Vec<Option<Result<Summary, String>>> = specs.iter().map(|_| None).collect();
+    for (&k, r) in queue.iter().zip(ran) {
+        results[k] = Some(r);
+    }
+    let results: Vec<Result<Summary, String>> = results
         .into_iter()
-        .map(|m| m.into_inner().expect("lock").expect("every run ran"))
+        .map(|r| r.expect("every run ran"))
         .collect();
     let mut csv = String::from(
         "table,case,walls,kernel,h_over_dx,particles,status,dx,l2,max,l2_transient,l2_transient_at_time,settling_error,max_density_deviation,particles_outside,wall_load_balance,steps,wall_time\n",
@@ -214,7 +203,39 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
         .zip(&results)
         .filter_map(|(s, r)| r.as_ref().ok().map(|r| (s, r)))
         .collect();
-    for (s, r) in &ok {
+    runs_csv(&ok, &mut csv);
+    channel_tables(&ok, &mut md, out)?;
+    kernel_table(&ok, &mut md);
+    hydrostatic_table(&ok, &mut md);
+    let failed: Vec<String> = specs
+        .iter()
+        .zip(&results)
+        .filter_map(|(s, r)| {
+            r.as_ref().err().map(|e| {
+                format!(
+                    "{} {} {} {} {}: {e}",
+                    s.table, s.walls, s.kernel, s.h_over_dx, s.particles
+                )
+            })
+        })
+        .collect();
+    if !failed.is_empty() {
+        let _ = writeln!(md, "\nRuns that failed:\n");
+        for f in &failed {
+            let _ = writeln!(md, "- {f}");
+        }
+    }
+    for (name, text) in [("runs.csv", &csv), ("validation.md", &md)] {
+        let path = out.join(name);
+        sph_run::output::write_atomic(&path, text.as_bytes())
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// One row of `runs.csv` per run that completed.
+fn runs_csv(ok: &[(&Spec, &Summary)], csv: &mut String) {
+    for (s, r) in ok {
         let e = r.reference_errors.as_ref();
         let tr: Vec<String> = r.reference_errors_at.iter().map(|t| pct(t.l2)).collect();
         let tr_now: Vec<String> = r
@@ -248,6 +269,11 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
             r.wall_time
         );
     }
+}
+
+/// The plane Poiseuille and Couette tables, with each wall model's
+/// observed order.
+fn channel_tables(ok: &[(&Spec, &Summary)], md: &mut String, out: &Path) -> Result<(), String> {
     for (table, title) in [
         (
             "poiseuille",
@@ -352,6 +378,11 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
         }
         md.push('\n');
     }
+    Ok(())
+}
+
+/// Poiseuille under every kernel and `h/dx`.
+fn kernel_table(ok: &[(&Spec, &Summary)], md: &mut String) {
     let _ = writeln!(
         md,
         "### Kernels: Poiseuille, L2 at the particles\n\n| kernel | h/dx | wall model | L2 at t = {TRANSIENT_TIME} s by particle count | observed order | L2 at t = 1 s |\n|---|---|---|---|---|---|"
@@ -395,6 +426,10 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
             );
         }
     }
+}
+
+/// The hydrostatic tank.
+fn hydrostatic_table(ok: &[(&Spec, &Summary)], md: &mut String) {
     let _ = writeln!(
         md,
         "\n### Hydrostatic tank\n\n| wall model | particles | pressure L2 | max | particles lost | max \\|ρ/ρ0 − 1\\| | steps | wall time (s) |\n|---|---|---|---|---|---|---|---|"
@@ -414,27 +449,6 @@ pub fn run(out: &Path, quick: bool) -> Result<(), String> {
             r.wall_time
         );
     }
-    let failed: Vec<String> = specs
-        .iter()
-        .zip(&results)
-        .filter_map(|(s, r)| {
-            r.as_ref().err().map(|e| {
-                format!(
-                    "{} {} {} {} {}: {e}",
-                    s.table, s.walls, s.kernel, s.h_over_dx, s.particles
-                )
-            })
-        })
-        .collect();
-    if !failed.is_empty() {
-        let _ = writeln!(md, "\nRuns that failed:\n");
-        for f in &failed {
-            let _ = writeln!(md, "- {f}");
-        }
-    }
-    std::fs::write(out.join("runs.csv"), csv).map_err(|e| e.to_string())?;
-    std::fs::write(out.join("validation.md"), md).map_err(|e| e.to_string())?;
-    Ok(())
 }
 
 /// The walls' mean load along the channel over the body force on the

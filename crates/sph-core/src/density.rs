@@ -158,7 +158,7 @@ pub fn continuity_at<K: Kernel>(
     m: &[f64],
     i: usize,
 ) -> f64 {
-    continuity_midpoint_at(kernel, list, domain, x, v, m, 0.0, i)
+    continuity_midpoint_at(kernel, list, domain, (x, v, m), 0.0, i)
 }
 
 /// The continuity sum (10) for one particle at the half step of a
@@ -173,14 +173,11 @@ pub fn continuity_at<K: Kernel>(
 /// the same half-step velocities, which makes the step the textbook
 /// (neutral) velocity Verlet on the linearised acoustic system.
 #[inline]
-#[allow(clippy::too_many_arguments)]
 pub fn continuity_midpoint_at<K: Kernel>(
     kernel: &K,
     list: &NeighborList,
     domain: &Domain,
-    x: &[DVec2],
-    v: &[DVec2],
-    m: &[f64],
+    (x, v, m): (&[DVec2], &[DVec2], &[f64]),
     half: f64,
     i: usize,
 ) -> f64 {
@@ -190,14 +187,11 @@ pub fn continuity_midpoint_at<K: Kernel>(
 
 /// [`continuity_midpoint_at`] on the portable lanes whatever the
 /// processor: the reference the AVX2 lanes are checked against.
-#[allow(clippy::too_many_arguments)]
 pub fn continuity_midpoint_at_portable<K: Kernel>(
     kernel: &K,
     list: &NeighborList,
     domain: &Domain,
-    x: &[DVec2],
-    v: &[DVec2],
-    m: &[f64],
+    (x, v, m): (&[DVec2], &[DVec2], &[f64]),
     half: f64,
     i: usize,
 ) -> f64 {

@@ -160,13 +160,11 @@ impl ImplicitViscosity {
     /// masses at the end of the step) for the laminar term's coefficient
     /// `nu` ([`crate::Laminar::coefficient`], `ν/K`), with the wall model's
     /// share. The list must be the one of the pattern.
-    #[allow(clippy::too_many_arguments)]
     pub fn assemble<K: Kernel, W: WallTerm>(
         &mut self,
         kernel: &K,
         wall: &W,
-        list: &NeighborList,
-        domain: &Domain,
+        (list, domain): (&NeighborList, &Domain),
         f: &Fields<'_>,
         nu: f64,
     ) {

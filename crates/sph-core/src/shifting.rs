@@ -171,15 +171,13 @@ impl Concentration {
 /// beside a wall that a model fills they are complete: a particle is
 /// pushed to the place its lattice would give it against the wall, and
 /// the field's gradients are those of the field continued through it.
-#[allow(clippy::too_many_arguments)]
 pub fn concentration<K: Kernel, W: WallTerm + ?Sized>(
     kernel: &K,
     list: &NeighborList,
     domain: &Domain,
     p: Volumes<'_>,
     wall: &W,
-    law: &Law,
-    dx: f64,
+    (law, dx): (&Law, f64),
     out: &mut Vec<Concentration>,
 ) {
     let Volumes { x, m, rho, v } = p;
@@ -332,7 +330,7 @@ mod tests {
                 v: Some(&v),
             };
             let walls = &crate::walls::NoWall;
-            concentration(&kernel, &list, &domain, p, walls, law, dx, out)
+            concentration(&kernel, &list, &domain, p, walls, (law, dx), out)
         };
         conc(&x, &fick, &mut out);
         for (k, o) in out.iter().enumerate() {

@@ -108,9 +108,14 @@ fn check<K: Kernel, V: PairViscosity>(kernel: K, visc: V, what: &str) {
         assert!(r1 > 0.0, "{what}: density of particle {i}");
         assert_eq!(bits(r1), bits(r2), "{what}: summation of particle {i}");
         for half in [0.0, 1e-3] {
-            let c1 = continuity_midpoint_at(&kernel, &list, &s.domain, &s.x, &s.v, &s.m, half, i);
+            let c1 = continuity_midpoint_at(&kernel, &list, &s.domain, (&s.x, &s.v, &s.m), half, i);
             let c2 = continuity_midpoint_at_portable(
-                &kernel, &list, &s.domain, &s.x, &s.v, &s.m, half, i,
+                &kernel,
+                &list,
+                &s.domain,
+                (&s.x, &s.v, &s.m),
+                half,
+                i,
             );
             assert!(c1.is_finite(), "{what}: continuity of particle {i}");
             assert_eq!(bits(c1), bits(c2), "{what}: continuity of particle {i}");

@@ -380,7 +380,12 @@ fn dummy_extrapolation_gives_no_slip_and_the_hydrostatic_wall_pressure() {
     let pr2: Vec<f64> = p.iter().map(|p| p / (RHO0 * RHO0)).collect();
     let v = vec![DVec2::new(0.2, 0.0); s.x.len()];
     sph_core::walls::extrapolate_dummies(
-        &s.kernel, &mut d, &s.domain, &s.x, &v, &rho, &pr2, g, &s.eos,
+        &s.kernel,
+        &mut d,
+        &s.domain,
+        (&s.x, &v, &rho, &pr2),
+        g,
+        &s.eos,
     );
     for (b, st) in d.state.iter().enumerate() {
         if d.wall_to_fluid.neighbors(b).is_empty() {
@@ -510,10 +515,7 @@ fn dummy_ghosts_continue_a_shear_flow_behind_a_wall_off_the_lattice() {
         &s.kernel,
         &mut d,
         &s.domain,
-        &s.x,
-        &v,
-        &rho,
-        &pr2,
+        (&s.x, &v, &rho, &pr2),
         DVec2::ZERO,
         &s.eos,
     );
@@ -564,10 +566,7 @@ fn dummy_ghosts_continue_a_poiseuille_parabola_behind_a_wall_off_the_lattice() {
             &s.kernel,
             &mut d,
             &s.domain,
-            &s.x,
-            &v,
-            &rho,
-            &pr2,
+            (&s.x, &v, &rho, &pr2),
             DVec2::new(g, 0.0),
             &s.eos,
         );
@@ -660,7 +659,15 @@ fn shift_sums(s: &Setup, x: &[DVec2], gamma: f64) -> [Vec<Concentration>; 3] {
     let sums = |wall: &dyn WallTerm| {
         let mut out = Vec::new();
         let law = Law::Background { pressure: 1.0 };
-        concentration(&s.kernel, &list, &s.domain, vols, wall, &law, DX, &mut out);
+        concentration(
+            &s.kernel,
+            &list,
+            &s.domain,
+            vols,
+            wall,
+            (&law, DX),
+            &mut out,
+        );
         out
     };
     [sums(&mirror), sums(&dummy), sums(&NoWall)]

@@ -1,6 +1,7 @@
 //! The brute-force oracle: every pair is a candidate.
 
-use crate::{Domain, NeighborError, NeighborList, NeighborSearch, par, validate};
+use crate::inputs::validate;
+use crate::{Domain, NeighborError, NeighborList, NeighborSearch, par};
 use glam::DVec2;
 
 /// Tests every pair, O(N²). The reference the faster strategies must match

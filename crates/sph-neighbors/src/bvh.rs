@@ -1,6 +1,7 @@
 //! Neighbour search on parry2d-f64's bounding-volume hierarchy.
 
-use crate::{Domain, NeighborError, NeighborList, NeighborSearch, par, validate};
+use crate::inputs::validate;
+use crate::{Domain, NeighborError, NeighborList, NeighborSearch, par};
 use glam::DVec2;
 use parry2d_f64::bounding_volume::Aabb;
 use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};

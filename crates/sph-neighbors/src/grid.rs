@@ -1,6 +1,7 @@
 //! Uniform grid (cell-linked list) built by counting sort.
 
-use crate::{Domain, NeighborError, NeighborList, NeighborSearch, par, validate};
+use crate::inputs::validate;
+use crate::{Domain, NeighborError, NeighborList, NeighborSearch, par};
 use glam::DVec2;
 
 /// A uniform grid of square-ish cells no smaller than the search radius:

@@ -46,6 +46,7 @@ pub mod fill;
 pub mod fit;
 pub mod hash;
 pub mod initial;
+pub mod load;
 pub mod motion;
 pub mod outdir;
 pub mod output;
@@ -53,6 +54,7 @@ pub mod overrides;
 pub mod plan;
 pub mod plots;
 pub mod probes;
+pub mod process;
 pub mod read;
 pub mod reference;
 pub mod run;
@@ -63,86 +65,12 @@ pub mod viscosity;
 pub mod writer;
 
 pub use hash::{Fnv1a, SOURCE_HASH, fnv1a};
+pub use load::{MAX_SCENE_BYTES, read_scene_source};
+pub use process::{
+    EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_IO, EXIT_SIMULATION, MAX_THREADS_PER_CORE, request_stop,
+    stop_requested,
+};
 pub use run::{RunError, RunOptions, Status, Summary, resume, run};
 
 pub use scene::{Scene, SceneError};
 pub use sim::Simulation;
-
-/// Exit code of a refused scene or bad command line.
-pub const EXIT_BAD_INPUT: i32 = 2;
-/// Exit code of a run that failed while stepping.
-pub const EXIT_SIMULATION: i32 = 3;
-/// Exit code of an I/O failure.
-pub const EXIT_IO: i32 = 1;
-/// Exit code of a run stopped by SIGINT or SIGTERM (after writing its
-/// outputs so far, with status `interrupted`, and a checkpoint).
-pub const EXIT_INTERRUPTED: i32 = 130;
-/// The most worker threads `--threads` accepts, per core.
-pub const MAX_THREADS_PER_CORE: usize = 4;
-
-static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-/// Asks every run in this process to stop cleanly at the end of its
-/// current step (the `sph` binary calls it on SIGINT and SIGTERM).
-pub fn request_stop() {
-    STOP.store(true, std::sync::atomic::Ordering::SeqCst);
-}
-
-/// Whether [`request_stop`] was called.
-pub fn stop_requested() -> bool {
-    STOP.load(std::sync::atomic::Ordering::Relaxed)
-}
-
-/// The largest scene file read (bytes).
-pub const MAX_SCENE_BYTES: u64 = 16 << 20;
-
-/// Reads a scene given on the command line: a file path, or the name of a
-/// built-in case; `None` is the default case. Returns the text and the name
-/// errors should use.
-pub fn read_scene_source(arg: Option<&str>) -> Result<(String, String), SceneError> {
-    let Some(arg) = arg else {
-        let text = cases::get(cases::DEFAULT).expect("default case exists");
-        return Ok((text.to_string(), format!("<built-in {}>", cases::DEFAULT)));
-    };
-    let path = std::path::Path::new(arg);
-    if path.exists() {
-        let err = |message: String| SceneError::Io {
-            file: arg.to_string(),
-            message,
-        };
-        let meta = std::fs::metadata(path).map_err(|e| err(e.to_string()))?;
-        if !meta.is_file() {
-            return Err(err(
-                "not a regular file (a scene is read from a file)".into()
-            ));
-        }
-        if meta.len() > MAX_SCENE_BYTES {
-            return Err(err(format!(
-                "{} bytes is more than the {MAX_SCENE_BYTES} a scene file may hold",
-                meta.len()
-            )));
-        }
-        use std::io::Read;
-        let mut text = String::new();
-        std::fs::File::open(path)
-            .and_then(|f| f.take(MAX_SCENE_BYTES + 1).read_to_string(&mut text))
-            .map_err(|e| err(e.to_string()))?;
-        if text.len() as u64 > MAX_SCENE_BYTES {
-            return Err(err(format!(
-                "more than the {MAX_SCENE_BYTES} bytes a scene file may hold"
-            )));
-        }
-        return Ok((text, arg.to_string()));
-    }
-    if let Some(text) = cases::get(arg) {
-        return Ok((text.to_string(), format!("<built-in {arg}>")));
-    }
-    let names: Vec<&str> = cases::CASES.iter().map(|c| c.0).collect();
-    Err(SceneError::Io {
-        file: arg.to_string(),
-        message: format!(
-            "no such file, and not a built-in case ({})",
-            names.join(", ")
-        ),
-    })
-}

@@ -449,118 +449,10 @@ impl Analytic {
     /// or why the scene's reference does not fit it (the field and the
     /// reason).
     pub fn of(scene: &Scene, nu: f64) -> Result<Option<Analytic>, FieldError> {
-        let g = scene.body_force;
         match scene.reference {
             Reference::None => Ok(None),
-            r @ (Reference::Poiseuille | Reference::Couette) => {
-                let name = if r == Reference::Poiseuille {
-                    "poiseuille"
-                } else {
-                    "couette"
-                };
-                if !scene.domain.periodic[0] || scene.domain.periodic[1] {
-                    return refuse(
-                        "reference",
-                        format!("`{name}` needs a channel periodic along x and not along y"),
-                    );
-                }
-                let ch = Channel::of(scene).map_err(|e| {
-                    FieldError::new(e.field, format!("reference `{name}`: {}", e.message))
-                })?;
-                if g[1].abs() > 1e-12 * g[0].abs().max(f64::MIN_POSITIVE) {
-                    return refuse(
-                        "body_force",
-                        format!(
-                            "reference `{name}`: the body force must lie along the channel (x), got y component {}",
-                            g[1]
-                        ),
-                    );
-                }
-                for k in [ch.lower, ch.upper] {
-                    if scene.walls[k].velocity[1] != 0.0 {
-                        return refuse(
-                            &format!("walls[{k}].velocity"),
-                            format!(
-                                "reference `{name}`: a channel wall may only slide along x, got a y velocity"
-                            ),
-                        );
-                    }
-                }
-                let (u0, u1) = (
-                    scene.walls[ch.lower].velocity[0],
-                    scene.walls[ch.upper].velocity[0],
-                );
-                if r == Reference::Poiseuille && g[0] == 0.0 {
-                    return refuse(
-                        "body_force",
-                        "reference `poiseuille` needs a body force along x",
-                    );
-                }
-                if r == Reference::Couette && u0 == u1 {
-                    return refuse(
-                        "walls",
-                        "reference `couette` needs the two channel walls to slide at different velocities along x",
-                    );
-                }
-                Ok(Some(Analytic::Channel(
-                    ChannelFlow {
-                        width: ch.width(),
-                        force: g[0],
-                        nu,
-                        lower: u0,
-                        upper: u1,
-                    },
-                    ch.y0,
-                )))
-            }
-            Reference::TaylorGreen => {
-                let crate::scene::VelocityField::TaylorGreen { speed, length } =
-                    scene.initial.velocity
-                else {
-                    return refuse(
-                        "reference",
-                        "`taylor_green` needs `initial: InitialSpec(velocity: taylor_green(speed: U, length: L))`",
-                    );
-                };
-                let d = &scene.domain;
-                if d.periodic != [true, true] {
-                    return refuse(
-                        "domain.periodic",
-                        "`taylor_green` needs a domain periodic along x and y",
-                    );
-                }
-                for (axis, name) in ["x", "y"].iter().enumerate() {
-                    let periods = (d.max[axis] - d.min[axis]) / length;
-                    if (periods - periods.round()).abs() > 1e-9 * periods.max(1.0)
-                        || periods.round() < 1.0
-                    {
-                        return refuse(
-                            "initial.velocity.length",
-                            format!(
-                                "the domain's {name} length must be a whole number of vortex periods L = {length}, got {periods} periods"
-                            ),
-                        );
-                    }
-                }
-                if !scene.walls.is_empty() {
-                    return refuse("walls", "the Taylor–Green vortex is exact without walls");
-                }
-                if g != [0.0, 0.0] {
-                    return refuse(
-                        "body_force",
-                        "the Taylor–Green vortex decays without a body force",
-                    );
-                }
-                Ok(Some(Analytic::TaylorGreen(
-                    TaylorGreen {
-                        speed,
-                        length,
-                        nu,
-                        rho0: scene.material.rho0,
-                    },
-                    d.min,
-                )))
-            }
+            r @ (Reference::Poiseuille | Reference::Couette) => channel_flow(scene, nu, r),
+            Reference::TaylorGreen => taylor_green(scene, nu),
             Reference::TaylorCouette => {
                 let (tc, c) = annulus(scene, nu)?;
                 Ok(Some(Analytic::TaylorCouette(tc, c)))
@@ -571,54 +463,7 @@ impl Analytic {
             }
             Reference::CylinderArray => Ok(Some(Analytic::CylinderArray(array_cell(scene, nu)?))),
             Reference::LidDrivenCavity => Ok(Some(Analytic::LidCavity(lid_cavity(scene, nu)?))),
-            Reference::Hydrostatic => {
-                if g[1] >= 0.0 || g[0] != 0.0 {
-                    return refuse(
-                        "body_force",
-                        "reference `hydrostatic` needs gravity along −y only (x = 0, y < 0)",
-                    );
-                }
-                let bottom = scene
-                    .fluid
-                    .iter()
-                    .map(|r| r.bounds().0[1])
-                    .fold(f64::INFINITY, f64::min);
-                let top = scene
-                    .fluid
-                    .iter()
-                    .map(|r| r.bounds().1[1])
-                    .fold(f64::NEG_INFINITY, f64::max);
-                let tol = 1e-9 * (top - bottom);
-                // The floor: the highest upward-facing plane or box bottom
-                // at or below the liquid.
-                let floor = scene
-                    .walls
-                    .iter()
-                    .filter_map(|w| match &w.shape {
-                        ShapeSpec::Plane { point, normal }
-                            if normal[0].abs() <= 1e-9 * normal[1].abs() && normal[1] > 0.0 =>
-                        {
-                            Some(point[1])
-                        }
-                        ShapeSpec::Box { min, .. } => Some(min[1]),
-                        _ => None,
-                    })
-                    .filter(|&y| y <= bottom + tol)
-                    .fold(f64::NEG_INFINITY, f64::max);
-                if !floor.is_finite() {
-                    return refuse(
-                        "reference",
-                        "`hydrostatic` needs a floor under the liquid: a plane wall with normal +y, or a box",
-                    );
-                }
-                Ok(Some(Analytic::Hydrostatic(Hydrostatic {
-                    rho0: scene.material.rho0,
-                    g: -g[1],
-                    top,
-                    floor,
-                    background: scene.material.background_pressure,
-                })))
-            }
+            Reference::Hydrostatic => hydrostatic(scene),
         }
     }
 
@@ -755,4 +600,166 @@ impl Analytic {
             Analytic::Hydrostatic(_) => None,
         }
     }
+}
+
+/// A plane channel's reference (`poiseuille` or `couette`, `r`): the
+/// channel between two plane walls across y, driven along x.
+fn channel_flow(scene: &Scene, nu: f64, r: Reference) -> Result<Option<Analytic>, FieldError> {
+    let g = scene.body_force;
+    let name = if r == Reference::Poiseuille {
+        "poiseuille"
+    } else {
+        "couette"
+    };
+    if !scene.domain.periodic[0] || scene.domain.periodic[1] {
+        return refuse(
+            "reference",
+            format!("`{name}` needs a channel periodic along x and not along y"),
+        );
+    }
+    let ch = Channel::of(scene)
+        .map_err(|e| FieldError::new(e.field, format!("reference `{name}`: {}", e.message)))?;
+    if g[1].abs() > 1e-12 * g[0].abs().max(f64::MIN_POSITIVE) {
+        return refuse(
+            "body_force",
+            format!(
+                "reference `{name}`: the body force must lie along the channel (x), got y component {}",
+                g[1]
+            ),
+        );
+    }
+    for k in [ch.lower, ch.upper] {
+        if scene.walls[k].velocity[1] != 0.0 {
+            return refuse(
+                &format!("walls[{k}].velocity"),
+                format!(
+                    "reference `{name}`: a channel wall may only slide along x, got a y velocity"
+                ),
+            );
+        }
+    }
+    let (u0, u1) = (
+        scene.walls[ch.lower].velocity[0],
+        scene.walls[ch.upper].velocity[0],
+    );
+    if r == Reference::Poiseuille && g[0] == 0.0 {
+        return refuse(
+            "body_force",
+            "reference `poiseuille` needs a body force along x",
+        );
+    }
+    if r == Reference::Couette && u0 == u1 {
+        return refuse(
+            "walls",
+            "reference `couette` needs the two channel walls to slide at different velocities along x",
+        );
+    }
+    Ok(Some(Analytic::Channel(
+        ChannelFlow {
+            width: ch.width(),
+            force: g[0],
+            nu,
+            lower: u0,
+            upper: u1,
+        },
+        ch.y0,
+    )))
+}
+
+/// The Taylor–Green vortex in a doubly periodic box.
+fn taylor_green(scene: &Scene, nu: f64) -> Result<Option<Analytic>, FieldError> {
+    let g = scene.body_force;
+    let crate::scene::VelocityField::TaylorGreen { speed, length } = scene.initial.velocity else {
+        return refuse(
+            "reference",
+            "`taylor_green` needs `initial: InitialSpec(velocity: taylor_green(speed: U, length: L))`",
+        );
+    };
+    let d = &scene.domain;
+    if d.periodic != [true, true] {
+        return refuse(
+            "domain.periodic",
+            "`taylor_green` needs a domain periodic along x and y",
+        );
+    }
+    for (axis, name) in ["x", "y"].iter().enumerate() {
+        let periods = (d.max[axis] - d.min[axis]) / length;
+        if (periods - periods.round()).abs() > 1e-9 * periods.max(1.0) || periods.round() < 1.0 {
+            return refuse(
+                "initial.velocity.length",
+                format!(
+                    "the domain's {name} length must be a whole number of vortex periods L = {length}, got {periods} periods"
+                ),
+            );
+        }
+    }
+    if !scene.walls.is_empty() {
+        return refuse("walls", "the Taylor–Green vortex is exact without walls");
+    }
+    if g != [0.0, 0.0] {
+        return refuse(
+            "body_force",
+            "the Taylor–Green vortex decays without a body force",
+        );
+    }
+    Ok(Some(Analytic::TaylorGreen(
+        TaylorGreen {
+            speed,
+            length,
+            nu,
+            rho0: scene.material.rho0,
+        },
+        d.min,
+    )))
+}
+
+/// Liquid at rest in a tank under gravity, with a free surface.
+fn hydrostatic(scene: &Scene) -> Result<Option<Analytic>, FieldError> {
+    let g = scene.body_force;
+    if g[1] >= 0.0 || g[0] != 0.0 {
+        return refuse(
+            "body_force",
+            "reference `hydrostatic` needs gravity along −y only (x = 0, y < 0)",
+        );
+    }
+    let bottom = scene
+        .fluid
+        .iter()
+        .map(|r| r.bounds().0[1])
+        .fold(f64::INFINITY, f64::min);
+    let top = scene
+        .fluid
+        .iter()
+        .map(|r| r.bounds().1[1])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let tol = 1e-9 * (top - bottom);
+    // The floor: the highest upward-facing plane or box bottom
+    // at or below the liquid.
+    let floor = scene
+        .walls
+        .iter()
+        .filter_map(|w| match &w.shape {
+            ShapeSpec::Plane { point, normal }
+                if normal[0].abs() <= 1e-9 * normal[1].abs() && normal[1] > 0.0 =>
+            {
+                Some(point[1])
+            }
+            ShapeSpec::Box { min, .. } => Some(min[1]),
+            _ => None,
+        })
+        .filter(|&y| y <= bottom + tol)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if !floor.is_finite() {
+        return refuse(
+            "reference",
+            "`hydrostatic` needs a floor under the liquid: a plane wall with normal +y, or a box",
+        );
+    }
+    Ok(Some(Analytic::Hydrostatic(Hydrostatic {
+        rho0: scene.material.rho0,
+        g: -g[1],
+        top,
+        floor,
+        background: scene.material.background_pressure,
+    })))
 }

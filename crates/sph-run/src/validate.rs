@@ -148,8 +148,21 @@ fn file_name(field: &str, name: &str) -> Check {
     Ok(())
 }
 
-/// Validates a whole scene.
+/// Validates a whole scene: each part in turn, the first problem found
+/// returned.
 pub fn validate(s: &Scene) -> Check {
+    domain_and_resolution(s)?;
+    material_and_physics(s)?;
+    walls_and_time(s)?;
+    probes_and_output(s)?;
+    // The reference must fit the scene's own walls and force.
+    crate::reference::Analytic::of(s, 1.0)?;
+    geometry(s)?;
+    Ok(())
+}
+
+/// The name, the domain, the fluid regions and the resolution.
+fn domain_and_resolution(s: &Scene) -> Check {
     file_name("name", &s.name)?;
     let d = &s.domain;
     rect("domain", d.min, d.max)?;
@@ -198,6 +211,13 @@ pub fn validate(s: &Scene) -> Check {
             }
         }
     }
+    Ok(())
+}
+
+/// The material, the viscosity, shifting, diffusion, the kernel, the body
+/// force and the neighbour list's reach.
+fn material_and_physics(s: &Scene) -> Check {
+    let d = &s.domain;
     let m = &s.material;
     positive("material.rho0", m.rho0)?;
     positive("material.sound_speed", m.sound_speed)?;
@@ -280,6 +300,12 @@ pub fn validate(s: &Scene) -> Check {
             ),
         );
     }
+    Ok(())
+}
+
+/// The walls, time and the step's schemes.
+fn walls_and_time(s: &Scene) -> Check {
+    let d = &s.domain;
     for (i, w) in s.walls.iter().enumerate() {
         wall(&format!("walls[{i}]"), w)?;
     }
@@ -321,6 +347,11 @@ pub fn validate(s: &Scene) -> Check {
     positive("timestep.viscous", s.timestep.viscous)?;
     positive("timestep.force", s.timestep.force)?;
     positive("timestep.contact", s.timestep.contact)?;
+    Ok(())
+}
+
+/// The probes, the watchdog and the outputs.
+fn probes_and_output(s: &Scene) -> Check {
     let p = &s.probes;
     if p.bins == Some(0) {
         return fail("probes.bins", "must be at least 1");
@@ -377,9 +408,6 @@ pub fn validate(s: &Scene) -> Check {
     if let Some(dt) = s.output.vtk_interval {
         positive("output.vtk_interval", dt)?;
     }
-    // The reference must fit the scene's own walls and force.
-    crate::reference::Analytic::of(s, 1.0)?;
-    geometry(s)?;
     Ok(())
 }
 
@@ -494,11 +522,9 @@ fn wall(f: &str, w: &WallSpec) -> Check {
     Ok(())
 }
 
-/// Walls that bound no part of the domain are refused, and so are regions
-/// the walls and `subtract` leave empty, `subtract` shapes that cut
-/// nothing, obstacles inside the liquid too small to cut it, and regions
-/// that share lattice sites.
-fn geometry(s: &Scene) -> Check {
+/// Every wall bounds a part of the domain, and no bounded wall crosses a
+/// periodic edge.
+fn walls_in_domain(s: &Scene, shapes: &[sph_boundary::Shape]) -> Check {
     use sph_boundary::Surface;
     let d = &s.domain;
     let corners = [
@@ -507,8 +533,7 @@ fn geometry(s: &Scene) -> Check {
         [d.min[0], d.max[1]],
         [d.max[0], d.max[1]],
     ];
-    let shapes: Vec<_> = s.walls.iter().map(|w| w.shape.to_shape()).collect();
-    for (k, (w, shape)) in s.walls.iter().zip(&shapes).enumerate() {
+    for (k, (w, shape)) in s.walls.iter().zip(shapes).enumerate() {
         let field = format!("walls[{k}].shape");
         // A bounded shape's extent (lower and upper corners of its box).
         let extent = match &w.shape {
@@ -566,6 +591,16 @@ fn geometry(s: &Scene) -> Check {
             }
         }
     }
+    Ok(())
+}
+
+/// Walls that bound no part of the domain are refused, and so are regions
+/// the walls and `subtract` leave empty, `subtract` shapes that cut
+/// nothing, obstacles inside the liquid too small to cut it, and regions
+/// that share lattice sites.
+fn geometry(s: &Scene) -> Check {
+    let shapes: Vec<_> = s.walls.iter().map(|w| w.shape.to_shape()).collect();
+    walls_in_domain(s, &shapes)?;
     // The lattice at the refined spacing is bounded before it is built.
     let dx = crate::fill::spacing(s);
     lattice_total(s, dx)?;
@@ -670,33 +705,4 @@ fn geometry(s: &Scene) -> Check {
         }
     }
     Ok(())
-}
-
-impl Scene {
-    /// Parses, applies `key=value` overrides and validates.
-    pub fn load(text: &str, file: &str, overrides: &[String]) -> Result<Scene, SceneError> {
-        let scene = Scene::parse(text, file)?;
-        scene.validate(file)?;
-        if overrides.is_empty() {
-            return Ok(scene);
-        }
-        let scene = crate::overrides::apply(&scene, overrides).map_err(
-            |FieldError { field, message }| SceneError::Field {
-                file: file.to_string(),
-                field,
-                message,
-            },
-        )?;
-        scene.validate(file)?;
-        Ok(scene)
-    }
-
-    /// Checks every value; the first problem found is returned.
-    pub fn validate(&self, file: &str) -> Result<(), SceneError> {
-        validate(self).map_err(|FieldError { field, message }| SceneError::Field {
-            file: file.to_string(),
-            field,
-            message,
-        })
-    }
 }

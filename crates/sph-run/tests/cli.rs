@@ -35,11 +35,44 @@ fn scene_text(edit: impl Fn(String) -> String) -> String {
     edit(base.to_string())
 }
 
+/// A scene edit: the good scene's text in, a bad one out.
+type Edit = Box<dyn Fn(String) -> String>;
+
+/// Each case (what is wrong, edit of the good scene, fragment the error
+/// must show) is refused by `sph check` and `sph run` with exit 2 and the
+/// fragment, no panic and no output folder.
+fn refused(tag: &str, cases: Vec<(&str, Edit, &str)>) {
+    let dir = temp(tag);
+    for (what, edit, fragment) in cases {
+        let file = dir.join("scene.ron");
+        std::fs::write(&file, scene_text(edit)).unwrap();
+        for sub in ["check", "run"] {
+            let out = dir.join(format!("out-{sub}"));
+            let mut cmd = sph();
+            cmd.arg(sub).arg(&file);
+            if sub == "run" {
+                cmd.arg("--out").arg(&out).arg("--quiet");
+            }
+            let o = cmd.output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{what} ({sub}): {err}");
+            assert!(
+                err.contains(fragment),
+                "{what} ({sub}): `{err}` lacks `{fragment}`"
+            );
+            assert!(!err.contains("panicked"), "{what}: {err}");
+            assert!(
+                !out.exists(),
+                "{what}: a refused scene wrote {}",
+                out.display()
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 #[test]
-fn bad_scenes_are_refused_with_their_field_named() {
-    let dir = temp("bad");
-    // (what is wrong, edit of the good scene, fragment the error must show)
-    type Edit = Box<dyn Fn(String) -> String>;
+fn bad_values_are_refused_with_their_field_named() {
     let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "syntax",
@@ -120,6 +153,13 @@ fn bad_scenes_are_refused_with_their_field_named() {
             }),
             "field `viscous_scheme`: `crank_nicolson` integrates the laminar viscosity implicitly",
         ),
+    ];
+    refused("bad-values", cases);
+}
+
+#[test]
+fn bad_fields_and_ranges_are_refused_with_their_field_named() {
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "Heun with summation density",
             Box::new(|s| {
@@ -255,6 +295,13 @@ fn bad_scenes_are_refused_with_their_field_named() {
             }),
             "field `subtract[0]`: removes no liquid",
         ),
+    ];
+    refused("bad-ranges", cases);
+}
+
+#[test]
+fn bad_combinations_are_refused_with_their_field_named() {
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "an obstacle finer than the lattice",
             Box::new(|s| {
@@ -325,6 +372,13 @@ fn bad_scenes_are_refused_with_their_field_named() {
             }),
             "field `walls[2].shape`: lies outside the domain",
         ),
+    ];
+    refused("bad-combinations", cases);
+}
+
+#[test]
+fn bad_references_are_refused_with_their_field_named() {
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "an obstacle across a periodic edge",
             Box::new(|s| {
@@ -410,31 +464,12 @@ fn bad_scenes_are_refused_with_their_field_named() {
             "field `reference`: `hydrostatic` needs a floor",
         ),
     ];
-    for (what, edit, fragment) in cases {
-        let file = dir.join("scene.ron");
-        std::fs::write(&file, scene_text(edit)).unwrap();
-        for sub in ["check", "run"] {
-            let out = dir.join(format!("out-{sub}"));
-            let mut cmd = sph();
-            cmd.arg(sub).arg(&file);
-            if sub == "run" {
-                cmd.arg("--out").arg(&out).arg("--quiet");
-            }
-            let o = cmd.output().unwrap();
-            let err = String::from_utf8_lossy(&o.stderr);
-            assert_eq!(o.status.code(), Some(2), "{what} ({sub}): {err}");
-            assert!(
-                err.contains(fragment),
-                "{what} ({sub}): `{err}` lacks `{fragment}`"
-            );
-            assert!(!err.contains("panicked"), "{what}: {err}");
-            assert!(
-                !out.exists(),
-                "{what}: a refused scene wrote {}",
-                out.display()
-            );
-        }
-    }
+    refused("bad-references", cases);
+}
+
+#[test]
+fn a_bad_override_names_its_key_and_a_missing_file_is_named() {
+    let dir = temp("bad-override");
     // A bad override names its key; a missing file is named.
     let file = dir.join("scene.ron");
     std::fs::write(&file, scene_text(|s| s)).unwrap();

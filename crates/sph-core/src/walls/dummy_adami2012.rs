@@ -447,10 +447,7 @@ impl WallModel for DummyModel {
             kernel,
             &mut self.particles,
             s.domain,
-            &p.x,
-            &p.v_eval,
-            &p.rho_eval,
-            &p.pr2,
+            (&p.x, &p.v_eval, &p.rho_eval, &p.pr2),
             s.body_force,
             s.eos,
         );
@@ -553,10 +550,7 @@ pub(super) fn ghost_fixed_point<K: Kernel, S: ViscousSolve>(
             kernel,
             d,
             s.domain,
-            &p.x,
-            v,
-            &p.rho_eval,
-            &p.pr2,
+            (&p.x, v, &p.rho_eval, &p.pr2),
             s.body_force,
             s.eos,
         );
@@ -602,17 +596,14 @@ pub(super) fn ghost_fixed_point<K: Kernel, S: ViscousSolve>(
 /// the velocity through the surface (module docs): each wall particle's
 /// pressure, density and ghost velocity from the fluid around it. A wall
 /// particle with no fluid in reach keeps the rest state and the wall's
-/// velocity; one not yet placed on its wall (depth NaN) takes `β = 1`. `v` is the fluid's predicted velocities; `rho` and `pr2 = p/ρ²` the fluid's
-/// densities and pressure fields at which the pair sums are evaluated.
-#[allow(clippy::too_many_arguments)]
+/// velocity; one not yet placed on its wall (depth NaN) takes `β = 1`. The
+/// liquid's fields are `(x, v, rho, pr2)`: positions, predicted velocities,
+/// and the densities and `p/ρ²` at which the pair sums are evaluated.
 pub fn extrapolate_dummies<K: Kernel>(
     kernel: &K,
     dummies: &mut DummyParticles,
     domain: &Domain,
-    x: &[DVec2],
-    v: &[DVec2],
-    rho: &[f64],
-    pr2: &[f64],
+    (x, v, rho, pr2): (&[DVec2], &[DVec2], &[f64], &[f64]),
     body_force: DVec2,
     eos: &Eos,
 ) {

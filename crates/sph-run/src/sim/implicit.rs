@@ -86,7 +86,7 @@ impl ImplicitStage {
                     body_force: setting.body_force,
                     eos: setting.eos,
                 });
-                solver.assemble(kernel, term, list, setting.domain, &f, nu)
+                solver.assemble(kernel, term, (list, setting.domain), &f, nu)
             });
         }
         if dt > 0.0 {

@@ -72,8 +72,7 @@ impl ShiftStage {
             s.domain,
             Volumes::of(p, taylor.then_some(&p.v[..])),
             wall,
-            &self.shifting.law,
-            self.dx,
+            (&self.shifting.law, self.dx),
             &mut self.concentration,
         );
         wall.fills_walls()
