@@ -4,7 +4,7 @@
 //! formula for one pair or four) and its entry here: the scene's spec
 //! ([`ViscositySpec`]) with its checks and its resolution on the lattice,
 //! the resolved term ([`Viscous`]) with its line in `sph check`'s
-//! printout, and the step compiled for it ([`Viscous::plan`]). Every
+//! printout, and the step compiled for it (`Viscous::plan`). Every
 //! exhaustive match on either type is in this file, so the compiler names
 //! every place a new variant must reach.
 
