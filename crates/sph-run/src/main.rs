@@ -104,6 +104,10 @@ fn init_logging() {
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .with_target(false)
+        // A log line that cannot be written (the disk that holds standard
+        // error is full) is dropped; the default reports it with a
+        // panicking `eprintln!`.
+        .log_internal_errors(false)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .compact()
         .init();
@@ -115,6 +119,22 @@ fn init_logging() {
 fn say(text: std::fmt::Arguments) {
     use std::io::Write;
     let _ = std::io::stdout().lock().write_fmt(text);
+}
+
+/// Writes a line to standard error. A diagnostic that cannot be written
+/// (the disk that holds the log is full) is dropped: the exit code still
+/// says what happened.
+fn tell_line(text: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut err = std::io::stderr().lock();
+    let _ = err.write_fmt(text).and_then(|()| err.write_all(b"\n"));
+}
+
+/// `eprintln!` that never panics: see [`tell_line`].
+macro_rules! tell {
+    ($($t:tt)*) => {
+        tell_line(format_args!($($t)*))
+    };
 }
 
 fn main() -> ExitCode {
@@ -132,7 +152,7 @@ fn main() -> ExitCode {
         }
         Command::Check { scene } => match load(&scene) {
             Err(e) => {
-                eprintln!("error: {e}");
+                tell!("error: {e}");
                 ExitCode::from(EXIT_BAD_INPUT as u8)
             }
             Ok(s) => match Simulation::new(&s) {
@@ -141,7 +161,7 @@ fn main() -> ExitCode {
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
-                    eprintln!("error: the scene cannot start: {e}");
+                    tell!("error: the scene cannot start: {e}");
                     ExitCode::from(EXIT_BAD_INPUT as u8)
                 }
             },
@@ -163,7 +183,7 @@ fn main() -> ExitCode {
                 if let Some(v) = v
                     && !(v.is_finite() && v > 0.0)
                 {
-                    eprintln!("error: {flag} must be a positive number of seconds, got {v}");
+                    tell!("error: {flag} must be a positive number of seconds, got {v}");
                     return ExitCode::from(EXIT_BAD_INPUT as u8);
                 }
             }
@@ -173,7 +193,7 @@ fn main() -> ExitCode {
                 match load(&scene) {
                     Ok(s) => Some(s),
                     Err(e) => {
-                        eprintln!("error: {e}");
+                        tell!("error: {e}");
                         return ExitCode::from(EXIT_BAD_INPUT as u8);
                     }
                 }
@@ -182,7 +202,7 @@ fn main() -> ExitCode {
             if let Some(t) = threads
                 && (t == 0 || t > MAX_THREADS_PER_CORE * cores)
             {
-                eprintln!(
+                tell!(
                     "error: --threads {t}: must be between 1 and {} ({MAX_THREADS_PER_CORE} per core on this machine's {cores}); leave it out for one per core",
                     MAX_THREADS_PER_CORE * cores
                 );
@@ -193,7 +213,7 @@ fn main() -> ExitCode {
                     .num_threads(t)
                     .build_global()
             {
-                eprintln!("error: --threads {t}: {e}");
+                tell!("error: --threads {t}: {e}");
                 return ExitCode::from(EXIT_BAD_INPUT as u8);
             }
             let out = match (&resume, &s) {
@@ -220,7 +240,7 @@ fn main() -> ExitCode {
             match result {
                 Ok(summary) if sph_run::stop_requested() => {
                     say(format_args!("{}\n", report(&summary, &out)));
-                    eprintln!(
+                    tell!(
                         "interrupted at t = {:.6e} s: outputs so far and a checkpoint are in {}; go on with `sph run --resume {}`",
                         summary.end_time,
                         out.display(),
@@ -233,19 +253,19 @@ fn main() -> ExitCode {
                     ExitCode::SUCCESS
                 }
                 Err(e @ (RunError::Resume { .. } | RunError::Scene(_))) => {
-                    eprintln!("error: {e}");
+                    tell!("error: {e}");
                     ExitCode::from(EXIT_BAD_INPUT as u8)
                 }
                 Err(e @ RunError::Busy(_)) => {
-                    eprintln!("error: {e}");
+                    tell!("error: {e}");
                     ExitCode::from(EXIT_IO as u8)
                 }
                 Err(e @ RunError::Io { .. }) => {
-                    eprintln!("error: {e}");
+                    tell!("error: {e}");
                     ExitCode::from(EXIT_IO as u8)
                 }
                 Err(e) => {
-                    eprintln!(
+                    tell!(
                         "error: {e}\n(the summary and time series up to the failure are in {})",
                         out.display()
                     );

@@ -10,7 +10,8 @@
 //! A fresh run also writes `DIR/.run`, its run id, which its checkpoints
 //! carry: `--resume DIR` refuses a checkpoint that another run wrote.
 
-use std::fs::{File, OpenOptions, TryLockError};
+use crate::writer::{WriteError, disk};
+use std::fs::{File, TryLockError};
 use std::path::{Path, PathBuf};
 
 /// The run id of the run that last started fresh in the folder.
@@ -50,17 +51,12 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ClaimError + '_ {
 
 impl OutDir {
     /// Creates `dir` if needed, takes its lock, proves it writable and
-    /// removes the temporary files (`.NAME.tmp-PID`) that interrupted
-    /// writers left behind (no other run can be writing: the lock is ours).
+    /// removes the temporary files (`.NAME.tmp-PID`, `.write-test-PID`)
+    /// that interrupted writers left behind (no other run can be writing: the lock is ours).
     pub fn claim(dir: &Path) -> Result<OutDir, ClaimError> {
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        disk::create_dir_all(dir).map_err(io(dir))?;
         let lock_path = dir.join(".lock");
-        let lock = OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&lock_path)
-            .map_err(io(&lock_path))?;
+        let lock = disk::open_lock(&lock_path).map_err(io(&lock_path))?;
         match lock.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => return Err(ClaimError::Busy(dir.to_path_buf())),
@@ -87,7 +83,9 @@ impl OutDir {
             };
             for e in entries.flatten() {
                 let name = e.file_name().to_string_lossy().into_owned();
-                if name.starts_with('.') && name.contains(".tmp-") {
+                if name.starts_with('.')
+                    && (name.contains(".tmp-") || name.starts_with(".write-test-"))
+                {
                     let _ = std::fs::remove_file(e.path());
                 }
             }
@@ -98,16 +96,18 @@ impl OutDir {
     /// whose absence marks the folder's set incomplete; a name ending in
     /// `/` is a folder), but those `keep` names (a resumed run continues
     /// its checkpoint, its VTK series and its run id).
-    pub fn clear(&self, outputs: &[&str], keep: &[&str]) -> std::io::Result<()> {
+    pub fn clear(&self, outputs: &[&str], keep: &[&str]) -> Result<(), WriteError> {
         for name in outputs.iter().filter(|n| !keep.contains(n)) {
             let p = self.path.join(name.trim_end_matches('/'));
-            let r = if p.is_dir() {
-                std::fs::remove_dir_all(&p)
-            } else {
-                std::fs::remove_file(&p)
+            let r = match std::fs::symlink_metadata(&p) {
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+                Ok(m) if m.is_dir() => disk::remove_dir_all(&p),
+                _ => disk::remove_file(&p),
             };
             match r {
-                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(WriteError::at(&p, e));
+                }
                 _ => {}
             }
         }
@@ -116,10 +116,11 @@ impl OutDir {
 
     /// Starts a fresh run: clears every output `outputs` names and writes a
     /// new run id.
-    pub fn start_fresh(&self, outputs: &[&str]) -> std::io::Result<String> {
+    pub fn start_fresh(&self, outputs: &[&str]) -> Result<String, WriteError> {
         self.clear(outputs, &[])?;
         let id = new_run_id();
-        crate::writer::write_atomic(&self.path.join(RUN_ID), id.as_bytes())?;
+        let path = self.path.join(RUN_ID);
+        crate::writer::write_atomic(&path, id.as_bytes()).map_err(|e| WriteError::at(&path, e))?;
         Ok(id)
     }
 

@@ -9,57 +9,44 @@
 //! exactly that list, and the [`Writer`] refuses a name that is not on it,
 //! so no output can be forgotten by the clearing.
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
+pub(crate) mod disk;
+
 /// Writes `bytes` to `path` atomically (a temporary file in the same
-/// folder, synced, then renamed over `path`; a failed write removes the
+/// folder, written, synced, renamed over `path`, and the folder synced so
+/// that the rename itself survives a crash; a failed write removes the
 /// temporary).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    fault_point();
-    let written = std::fs::File::create(&tmp).and_then(|mut f| {
-        f.write_all(bytes)?;
-        f.sync_all()
+    disk::abort_point();
+    let written = disk::create(&tmp).and_then(|mut f| {
+        disk::write_all(&mut f, bytes)?;
+        disk::sync(&f)
     });
     // A failed write (a full disk) leaves no partial temporary behind.
     written
-        .and_then(|()| std::fs::rename(&tmp, path))
+        .and_then(|()| disk::rename(&tmp, path))
         .inspect_err(|_| {
             let _ = std::fs::remove_file(&tmp);
-        })
+        })?;
+    disk::sync_dir(dir)
 }
 
 /// Creates the output folder and proves it writable, before any work.
 pub fn prepare_dir(dir: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
+    disk::create_dir_all(dir)?;
     let probe = dir.join(format!(".write-test-{}", std::process::id()));
-    std::fs::write(&probe, b"")?;
-    std::fs::remove_file(&probe)
-}
-
-/// Test hook: with `SPH_TEST_ABORT_AT_WRITE=k` in the environment the
-/// process aborts (as a `kill -9` would end it) at the `k`-th atomic write
-/// (from 0), so tests can stop a run at every write point in turn.
-fn fault_point() {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    static WRITES: AtomicUsize = AtomicUsize::new(0);
-    static AT: std::sync::OnceLock<Option<usize>> = std::sync::OnceLock::new();
-    let at = AT.get_or_init(|| {
-        std::env::var("SPH_TEST_ABORT_AT_WRITE")
-            .ok()
-            .and_then(|v| v.parse().ok())
-    });
-    if let Some(k) = at
-        && WRITES.fetch_add(1, Ordering::SeqCst) == *k
-    {
-        std::process::abort();
-    }
+    disk::create(&probe)?;
+    disk::remove_file(&probe)
 }
 
 /// An output folder's writer: each file by a name on the run's list.
@@ -124,7 +111,7 @@ impl Writer {
         if let Some(parent) = path.parent()
             && parent != self.dir
         {
-            std::fs::create_dir_all(parent).map_err(|source| WriteError {
+            disk::create_dir_all(parent).map_err(|source| WriteError {
                 path: parent.to_path_buf(),
                 source,
             })?;

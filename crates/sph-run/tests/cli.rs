@@ -863,3 +863,52 @@ fn a_reader_that_goes_away_is_no_panic() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+/// Standard output and standard error on a full disk (`/dev/full`: every
+/// write fails with ENOSPC): no panic, and the exit code the run earned —
+/// 2 for a bad scene, 3 for a failed simulation, 0 for a completed run
+/// whose closing lines alone were lost (its files, `summary.json` last,
+/// are whole and say everything those lines say).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_under_stdout_and_stderr_costs_the_messages_only() {
+    let full = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap()
+    };
+    let code = |args: &[&str], out: Option<&Path>| {
+        let mut c = sph();
+        c.args(args);
+        if let Some(out) = out {
+            c.arg("--out").arg(out).args(["--threads", "1"]);
+        }
+        c.stdout(full()).stderr(full()).status().unwrap().code()
+    };
+    let d = temp("devfull");
+    let bad = d.join("bad.ron");
+    std::fs::write(
+        &bad,
+        scene_text(|s| s.replace("h_over_dx: 1.3", "h_over_dx: -1.0")),
+    )
+    .unwrap();
+    let bad = bad.to_str().unwrap();
+    assert_eq!(code(&["check", bad], None), Some(2));
+    assert_eq!(code(&["run", bad], Some(&d.join("bad"))), Some(2));
+    assert_eq!(code(&["check", "poiseuille"], None), Some(0));
+    assert_eq!(code(&["cases"], None), Some(0));
+    let failed = [
+        "run",
+        "tube",
+        "--set",
+        "time.end=0.05",
+        "--set",
+        "watchdog.max_density_deviation=1e-12",
+    ];
+    assert_eq!(code(&failed, Some(&d.join("failed"))), Some(3));
+    let ok = ["run", "tube", "--set", "time.end=0.005"];
+    assert_eq!(code(&ok, Some(&d.join("ok"))), Some(0));
+    assert!(d.join("ok").join("summary.json").is_file());
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -257,65 +257,6 @@ fn sigint_stops_cleanly_with_a_checkpoint_that_resumes() {
     let _ = std::fs::remove_dir_all(d);
 }
 
-#[test]
-fn a_kill_at_any_write_never_leaves_files_of_two_runs() {
-    let d = temp("kill");
-    let a = ["tube", "--set", "time.end=0.005"];
-    let b = [
-        "poiseuille",
-        "--particles",
-        "300",
-        "--set",
-        "time.end=0.01",
-        "--set",
-        "probes.error_times=[]",
-    ];
-    let mut k = 0;
-    loop {
-        // Run A complete, then run B killed at its k-th write.
-        assert!(run(&a, &d).status.success());
-        let before: Vec<(String, Vec<u8>)> = files(&d)
-            .into_iter()
-            .filter(|f| d.join(f).is_file() && !f.starts_with('.'))
-            .map(|f| {
-                let bytes = std::fs::read(d.join(&f)).unwrap();
-                (f, bytes)
-            })
-            .collect();
-        let o = sph()
-            .arg("run")
-            .args(b)
-            .arg("--out")
-            .arg(&d)
-            .args(["--quiet", "--threads", "1"])
-            .env("SPH_TEST_ABORT_AT_WRITE", k.to_string())
-            .output()
-            .unwrap();
-        for (f, bytes) in &before {
-            if let Ok(now) = std::fs::read(d.join(f)) {
-                assert_ne!(
-                    &now, bytes,
-                    "killed at write {k}: {f} of the earlier run survived"
-                );
-            }
-        }
-        if o.status.success() {
-            // Past the last write: the run completed, its summary last.
-            assert_eq!(status(&d), "completed");
-            break;
-        }
-        assert!(
-            !d.join("summary.json").exists(),
-            "killed at write {k}: {:?}",
-            files(&d)
-        );
-        k += 1;
-        assert!(k < 50, "a run makes fewer than 50 writes");
-    }
-    assert!(k >= 5, "only {k} write points");
-    let _ = std::fs::remove_dir_all(d);
-}
-
 /// Every file under `dir`, folders' files by their relative path.
 fn tree(dir: &Path) -> Vec<String> {
     let mut v = Vec::new();

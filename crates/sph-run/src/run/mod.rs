@@ -103,11 +103,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
         // leaves no folder behind.
         let sim = Simulation::new(scene).map_err(RunError::Scene)?;
         let dir = OutDir::claim(&opts.out)?;
-        let path = &opts.out;
-        let run_id = (dir.start_fresh(outputs())).map_err(|source| RunError::Io {
-            path: path.clone(),
-            source,
-        })?;
+        let run_id = dir.start_fresh(outputs())?;
         pool::with_workers_awake(|| run_loop(sim, None, opts, run_id))
     })
 }
@@ -138,10 +134,7 @@ pub fn resume(opts: &RunOptions) -> Result<Summary, RunError> {
         let mut keep = crate::checkpoint::FILES.to_vec();
         keep.extend(observers::vtk::FILES);
         keep.extend(crate::outdir::FILES);
-        (dir.clear(outputs(), &keep)).map_err(|source| RunError::Io {
-            path: opts.out.clone(),
-            source,
-        })?;
+        dir.clear(outputs(), &keep)?;
         let run_id = state.run_id.clone();
         pool::with_workers_awake(|| run_loop(sim, Some(state), opts, run_id))
     })
