@@ -212,6 +212,68 @@ impl BoundarySurface {
         }
     }
 
+    /// The wetted surface's normal integrals `(∫ n ds, ∫ (x − o)·n ds)`,
+    /// with `n` the unit normal into the liquid and `o` a point, over the
+    /// surface where it is now. A closed shape (circle, box, polygon) gives
+    /// `(0, ±2A)` with `A` its area (`+` with the liquid outside); a
+    /// polyline sums its edges; a plane, being endless, is taken over its
+    /// chord inside the box `clip` (`(min, max)`, the domain).
+    ///
+    /// These are what a rigid wall's viscous traction needs beyond the
+    /// normal derivative: on a no-slip wall turning at `ω` the stress
+    /// `μ(∇u + ∇uᵀ)·n` exceeds `μ ∂u/∂n` by `μ (∇u)ᵀ·n = −μ ω n⊥`, whose
+    /// force is `−μ ω (∫ n ds)⊥` and whose torque about `o` is
+    /// `−μ ω ∫ (x − o)·n ds`.
+    pub fn wetted_normal_integrals(&self, o: DVec2, clip: (DVec2, DVec2)) -> (DVec2, f64) {
+        // Each segment's (∫ n ds, ∫ (x − o)·n ds), the liquid on its left.
+        let segment = |a: DVec2, b: DVec2| {
+            let n_len = (b - a).perp();
+            (n_len, (0.5 * (a + b) - o).dot(n_len))
+        };
+        let closed =
+            |area: f64, outside: bool| (DVec2::ZERO, if outside { 2.0 } else { -2.0 } * area);
+        match &self.shape {
+            Shape::Circle(c) => closed(std::f64::consts::PI * c.radius * c.radius, !c.fluid_inside),
+            Shape::Box(b) => closed((b.max - b.min).x * (b.max - b.min).y, false),
+            Shape::Polygon(p) => {
+                let v = p.vertices();
+                let area2: f64 = (0..v.len())
+                    .map(|i| v[i].perp_dot(v[(i + 1) % v.len()]))
+                    .sum();
+                closed(0.5 * area2.abs(), !p.fluid_inside)
+            }
+            Shape::Polyline(l) => l
+                .vertices()
+                .windows(2)
+                .map(|w| segment(self.to_world(w[0]), self.to_world(w[1])))
+                .fold((DVec2::ZERO, 0.0), |(n, m), (dn, dm)| (n + dn, m + dm)),
+            Shape::HalfPlane(h) => {
+                let point = self.to_world(h.point);
+                let normal = self.to_world(h.point + h.normal) - point;
+                // The line `point + s t` with the liquid on the left of `t`.
+                let t = -normal.perp();
+                let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+                for k in 0..2 {
+                    let (p, d) = (point[k], t[k]);
+                    let (a, b) = (clip.0[k], clip.1[k]);
+                    if d == 0.0 {
+                        if p < a || p > b {
+                            return (DVec2::ZERO, 0.0);
+                        }
+                    } else {
+                        let (s0, s1) = ((a - p) / d, (b - p) / d);
+                        lo = lo.max(s0.min(s1));
+                        hi = hi.min(s0.max(s1));
+                    }
+                }
+                if hi <= lo {
+                    return (DVec2::ZERO, 0.0);
+                }
+                segment(point + lo * t, point + hi * t)
+            }
+        }
+    }
+
     /// Contact force (25)–(28) on a particle at `p` moving at `v`; zero out
     /// of contact. The deformation rate is taken relative to the surface's
     /// point of contact, `v − (v_w + ω × (p_c − c))`.
@@ -274,5 +336,79 @@ mod tests {
         assert_eq!(s.project(x).distance, 0.0);
         s.velocity = DVec2::X;
         assert!(!s.motion_is_tangential());
+    }
+
+    /// The wetted normal integrals against their values worked by hand
+    /// (`±2A` for closed shapes, a segment's and a chord's), and a closed
+    /// shape's unchanged when it is moved and turned.
+    #[test]
+    fn wetted_normal_integrals_are_the_surface_s() {
+        use crate::shapes::{BoxInterior, Polygon, Polyline};
+        let contact = contact();
+        let o = DVec2::new(0.1, -0.2);
+        let clip = (DVec2::new(-2.0, -2.0), DVec2::new(2.0, 2.0));
+        let pi = std::f64::consts::PI;
+        let circle = |inside| {
+            Shape::Circle(Circle {
+                center: DVec2::new(0.3, 0.0),
+                radius: 0.5,
+                fluid_inside: inside,
+            })
+        };
+        let square = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(0.0, 1.0),
+        ];
+        let cases = [
+            (circle(false), DVec2::ZERO, 2.0 * pi * 0.25),
+            (circle(true), DVec2::ZERO, -2.0 * pi * 0.25),
+            (
+                Shape::Box(BoxInterior {
+                    min: DVec2::new(-1.0, -0.5),
+                    max: DVec2::new(1.0, 0.5),
+                }),
+                DVec2::ZERO,
+                -4.0,
+            ),
+            (
+                Shape::Polygon(Polygon::new(square.clone(), false).unwrap()),
+                DVec2::ZERO,
+                2.0,
+            ),
+            (
+                Shape::Polygon(Polygon::new(square.clone(), true).unwrap()),
+                DVec2::ZERO,
+                -2.0,
+            ),
+            // The segment (0,0)–(1,0), liquid above: ∫ n ds = (0, 1),
+            // ∫ (x − o)·n ds = −o_y.
+            (
+                Shape::Polyline(Polyline::new(square[..2].to_vec()).unwrap()),
+                DVec2::Y,
+                0.2,
+            ),
+            // The line y = 0.5 across the box, liquid below: the chord
+            // from x = −2 to 2, n = (0, −1).
+            (
+                Shape::HalfPlane(HalfPlane::new(DVec2::new(0.0, 0.5), -DVec2::Y)),
+                DVec2::new(0.0, -4.0),
+                -4.0 * (0.5 + 0.2),
+            ),
+        ];
+        for (shape, normal, moment) in cases {
+            let mut s = BoundarySurface::fixed(shape.clone(), contact);
+            let (n, m) = s.wetted_normal_integrals(o, clip);
+            assert!((n - normal).length() < 1e-12, "{shape:?}: {n}");
+            assert!((m - moment).abs() < 1e-12, "{shape:?}: {m} vs {moment}");
+            // Moved and turned, a closed shape's integrals stay.
+            s.offset = DVec2::new(0.2, 0.1);
+            s.angle = 0.7;
+            if normal == DVec2::ZERO {
+                let (n2, m2) = s.wetted_normal_integrals(o, clip);
+                assert!(n2.length() < 1e-12 && (m2 - moment).abs() < 1e-12, "{shape:?}");
+            }
+        }
     }
 }

@@ -71,6 +71,19 @@ pub struct Resolution {
     pub artificial_constant: f64,
 }
 
+impl Viscous {
+    /// Whether the term's pair forces across a wall carry the traction
+    /// `μ ∂u/∂n` of the Laplacian `μ∇²u` (Morris's form, not central)
+    /// rather than the stress `μ(∇u + ∇uᵀ)·n`. Monaghan's central pair
+    /// force carries a symmetric stress: a rigid turn strains no pair.
+    pub fn traction_is_normal_derivative(&self) -> bool {
+        match self {
+            Viscous::Laminar(_) => true,
+            Viscous::Artificial(_) => false,
+        }
+    }
+}
+
 impl ViscositySpec {
     /// The scene's checks of the spec's fields.
     pub fn check(&self) -> Check {

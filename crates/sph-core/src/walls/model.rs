@@ -324,6 +324,16 @@ impl WallModelKind {
         }
     }
 
+    /// Whether the model holds the liquid to the wall's velocity (no slip)
+    /// through its pair terms, so that the viscous stress at the wall is
+    /// the liquid's shear against the wall's motion.
+    pub fn is_no_slip(self) -> bool {
+        match self {
+            WallModelKind::Penalty => false,
+            WallModelKind::Mirror | WallModelKind::Dummy => true,
+        }
+    }
+
     /// The built model of walls `s.walls` (model 1 where there are none).
     pub fn build(self, s: &WallSetup<'_>) -> AnyWallModel {
         if s.walls.is_empty() {

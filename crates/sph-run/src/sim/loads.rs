@@ -33,7 +33,9 @@ impl WallLoad {
 pub struct WallLoads {
     /// The penalty contact (models 1 and 2).
     pub contact: Vec<WallLoad>,
-    /// The ghosts' or wall particles' pair terms (models 2 and 3).
+    /// The ghosts' or wall particles' pair terms (models 2 and 3), with,
+    /// on a turning wall, the part of the viscous stress that a Laplacian
+    /// viscous term's pairs leave out ([`Simulation::turning_stress`]).
     pub pairs: Vec<WallLoad>,
 }
 
@@ -70,12 +72,43 @@ impl Simulation {
                         (wall.project(x).point, -p.m[i] * a)
                     })
                 })
+                .plus(self.turning_stress(w))
             })
             .collect();
         let contact = (0..self.walls.len())
             .map(|w| self.contact.load(&self.walls, w, p, 0..p.len()))
             .collect();
         WallLoads { contact, pairs }
+    }
+
+    /// The load on wall `w` from the viscous stress's part `μ (∇u)ᵀ·n`,
+    /// which the pair terms of a Laplacian viscous term (whose traction is
+    /// `μ ∂u/∂n`) do not carry. On a no-slip wall the liquid's velocity
+    /// along the wall is the wall's, and the liquid is incompressible, so
+    /// this part is the wall's own rigid motion's: `−μ ω n⊥` for a wall
+    /// turning at `ω`, whatever the flow. Its force is `−μ ω (∫ n ds)⊥`
+    /// (zero on a closed wall) and its torque `−μ ω ∫ (x − c)·n ds`
+    /// (`∓2 μ ω A` for a closed wall of area `A`, the liquid outside or
+    /// inside). Zero on a wall that does not turn, under a model without
+    /// no-slip, and under a central (artificial) viscous term, whose pairs
+    /// carry the whole stress.
+    pub fn turning_stress(&self, w: usize) -> WallLoad {
+        let wall = &self.walls.surfaces()[w];
+        let omega = wall.angular_velocity;
+        if omega == 0.0
+            || !self.scene.wall_model.is_no_slip()
+            || !self.derived.viscous.traction_is_normal_derivative()
+        {
+            return WallLoad::default();
+        }
+        let mu = self.scene.material.rho0 * self.derived.nu;
+        let clip = (self.domain.min, self.domain.max);
+        let (normal, moment) = wall.wetted_normal_integrals(self.walls.torque_centre(w), clip);
+        let force = -mu * omega * normal.perp();
+        WallLoad {
+            force: [force.x, force.y],
+            torque: -mu * omega * moment,
+        }
     }
 
     /// Sums the loads `share(i)` (point of action and force on the wall)
