@@ -407,7 +407,10 @@ mod tests {
             s.angle = 0.7;
             if normal == DVec2::ZERO {
                 let (n2, m2) = s.wetted_normal_integrals(o, clip);
-                assert!(n2.length() < 1e-12 && (m2 - moment).abs() < 1e-12, "{shape:?}");
+                assert!(
+                    n2.length() < 1e-12 && (m2 - moment).abs() < 1e-12,
+                    "{shape:?}"
+                );
             }
         }
     }
