@@ -255,6 +255,18 @@ mod tests {
         assert_eq!(get_number(&s, "walls.*.friction").unwrap(), 0.25);
         assert_eq!(get_number(&s, "viscosity.alpha").unwrap(), 0.1);
         assert_eq!(get_number(&s, "walls.1.friction").unwrap(), 0.25);
+        // A wall the scene leaves at rest is set turning, and a turning one
+        // stopped.
+        let tc = Scene::parse(crate::cases::get("taylor_couette").unwrap(), "tc").unwrap();
+        let turned = apply(
+            &tc,
+            &[
+                "walls.1.motion.angular_velocity.constant=0.05".to_string(),
+                "walls.0.motion.angular_velocity.constant=0".to_string(),
+            ],
+        )
+        .unwrap();
+        assert!(turned.walls[0].motion.is_rest() && !turned.walls[1].motion.is_rest());
         let s = apply(&s, &["walls.0.friction=0.5".to_string()]).unwrap();
         let e = get_number(&s, "walls.*.friction").unwrap_err();
         assert!(e.message.contains("different values"), "{}", e.message);

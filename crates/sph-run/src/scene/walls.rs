@@ -30,8 +30,10 @@ pub struct WallSpec {
     #[serde(default)]
     pub torque_centre: Option<[f64; 2]>,
     /// Rigid motion in time: a translation and a rotation about a centre,
-    /// each component a constant, ramp, sinusoid or formula of `t`.
-    #[serde(default, skip_serializing_if = "MotionSpec::is_rest")]
+    /// each component a constant, ramp, sinusoid or formula of `t`. Always
+    /// written out (at rest too), so that `--set walls.1.motion.…` reaches
+    /// a wall that the scene file leaves at rest.
+    #[serde(default)]
     pub motion: MotionSpec,
 }
 
