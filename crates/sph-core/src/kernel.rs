@@ -7,6 +7,7 @@
 //! kernel; [`KernelKind`] is the run-time choice a scene makes.
 
 use crate::lanes::Num;
+use crate::radial::{RadialPolynomial, combine, product, truncated_power};
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -47,6 +48,9 @@ pub trait Kernel: Copy + Send + Sync + std::fmt::Debug {
     fn w0(&self) -> f64 {
         self.w(0.0)
     }
+    /// `W(r)` as a piecewise polynomial of `r`, for integrals of the
+    /// kernel over a wall's solid in closed form.
+    fn radial_polynomial(&self) -> RadialPolynomial;
 }
 
 /// Cubic B-spline (Monaghan & Lattanzio 1985), the paper's kernel: support
@@ -98,6 +102,11 @@ impl Kernel for CubicSpline {
         let b = (r.lit(1.0) - q).max(z);
         r.lit(self.sigma * self.inv_h) * (r.lit(3.0) * b * b - r.lit(0.75) * a * a)
     }
+    fn radial_polynomial(&self) -> RadialPolynomial {
+        let outer = combine(&[(0.25, truncated_power(2.0, 3))]);
+        let inner = combine(&[(1.0, outer.clone()), (-1.0, truncated_power(1.0, 3))]);
+        RadialPolynomial::from_q(self.sigma, self.h, &[0.0, 1.0, 2.0], &[inner, outer])
+    }
 }
 
 /// Wendland C2 (Wendland 1995) in 2D: support `2h`,
@@ -141,6 +150,14 @@ impl Kernel for WendlandC2 {
         let q = r * r.lit(self.inv_h);
         let t = (r.lit(1.0) - r.lit(0.5) * q).max(r.lit(0.0));
         r.lit(-5.0 * self.alpha * self.inv_h) * q * t * t * t
+    }
+    fn radial_polynomial(&self) -> RadialPolynomial {
+        // (1 − q/2)⁴ (2q + 1) = (2 − q)⁴ (2q + 1) / 16.
+        let p = product(
+            &combine(&[(1.0 / 16.0, truncated_power(2.0, 4))]),
+            &[1.0, 2.0],
+        );
+        RadialPolynomial::from_q(self.alpha, self.h, &[0.0, 2.0], &[p])
     }
 }
 
@@ -195,6 +212,17 @@ impl Kernel for QuinticSpline {
         );
         r.lit(self.sigma * self.inv_h)
             * (r.lit(-5.0) * pow4(a) + r.lit(30.0) * pow4(b) - r.lit(75.0) * pow4(c))
+    }
+    fn radial_polynomial(&self) -> RadialPolynomial {
+        let outer = truncated_power(3.0, 5);
+        let middle = combine(&[(1.0, outer.clone()), (-6.0, truncated_power(2.0, 5))]);
+        let inner = combine(&[(1.0, middle.clone()), (15.0, truncated_power(1.0, 5))]);
+        RadialPolynomial::from_q(
+            self.sigma,
+            self.h,
+            &[0.0, 1.0, 2.0, 3.0],
+            &[inner, middle, outer],
+        )
     }
 }
 

@@ -67,6 +67,7 @@ pub mod lanes;
 pub mod nonfinite;
 mod par;
 pub mod particles;
+pub mod radial;
 pub mod shifting;
 pub mod timestep;
 pub mod viscosity;

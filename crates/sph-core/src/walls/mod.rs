@@ -31,6 +31,7 @@ mod mirror_ghosts;
 mod mirror_with_wall_layer;
 mod model;
 mod penalty_contact;
+pub mod solid_fraction;
 
 pub use dummy_adami2012::{
     AdamiDummies, BAND as DUMMY_BAND, DummyModel, DummyParticles, extrapolate_dummies,
