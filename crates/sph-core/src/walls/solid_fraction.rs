@@ -137,6 +137,177 @@ impl SolidIntegrals {
     }
 }
 
+/// `(γ_D, ∇γ_D)` for a solid disc, from a table over the distance to its
+/// centre (a disc's share depends on nothing else), built once per circle.
+///
+/// The share is `∫ W(ρ) ρ φ(ρ) dρ`, `φ` the angle of the circle of radius
+/// `ρ` about the particle that lies in the disc; its derivative along the
+/// distance is `−a ∫ W(|y − x|) cos t dt` over the disc's rim. Both are
+/// integrated by Gauss–Legendre on pieces split at the kernel's breaks and
+/// at the rim's nearest and farthest distance, with a cosine change of
+/// variable that takes out the square-root ends, and the table is read by
+/// cubic Hermite interpolation between its nodes.
+#[derive(Debug, Clone)]
+pub struct DiscTable {
+    radius: f64,
+    /// Distances `D_0 < … < D_n` from the centre, across the rim's band
+    /// of one support.
+    nodes: Vec<f64>,
+    /// `γ_D` and `dγ_D/dD` at each node.
+    values: Vec<(f64, f64)>,
+}
+
+/// Gauss–Legendre nodes and weights on `[−1, 1]`, 16 points.
+const GAUSS16: [(f64, f64); 8] = [
+    (0.095_012_509_837_637_44, 0.189_450_610_455_068_5),
+    (0.281_603_550_779_258_9, 0.182_603_415_044_923_6),
+    (0.458_016_777_657_227_4, 0.169_156_519_395_002_5),
+    (0.617_876_244_402_643_8, 0.149_595_988_816_576_7),
+    (0.755_404_408_355_003, 0.124_628_971_255_533_9),
+    (0.865_631_202_387_831_7, 0.095_158_511_682_492_78),
+    (0.944_575_023_073_232_6, 0.062_253_523_938_647_89),
+    (0.989_400_934_991_649_9, 0.027_152_459_411_754_095),
+];
+
+/// `∫_lo^hi f` by 16-point Gauss–Legendre in `θ` with `x = lo + (hi − lo)
+/// (1 − cos θ)/2`, on `pieces` equal parts of `[0, π]`.
+fn integrate(lo: f64, hi: f64, pieces: usize, f: impl Fn(f64) -> f64) -> f64 {
+    if hi <= lo {
+        return 0.0;
+    }
+    let half = 0.5 * (hi - lo);
+    let step = std::f64::consts::PI / pieces as f64;
+    let mut sum = 0.0;
+    for k in 0..pieces {
+        let mid = (k as f64 + 0.5) * step;
+        for &(z, w) in &GAUSS16 {
+            for t in [mid - 0.5 * step * z, mid + 0.5 * step * z] {
+                let x = lo + half * (1.0 - t.cos());
+                sum += w * 0.5 * step * half * t.sin() * f(x);
+            }
+        }
+    }
+    sum
+}
+
+impl DiscTable {
+    /// The table of a disc of `radius` for the kernel `w`, `nodes + 1`
+    /// distances across the band `|D − radius| < support`.
+    pub fn new(integrals: &SolidIntegrals, radius: f64, nodes: usize) -> Self {
+        let w = &integrals.w;
+        let support = w.support();
+        let (lo, hi) = ((radius - support).max(0.0), radius + support);
+        let nodes: Vec<f64> = (0..=nodes)
+            .map(|i| lo + (hi - lo) * i as f64 / nodes as f64)
+            .collect();
+        let values = nodes
+            .iter()
+            .map(|&d| (disc_share(w, radius, d), disc_slope(w, radius, d)))
+            .collect();
+        Self {
+            radius,
+            nodes,
+            values,
+        }
+    }
+
+    /// `(γ_D, ∇γ_D)` at `x` for the disc about `centre`.
+    pub fn at(&self, x: DVec2, centre: DVec2) -> (f64, DVec2) {
+        let r = x - centre;
+        let d = r.length();
+        let (first, last) = (self.nodes[0], *self.nodes.last().unwrap_or(&0.0));
+        if d >= last {
+            return (0.0, DVec2::ZERO);
+        }
+        if d < first {
+            return (1.0, DVec2::ZERO);
+        }
+        let n = self.nodes.len() - 1;
+        let step = (last - first) / n as f64;
+        let k = (((d - first) / step) as usize).min(n - 1);
+        let t = (d - self.nodes[k]) / step;
+        let ((g0, s0), (g1, s1)) = (self.values[k], self.values[k + 1]);
+        // Cubic Hermite on [D_k, D_k+1].
+        let (t2, t3) = (t * t, t * t * t);
+        let g = (2.0 * t3 - 3.0 * t2 + 1.0) * g0
+            + (t3 - 2.0 * t2 + t) * step * s0
+            + (-2.0 * t3 + 3.0 * t2) * g1
+            + (t3 - t2) * step * s1;
+        let slope = (6.0 * t2 - 6.0 * t) / step * g0
+            + (3.0 * t2 - 4.0 * t + 1.0) * s0
+            + (-6.0 * t2 + 6.0 * t) / step * g1
+            + (3.0 * t2 - 2.0 * t) * s1;
+        let dir = if d > 0.0 { r / d } else { DVec2::ZERO };
+        (g, dir * slope)
+    }
+
+    /// The disc's radius.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+}
+
+/// `∫ W(ρ) ρ φ(ρ) dρ` for a particle at distance `d` from the centre of a
+/// disc of radius `a`.
+fn disc_share(w: &RadialPolynomial, a: f64, d: f64) -> f64 {
+    let support = w.support();
+    let inside_whole = (a - d).max(0.0).min(support);
+    // The circles about the particle wholly inside the disc.
+    let mut total = 0.0;
+    let mut cuts: Vec<f64> = w
+        .breaks
+        .iter()
+        .copied()
+        .filter(|b| *b < inside_whole)
+        .collect();
+    cuts.push(inside_whole);
+    for p in cuts.windows(2) {
+        total += 2.0 * std::f64::consts::PI * integrate(p[0], p[1], 2, |r| w.eval(r) * r);
+    }
+    // The circles that cross the rim.
+    let (lo, hi) = ((a - d).abs(), (a + d).min(support));
+    if hi > lo && d > 0.0 {
+        let mut cuts: Vec<f64> = w
+            .breaks
+            .iter()
+            .copied()
+            .filter(|b| *b > lo && *b < hi)
+            .collect();
+        cuts.insert(0, lo);
+        cuts.push(hi);
+        for p in cuts.windows(2) {
+            total += integrate(p[0], p[1], 4, |r| {
+                let c = ((d * d + r * r - a * a) / (2.0 * d * r)).clamp(-1.0, 1.0);
+                w.eval(r) * r * 2.0 * c.acos()
+            });
+        }
+    }
+    total
+}
+
+/// `dγ_D/dD = −a ∫_0^{2π} W(|y(t) − x|) cos t dt`, the rim `y(t)` seen
+/// from a particle on the positive axis at distance `d`.
+fn disc_slope(w: &RadialPolynomial, a: f64, d: f64) -> f64 {
+    // |y − x|² = a² + d² − 2 a d cos t; by symmetry twice the half rim,
+    // split where the distance crosses the kernel's breaks.
+    let dist = |t: f64| (a * a + d * d - 2.0 * a * d * t.cos()).max(0.0).sqrt();
+    let mut cuts = vec![0.0, std::f64::consts::PI];
+    for &b in &w.breaks[1..] {
+        if a * d > 0.0 {
+            let c = (a * a + d * d - b * b) / (2.0 * a * d);
+            if c.abs() < 1.0 {
+                cuts.push(c.acos());
+            }
+        }
+    }
+    cuts.sort_by(f64::total_cmp);
+    let mut total = 0.0;
+    for p in cuts.windows(2) {
+        total += integrate(p[0], p[1], 4, |t| w.eval(dist(t)) * t.cos());
+    }
+    -2.0 * a * total
+}
+
 /// `h ∫_u^v ds / (h² + s²)`, `sign(h) (atan(v/|h|) − atan(u/|h|))` (zero
 /// on the line itself, `h = 0`).
 fn h_line_inverse_square(h: f64, u: f64, v: f64) -> f64 {
@@ -356,6 +527,41 @@ mod tests {
         let deep = DVec2::new(0.1 * h, -10.0 * h);
         assert!((s.polygon(deep, &big).0 - 1.0).abs() < 1e-13);
         assert!((s.half_plane(deep, DVec2::ZERO, DVec2::Y).0 - 1.0).abs() < 1e-13);
+    }
+
+    /// A disc's table against a polygon of 20,000 sides with the disc's
+    /// area (its rim within 3e-8 radii of the circle's), at distances
+    /// across the rim's band, inside and outside.
+    #[test]
+    fn a_disc_s_table_is_its_integral() {
+        for k in [0, 1, 2] {
+            let (s, h) = match k {
+                0 => (SolidIntegrals::new(&CubicSpline::new(1.0)), 1.0),
+                1 => (SolidIntegrals::new(&WendlandC2::new(1.0)), 1.0),
+                _ => (SolidIntegrals::new(&QuinticSpline::new(1.0)), 1.0),
+            };
+            for a in [4.0 * h, 10.0 * h, 1.5 * h] {
+                let table = DiscTable::new(&s, a, 2000);
+                let n = 20_000;
+                let scale = (2.0 * PI / n as f64 / (2.0 * PI / n as f64).sin()).sqrt();
+                let poly: Vec<DVec2> = (0..n)
+                    .map(|i| DVec2::from_angle(2.0 * PI * i as f64 / n as f64) * a * scale)
+                    .collect();
+                for f in [-1.2, -0.6, -0.25, 0.0, 0.13, 0.5, 0.9, 1.7, 2.6] {
+                    let x = DVec2::from_angle(0.3) * (a + f * h);
+                    let (g, d) = table.at(x, DVec2::ZERO);
+                    let (gp, dp) = s.polygon(x, &poly);
+                    assert!(
+                        (g - gp).abs() < 1e-8,
+                        "kernel {k}, a = {a}, f = {f}: {g} vs {gp}"
+                    );
+                    assert!(
+                        (d - dp).length() * h < 1e-8,
+                        "kernel {k}, a = {a}, f = {f}: {d} vs {dp}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
