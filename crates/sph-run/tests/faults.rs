@@ -33,6 +33,11 @@ const SCENE: &[&str] = &[
     "--set",
     "probes.error_times=[]",
 ];
+/// The run's scene with `extra` arguments.
+fn scene(extra: &[&'static str]) -> Vec<&'static str> {
+    SCENE.iter().chain(extra).copied().collect()
+}
+
 /// Another scene's run, whose files an earlier run leaves in the folder.
 const EARLIER: &[&str] = &["tube", "--particles", "300", "--set", "time.end=0.004"];
 
@@ -101,9 +106,9 @@ struct Scenario {
     tag: &'static str,
     /// Runs that set the folder up before the faulted command (each into
     /// the folder, none faulted).
-    setup: &'static [&'static [&'static str]],
+    setup: Vec<Vec<&'static str>>,
     /// The faulted command's arguments.
-    args: &'static [&'static str],
+    args: Vec<&'static str>,
     /// Whether the faulted command is `--resume` (with `args` after it).
     resume: bool,
     /// Whether the run checkpoints (a surviving checkpoint must resume).
@@ -118,7 +123,7 @@ struct Reference {
 
 fn prepare(s: &Scenario, dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let _ = std::fs::remove_dir_all(dir);
-    for args in s.setup {
+    for args in &s.setup {
         let o = sph_run(args, dir, false, None);
         assert!(o.status.success(), "{}: setup: {}", s.tag, stderr(&o));
     }
@@ -128,7 +133,7 @@ fn prepare(s: &Scenario, dir: &Path) -> BTreeMap<String, Vec<u8>> {
 fn reference(s: &Scenario) -> Reference {
     let dir = temp(&format!("{}-ref", s.tag));
     let before = prepare(s, &dir);
-    let o = sph_run(s.args, &dir, s.resume, None);
+    let o = sph_run(&s.args, &dir, s.resume, None);
     assert!(o.status.success(), "{}: {}", s.tag, stderr(&o));
     let after = snapshot(&dir);
     let _ = std::fs::remove_dir_all(&dir);
@@ -239,7 +244,7 @@ fn every_fault(s: &Scenario) -> usize {
             prepare(s, &dir);
             let fault = format!("{op}:{n}:{err}");
             let what = format!("{}, {fault}", s.tag);
-            let o = sph_run(s.args, &dir, s.resume, Some(&fault));
+            let o = sph_run(&s.args, &dir, s.resume, Some(&fault));
             let text = stderr(&o);
             if !text.contains("injected fault") {
                 // Past the run's last call of this kind: it completed.
@@ -280,8 +285,8 @@ fn every_fault(s: &Scenario) -> usize {
 fn a_fresh_run_into_a_new_folder_fails_cleanly_at_every_call() {
     let n = every_fault(&Scenario {
         tag: "fresh",
-        setup: &[],
-        args: SCENE,
+        setup: vec![],
+        args: scene(&[]),
         resume: false,
         checkpoints: false,
     });
@@ -292,82 +297,49 @@ fn a_fresh_run_into_a_new_folder_fails_cleanly_at_every_call() {
 fn a_fresh_run_over_an_earlier_run_fails_cleanly_at_every_call() {
     let n = every_fault(&Scenario {
         tag: "over",
-        setup: &[EARLIER],
-        args: SCENE,
+        setup: vec![EARLIER.to_vec()],
+        args: scene(&[]),
         resume: false,
         checkpoints: false,
     });
     assert!(n >= 40, "only {n} fault points");
 }
 
-const CHECKPOINTING: &[&str] = &[
-    "poiseuille",
-    "--particles",
-    "300",
-    "--set",
-    "time.end=0.01",
-    "--set",
-    "probes.error_times=[]",
-    "--checkpoint-every",
-    "0.003",
-];
-
 #[test]
 fn a_checkpointing_run_fails_cleanly_and_its_last_checkpoint_resumes() {
     let n = every_fault(&Scenario {
         tag: "ckpt",
-        setup: &[EARLIER],
-        args: CHECKPOINTING,
+        setup: vec![EARLIER.to_vec()],
+        args: scene(&["--checkpoint-every", "0.003"]),
         resume: false,
         checkpoints: true,
     });
     assert!(n >= 40, "only {n} fault points");
 }
 
-const STOPPED: &[&str] = &[
-    "poiseuille",
-    "--particles",
-    "300",
-    "--set",
-    "time.end=0.01",
-    "--set",
-    "probes.error_times=[]",
-    "--set",
-    "output.vtk_interval=0.002",
-    "--stop-at",
-    "0.005",
-];
-
 #[test]
 fn a_resume_fails_cleanly_and_resumes_again() {
     let n = every_fault(&Scenario {
         tag: "resume",
-        setup: &[STOPPED],
-        args: &[],
+        setup: vec![scene(&[
+            "--set",
+            "output.vtk_interval=0.002",
+            "--stop-at",
+            "0.005",
+        ])],
+        args: vec![],
         resume: true,
         checkpoints: true,
     });
     assert!(n >= 20, "only {n} fault points");
 }
 
-const FRAMES: &[&str] = &[
-    "poiseuille",
-    "--particles",
-    "300",
-    "--set",
-    "time.end=0.01",
-    "--set",
-    "probes.error_times=[]",
-    "--set",
-    "output.vtk_interval=0.002",
-];
-
 #[test]
 fn a_run_with_vtk_frames_fails_cleanly_at_every_call() {
     let n = every_fault(&Scenario {
         tag: "vtk",
-        setup: &[EARLIER],
-        args: FRAMES,
+        setup: vec![EARLIER.to_vec()],
+        args: scene(&["--set", "output.vtk_interval=0.002"]),
         resume: false,
         checkpoints: false,
     });
