@@ -419,7 +419,7 @@ where
         |p, q| (ForceMaxima::merge(p.0, q.0), p.1.max(q.1)),
         |i, (s, ax, ay), dr, r, ai, vi| {
             let acc = DVec2::new(ax, ay);
-            let s = s + wall.continuity(i, f.v);
+            let s = wall.continuity_rate(i, s, f.v, *r);
             let total = acc + body_force + extra(i) + wall.accel(i, &f, None);
             *dr = s;
             *r += half * s;
@@ -478,7 +478,7 @@ pub fn continuity_and_pressure<K: Kernel, V, W: WallTerm>(
             DensityMaxima::START,
             DensityMaxima::merge,
             |i, s, dr, r, ci, ir, pri| {
-                let s = s + wall.continuity(i, v_half);
+                let s = wall.continuity_rate(i, s, v_half, *r);
                 *dr = s;
                 *r += 2.0 * half * s;
                 pressure_state(eos, inv_rho0, *r, ci, ir, pri)
@@ -519,7 +519,7 @@ pub fn summation_and_pressure<K: Kernel, V, W: WallTerm>(
             DensityMaxima::START,
             DensityMaxima::merge,
             |i, s, r, ci, ir, pri| {
-                let s = s + wall.density(i);
+                let s = wall.summation(i, s);
                 *r = s;
                 pressure_state(eos, inv_rho0, s, ci, ir, pri)
             },

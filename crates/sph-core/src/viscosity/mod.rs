@@ -125,6 +125,10 @@ impl<L: Lanes> Neighbour<L> for Gathered<'_, L> {
 
 /// A viscous contribution of neighbour `j` to `dv_i/dt`.
 pub trait PairViscosity: Copy + Send + Sync + std::fmt::Debug {
+    /// Whether the term acts at all (a wall model adds its own shear only
+    /// where the fluid's pair term carries one).
+    const ACTS: bool = true;
+
     /// The contribution (m/s²), `(x, y)` components, for one pair or four:
     /// one formula, so a wall model's stand-in and a fluid neighbour in the
     /// same place get the same numbers.
@@ -136,6 +140,8 @@ pub trait PairViscosity: Copy + Send + Sync + std::fmt::Debug {
 pub struct NoViscosity;
 
 impl PairViscosity for NoViscosity {
+    const ACTS: bool = false;
+
     #[inline(always)]
     fn accel<N: Num, J: Neighbour<N>>(&self, p: &Pair<N, J>) -> (N, N) {
         (p.rx.lit(0.0), p.rx.lit(0.0))

@@ -15,6 +15,10 @@
 //! - [`AdamiDummies`] (model 3): a few layers of fixed wall particles whose
 //!   pressure and velocity are extrapolated from the fluid (Adami, Hu &
 //!   Adams 2012), the conventional baseline.
+//! - [`SemiAnalytic`] (model 4): no stand-ins at all; the sums are
+//!   renormalised by the liquid's share `γ` of each support and the wall's
+//!   pressure and shear are kernel integrals over its solid, taken from the
+//!   analytic surface ([`solid_fraction`], [`HalfPlaneTable`]).
 //!
 //! A model is a [`WallModel`]: a type that owns its state (the mirror
 //! model's faces and frames, the dummy model's wall particles and their
@@ -31,6 +35,7 @@ mod mirror_ghosts;
 mod mirror_with_wall_layer;
 mod model;
 mod penalty_contact;
+mod semi_analytic;
 pub mod solid_fraction;
 
 pub use dummy_adami2012::{
@@ -43,6 +48,9 @@ pub use model::{
     WallModel, WallModelKind, WallSetup,
 };
 pub use penalty_contact::{ContactInputs, ContactPass};
+pub use semi_analytic::{
+    GAMMA_FLOOR, HalfPlaneMoments, HalfPlaneTable, SemiAnalytic, SemiAnalyticModel, WallShare,
+};
 
 use crate::forces::Fields;
 use glam::DVec2;
@@ -56,6 +64,24 @@ pub trait WallTerm: Sync {
     /// Added to the continuity rate (10): `Σ_b m_b (v_i − v_b)·∇_i W_ib`,
     /// with `v` the fluid's predicted velocities.
     fn continuity(&self, i: usize, v: &[DVec2]) -> f64;
+
+    /// The summation density (8) of particle `i` from the fluid's own sum
+    /// `fluid`: the wall's stand-ins added ([`WallTerm::density`]), or the
+    /// sum renormalised by the liquid's share of the support (model 4).
+    #[inline(always)]
+    fn summation(&self, i: usize, fluid: f64) -> f64 {
+        fluid + self.density(i)
+    }
+
+    /// The continuity rate (10) of particle `i`, density `rho_i`, from the
+    /// fluid's own sum `fluid`: the stand-ins' share added
+    /// ([`WallTerm::continuity`]), or the renormalised rate with the wall's
+    /// term (model 4).
+    #[inline(always)]
+    fn continuity_rate(&self, i: usize, fluid: f64, v: &[DVec2], rho_i: f64) -> f64 {
+        let _ = rho_i;
+        fluid + self.continuity(i, v)
+    }
 
     /// Added to the momentum equation (13): the pressure and viscous terms
     /// of the wall's stand-ins on particle `i`; with `only = Some(w)`, those

@@ -10,7 +10,7 @@
 //! [`crate::with_wall_model`], and, if it keeps state that the scene does
 //! not rebuild, a [`ModelMemory`] variant.
 
-use super::{DummyModel, MirrorModel, MirrorWithWallLayer, NoWall, WallTerm};
+use super::{DummyModel, MirrorModel, MirrorWithWallLayer, NoWall, SemiAnalyticModel, WallTerm};
 use crate::anderson::Anderson;
 use crate::eos::Eos;
 use crate::forces::Fields;
@@ -262,14 +262,22 @@ pub enum WallModelKind {
     /// velocity extrapolated from the fluid (Adami, Hu & Adams 2012); no
     /// penalty contact.
     Dummy,
+    /// Model 4: the walls' analytic surfaces themselves: every sum
+    /// renormalised by the liquid's share `γ` of the kernel support, exact
+    /// from the geometry, with the wall's pressure and shear as kernel
+    /// integrals over its solid (no wall particles, no ghosts); the
+    /// penalty contact stays as a backstop a quarter spacing from the
+    /// surface, without friction.
+    SemiAnalytic,
 }
 
 impl WallModelKind {
     /// Every model, in order.
-    pub const ALL: [WallModelKind; 3] = [
+    pub const ALL: [WallModelKind; 4] = [
         WallModelKind::Penalty,
         WallModelKind::Mirror,
         WallModelKind::Dummy,
+        WallModelKind::SemiAnalytic,
     ];
 
     /// The name scenes and the command line use.
@@ -278,6 +286,7 @@ impl WallModelKind {
             WallModelKind::Penalty => "penalty",
             WallModelKind::Mirror => "mirror",
             WallModelKind::Dummy => "dummy",
+            WallModelKind::SemiAnalytic => "semi_analytic",
         }
     }
 
@@ -287,6 +296,7 @@ impl WallModelKind {
             WallModelKind::Penalty => "1 (penalty contact and friction)",
             WallModelKind::Mirror => "2 (mirror ghosts, penalty guard)",
             WallModelKind::Dummy => "3 (Adami dummy particles)",
+            WallModelKind::SemiAnalytic => "4 (semi-analytic surfaces: exact kernel integrals)",
         }
     }
 
@@ -297,7 +307,7 @@ impl WallModelKind {
     /// front of wall particles the band they leave ([`super::DUMMY_BAND`]).
     pub fn fill_clearance(self) -> f64 {
         match self {
-            WallModelKind::Penalty => 0.5 * (1.0 - 1e-9),
+            WallModelKind::Penalty | WallModelKind::SemiAnalytic => 0.5 * (1.0 - 1e-9),
             WallModelKind::Mirror => 0.25,
             WallModelKind::Dummy => super::DUMMY_BAND,
         }
@@ -309,7 +319,7 @@ impl WallModelKind {
     /// at rest across itself; see [`MirrorWithWallLayer`]).
     pub fn stands_behind(self, images_continue: bool) -> bool {
         match self {
-            WallModelKind::Penalty => false,
+            WallModelKind::Penalty | WallModelKind::SemiAnalytic => false,
             WallModelKind::Mirror => !images_continue,
             WallModelKind::Dummy => true,
         }
@@ -320,7 +330,18 @@ impl WallModelKind {
     pub fn has_friction(self) -> bool {
         match self {
             WallModelKind::Penalty => true,
-            WallModelKind::Mirror | WallModelKind::Dummy => false,
+            WallModelKind::Mirror | WallModelKind::Dummy | WallModelKind::SemiAnalytic => false,
+        }
+    }
+
+    /// The penalty contact's reach in lattice spacings where no wall
+    /// particles stand behind the wall: the rest distance of model 1 (and
+    /// model 2's guard), half a spacing; a quarter under model 4, whose
+    /// contact is a backstop inside the band where the liquid rests.
+    pub fn contact_reach(self) -> f64 {
+        match self {
+            WallModelKind::SemiAnalytic => 0.25,
+            _ => 0.5,
         }
     }
 
@@ -330,7 +351,7 @@ impl WallModelKind {
     pub fn is_no_slip(self) -> bool {
         match self {
             WallModelKind::Penalty => false,
-            WallModelKind::Mirror | WallModelKind::Dummy => true,
+            WallModelKind::Mirror | WallModelKind::Dummy | WallModelKind::SemiAnalytic => true,
         }
     }
 
@@ -343,6 +364,9 @@ impl WallModelKind {
             WallModelKind::Penalty => AnyWallModel::Penalty(PenaltyOnly),
             WallModelKind::Mirror => MirrorWithWallLayer::build(s),
             WallModelKind::Dummy => AnyWallModel::Dummy(Box::new(DummyModel::build(s))),
+            WallModelKind::SemiAnalytic => {
+                AnyWallModel::SemiAnalytic(Box::new(SemiAnalyticModel::build(s, s.wall_nu)))
+            }
         }
     }
 }
@@ -391,6 +415,9 @@ pub struct WallSetup<'a> {
     /// The laminar viscosity `ν` (m²/s), whose wall balance the ghost
     /// velocities carry; `None` under the artificial viscosity.
     pub laminar_nu: Option<f64>,
+    /// The kinematic viscosity of the wall's shear under model 4: the
+    /// laminar `ν`, or the artificial term's effective `α h c / C`.
+    pub wall_nu: Option<f64>,
 }
 
 /// What a wall model keeps between steps that the scene does not rebuild,
@@ -416,6 +443,8 @@ pub enum AnyWallModel {
     /// Model 2 where some wall is not a plane or a box: images across the
     /// planes and boxes, wall particles behind the others.
     MirrorLayered(Box<MirrorWithWallLayer>),
+    /// Model 4.
+    SemiAnalytic(Box<SemiAnalyticModel>),
 }
 
 /// Runs `$e` with `$m` bound to the concrete model inside an
@@ -429,6 +458,7 @@ macro_rules! with_wall_model {
             $crate::walls::AnyWallModel::Mirror($m) => $e,
             $crate::walls::AnyWallModel::Dummy($m) => $e,
             $crate::walls::AnyWallModel::MirrorLayered($m) => $e,
+            $crate::walls::AnyWallModel::SemiAnalytic($m) => $e,
         }
     };
 }

@@ -171,7 +171,7 @@ const GAUSS16: [(f64, f64); 8] = [
 
 /// `∫_lo^hi f` by 16-point Gauss–Legendre in `θ` with `x = lo + (hi − lo)
 /// (1 − cos θ)/2`, on `pieces` equal parts of `[0, π]`.
-fn integrate(lo: f64, hi: f64, pieces: usize, f: impl Fn(f64) -> f64) -> f64 {
+pub(crate) fn integrate(lo: f64, hi: f64, pieces: usize, f: impl Fn(f64) -> f64) -> f64 {
     if hi <= lo {
         return 0.0;
     }

@@ -61,7 +61,11 @@ fn walls_of(
         // polyline, which has model 3's particles behind it.
         let radius = w
             .contact_radius
-            .unwrap_or(if particles_behind { 0.0 } else { 0.5 * dx });
+            .unwrap_or(if particles_behind {
+                0.0
+            } else {
+                scene.wall_model.contact_reach() * dx
+            });
         // Model 2's ghosts give the no-slip condition; friction would
         // add a second, unphysical wall drag on the first row.
         let friction = if scene.wall_model.has_friction() {
@@ -323,6 +327,7 @@ impl Simulation {
             // The ghost velocities carry the laminar wall balance's
             // curvature.
             laminar_nu: scene.viscosity.laminar_nu(),
+            wall_nu: Some(visc.nu),
         };
         let model = wall_model(&scene, &walls, &served, setup);
         let stages = stages(&scene, &derived, &eos, contact_period);

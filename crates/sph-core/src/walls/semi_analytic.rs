@@ -1,0 +1,750 @@
+//! Model 4: walls computed from their analytic surfaces, with no wall
+//! particle and no ghost: the semi-analytic wall condition in the family
+//! of Kulasegaram et al. (2004) and Ferrand et al. (2013), with every
+//! kernel integral over the wall's solid taken from the geometry itself.
+//!
+//! A particle `i` beside a wall is missing the share `γ_s,i = ∫_S W` of its
+//! kernel support that lies in the wall's solid `S`; the liquid fills
+//! `γ_i = 1 − Σ_w γ_s,w`. [`crate::walls::solid_fraction`] gives `γ_s` and
+//! `∇γ_s` in closed form for half-planes and polygons (boxes included) and
+//! from an exact table for discs, recomputed from the walls' pose at every
+//! evaluation (no `γ` equation is integrated in time).
+//!
+//! - **Density.** Summation: `ρ_i = Σ_j m_j W_ij / γ_i`. Continuity: the
+//!   time derivative of that, `dρ_i/dt = (Σ_j m_j v_ij·∇W_ij + ρ_i (v_i −
+//!   v_w)·∇γ_s,i) / γ_i` (the particle's share changes as it moves
+//!   relative to the wall).
+//! - **Pressure.** The solid is taken as filled with a continuum of the
+//!   liquid at particle `i`'s density whose pressure continues the
+//!   hydrostatic balance, `p(y) = p_i + ρ_i (g − a_w)·(y − x_i)`; the pair
+//!   sum (13) over it is `−2 (p_i/ρ_i) ∇γ_s − (g − a_w)·T_s`, with `T_s =
+//!   ∫_S (y − x_i) ⊗ ∇_i W dy = d |∇γ_s| n⊗n + γ_s I` for the tangent
+//!   half-plane at distance `d` (exact on straight walls). A uniform
+//!   pressure then exerts no net force beside any wall, and a hydrostatic
+//!   one balances the body force.
+//! - **Viscosity.** The laminar pair term (Morris et al. 1997) over the
+//!   same continuum, whose velocity continues the liquid's through the
+//!   wall: at depth `s` behind a face at distance `d`, `v(y) = v_w − (v_i −
+//!   v_w) s/d + ½ κ s²`, linear through `v_i` and the wall with the
+//!   curvature `κ = −(g − a_w)_t / ν` that the momentum balance fixes on a
+//!   no-slip wall. Its integral is `2ν [(A + B/d)(v_i − v_w)] + (C + d B)
+//!   (g − a_w)_t`, with `A, B, C = ∫_S F, ∫_S F s, ∫_S F s²` (`F = W'/r`)
+//!   from a per-kernel table over the tangent half-plane
+//!   ([`HalfPlaneTable`]), scaled on each wall so that its faces' shares
+//!   add up to its exact `γ_s` (corners, curvature). The continuation is
+//!   exact for the Couette and Poiseuille profiles. Under the artificial
+//!   viscosity the same term carries its effective `ν`.
+//!
+//! The paper's penalty contact stays as a backstop at a quarter of a
+//! spacing from the surface, inside the band where the liquid rests.
+
+use super::solid_fraction::{DiscTable, SolidIntegrals, integrate};
+use super::{WallModel, WallSetup, WallTerm};
+use crate::forces::Fields;
+use crate::viscosity::PairViscosity;
+use crate::{Kernel, par};
+use glam::DVec2;
+use sph_boundary::{BoundarySurface, Shape, Surface};
+use sph_neighbors::Domain;
+
+/// The share of the liquid below which `γ_i` is held (a particle pushed
+/// past a corner): the renormalised sums stay finite while the contact
+/// pushes it back.
+pub const GAMMA_FLOOR: f64 = 0.1;
+
+/// The kernel's integrals over the solid half-plane behind a straight
+/// face at distance `d` from the particle, tabulated once per kernel on
+/// `0 ≤ d ≤ R` and read by cubic Hermite interpolation (the derivatives
+/// are known exactly: each column is the integral of the one before).
+///
+/// With `F(r) = W'(r)/r`, `L_F(z) = ∫ F(√(z² + t²)) dt` and `L_W(z)` the
+/// same of `W`, the columns are `G = ∫_d^R L_W` (the half-plane's `γ_s`),
+/// `A = ∫_d^R L_F`, `B = ∫_d^R (z − d) L_F`, `C = ∫_d^R (z − d)² L_F`.
+#[derive(Debug, Clone)]
+pub struct HalfPlaneTable {
+    support: f64,
+    step: f64,
+    /// Per node: `(G, L_W, A, L_F, B, C)`.
+    nodes: Vec<[f64; 6]>,
+}
+
+/// What [`HalfPlaneTable::at`] reads at one distance.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HalfPlaneMoments {
+    /// `γ_s` of the half-plane.
+    pub gamma: f64,
+    /// `|∇γ_s| = L_W(d)`.
+    pub slope: f64,
+    /// `∫_S F`.
+    pub a: f64,
+    /// `∫_S F s` (`s` the depth behind the face).
+    pub b: f64,
+    /// `∫_S F s²`.
+    pub c: f64,
+}
+
+impl HalfPlaneTable {
+    /// The table of kernel `k` with `nodes` intervals (a multiple of 6
+    /// puts a node on every break of the kernels here).
+    pub fn new<K: Kernel>(k: &K, nodes: usize) -> Self {
+        let support = k.support();
+        let breaks: Vec<f64> = k.radial_polynomial().breaks;
+        let step = support / nodes as f64;
+        // Line integrals at distance z, split where r crosses a break.
+        let line = |z: f64| -> (f64, f64) {
+            let mut cuts = vec![0.0];
+            for &b in &breaks[1..] {
+                if b > z {
+                    cuts.push((b * b - z * z).sqrt());
+                }
+            }
+            let (mut lw, mut lf) = (0.0, 0.0);
+            for p in cuts.windows(2) {
+                lw += integrate(p[0], p[1], 2, |t| k.w((z * z + t * t).sqrt()));
+                lf += integrate(p[0], p[1], 2, |t| {
+                    let r = (z * z + t * t).sqrt();
+                    if r > 0.0 {
+                        k.dw_dr(r) / r
+                    } else {
+                        let e = 1e-6 * k.h();
+                        k.dw_dr(e) / e
+                    }
+                });
+            }
+            (2.0 * lw, 2.0 * lf)
+        };
+        // Cumulative moments from the support inward: ∫_d^R z^k L dz.
+        let mut nodes_out = vec![[0.0; 6]; nodes + 1];
+        let (mut g0, mut f0, mut f1, mut f2) = (0.0, 0.0, 0.0, 0.0);
+        for n in (0..=nodes).rev() {
+            let d = n as f64 * step;
+            if n < nodes {
+                let hi = d + step;
+                g0 += integrate(d, hi, 1, |z| line(z).0);
+                f0 += integrate(d, hi, 1, |z| line(z).1);
+                f1 += integrate(d, hi, 1, |z| z * line(z).1);
+                f2 += integrate(d, hi, 1, |z| z * z * line(z).1);
+            }
+            let (lw, lf) = line(d);
+            let a = f0;
+            let b = f1 - d * f0;
+            let c = f2 - 2.0 * d * f1 + d * d * f0;
+            nodes_out[n] = [g0, lw, a, lf, b, c];
+        }
+        Self {
+            support,
+            step,
+            nodes: nodes_out,
+        }
+    }
+
+    /// The moments at distance `d` (taken as `0` for a particle past the
+    /// face; all zero from the support on).
+    pub fn at(&self, d: f64) -> HalfPlaneMoments {
+        let d = d.max(0.0);
+        if d >= self.support {
+            return HalfPlaneMoments::default();
+        }
+        let n = self.nodes.len() - 1;
+        let k = ((d / self.step) as usize).min(n - 1);
+        let h = self.step;
+        let t = (d - k as f64 * h) / h;
+        let (t2, t3) = (t * t, t * t * t);
+        let (h00, h10, h01, h11) = (
+            2.0 * t3 - 3.0 * t2 + 1.0,
+            t3 - 2.0 * t2 + t,
+            -2.0 * t3 + 3.0 * t2,
+            t3 - t2,
+        );
+        let (p, q) = (&self.nodes[k], &self.nodes[k + 1]);
+        // Value and derivative of each column: G' = −L_W, A' = −L_F,
+        // B' = −A, C' = −2B.
+        let herm = |v0: f64, s0: f64, v1: f64, s1: f64| {
+            h00 * v0 + h10 * h * s0 + h01 * v1 + h11 * h * s1
+        };
+        let slope_of_g = {
+            let (d00, d10, d01, d11) = (
+                (6.0 * t2 - 6.0 * t) / h,
+                3.0 * t2 - 4.0 * t + 1.0,
+                (-6.0 * t2 + 6.0 * t) / h,
+                3.0 * t2 - 2.0 * t,
+            );
+            d00 * p[0] - d10 * p[1] + d01 * q[0] - d11 * q[1]
+        };
+        HalfPlaneMoments {
+            gamma: herm(p[0], -p[1], q[0], -q[1]),
+            slope: -slope_of_g,
+            a: herm(p[2], -p[3], q[2], -q[3]),
+            b: herm(p[4], -p[2], q[4], -q[2]),
+            c: herm(p[5], -2.0 * p[4], q[5], -2.0 * q[4]),
+        }
+    }
+
+    /// `∫ F` over the whole plane, `−2π W(0)`: the laminar operator's
+    /// diagonal in the bulk, per `2ν`.
+    pub fn full_plane(&self) -> f64 {
+        2.0 * self.nodes[0][2]
+    }
+}
+
+/// A wall's solid in the shape's own frame.
+#[derive(Debug, Clone)]
+enum Solid {
+    /// Behind the line through `point`; `normal` points out of the solid.
+    HalfPlane { point: DVec2, normal: DVec2 },
+    /// The disc of table `table` about `centre`, or its outside.
+    Disc {
+        centre: DVec2,
+        table: usize,
+        outside: bool,
+    },
+    /// The polygon (counter-clockwise), or its outside.
+    Polygon {
+        vertices: Vec<DVec2>,
+        outside: bool,
+    },
+}
+
+/// One wall as the model integrates it.
+#[derive(Debug, Clone)]
+struct Wall {
+    solid: Solid,
+    /// Its smooth pieces (each integrated as its tangent half-plane by the
+    /// viscous and hydrostatic terms).
+    faces: Vec<Shape>,
+    /// The point (in the shape's frame) a particle's position is taken to
+    /// the minimum image of, across periodic edges; `None` for a plane.
+    anchor: Option<DVec2>,
+}
+
+/// Wall `w`'s share of the sums of a particle beside it.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WallShare {
+    /// `γ_s`, the share of the support in the wall's solid.
+    pub solid: f64,
+    /// `∇γ_s` (pointing into the solid).
+    pub grad: DVec2,
+    /// The wall's velocity at the point nearest the particle.
+    pub velocity: DVec2,
+    /// `(g − a_w)·T_s`, the hydrostatic continuation's moment.
+    pub hydro: DVec2,
+    /// `Σ_f σ (A + B/d)`, the viscous term's coefficient of `v_i`
+    /// (per `2ν`; negative).
+    pub drag: f64,
+    /// `Σ_f σ (A + B/d) v_w,f`.
+    pub drag_v: DVec2,
+    /// `Σ_f σ (C + d B) (g − a_w,f)_t`, the curvature's term.
+    pub bend: DVec2,
+}
+
+/// Model 4's state: the kernel's integrals, the walls' solids, and each
+/// evaluation's shares of the particles within a support of a wall.
+#[derive(Debug, Clone)]
+pub struct SemiAnalyticModel {
+    integrals: SolidIntegrals,
+    plane: HalfPlaneTable,
+    discs: Vec<DiscTable>,
+    walls: Vec<Wall>,
+    /// `ν` of the wall's shear (`None`: no shear).
+    nu: Option<f64>,
+    support: f64,
+    /// The smallest distance the viscous continuation divides by.
+    lever_floor: f64,
+    /// Per particle: its row in `shares`, or `u32::MAX` far from walls.
+    slot: Vec<u32>,
+    /// Particles within a support of some wall.
+    near: Vec<u32>,
+    /// `near.len() × walls.len()` shares.
+    shares: Vec<WallShare>,
+    /// `γ_i` of each near particle.
+    gamma: Vec<f64>,
+    gain: f64,
+}
+
+/// Nodes of the half-plane table and of each disc's.
+const TABLE_NODES: usize = 384;
+
+impl SemiAnalyticModel {
+    /// The model of the walls `s.walls`; `nu` the kinematic viscosity of
+    /// the wall's shear (`None` for an inviscid liquid). A polyline (an
+    /// open wall with no solid behind it) is not served: the scene check
+    /// refuses it first.
+    pub fn build(s: &WallSetup<'_>, nu: Option<f64>) -> Self {
+        crate::with_kernel!(s.kernel, s.h, |k| Self::of_kernel(&k, s, nu))
+    }
+
+    fn of_kernel<K: Kernel>(k: &K, s: &WallSetup<'_>, nu: Option<f64>) -> Self {
+        let integrals = SolidIntegrals::new(k);
+        let plane = HalfPlaneTable::new(k, TABLE_NODES);
+        let mut discs = Vec::new();
+        let walls = (s.walls.iter())
+            .map(|w| {
+                let (solid, anchor) = match &w.shape {
+                    Shape::HalfPlane(p) => (
+                        Solid::HalfPlane {
+                            point: p.point,
+                            normal: p.normal,
+                        },
+                        None,
+                    ),
+                    Shape::Circle(c) => {
+                        discs.push(DiscTable::new(&integrals, c.radius, TABLE_NODES));
+                        (
+                            Solid::Disc {
+                                centre: c.center,
+                                table: discs.len() - 1,
+                                outside: c.fluid_inside,
+                            },
+                            Some(c.center),
+                        )
+                    }
+                    Shape::Box(b) => (
+                        Solid::Polygon {
+                            vertices: vec![
+                                b.min,
+                                DVec2::new(b.max.x, b.min.y),
+                                b.max,
+                                DVec2::new(b.min.x, b.max.y),
+                            ],
+                            outside: true,
+                        },
+                        Some(0.5 * (b.min + b.max)),
+                    ),
+                    Shape::Polygon(p) => {
+                        let v = p.vertices().to_vec();
+                        let c = v.iter().copied().sum::<DVec2>() / v.len() as f64;
+                        (
+                            Solid::Polygon {
+                                vertices: v,
+                                outside: p.fluid_inside,
+                            },
+                            Some(c),
+                        )
+                    }
+                    // No solid: contributes nothing (refused by the scene
+                    // check before a run is built).
+                    Shape::Polyline(_) => (
+                        Solid::Polygon {
+                            vertices: Vec::new(),
+                            outside: false,
+                        },
+                        None,
+                    ),
+                };
+                let faces = match &w.shape {
+                    Shape::Polyline(_) => Vec::new(),
+                    shape => shape.faces(),
+                };
+                Wall {
+                    solid,
+                    faces,
+                    anchor,
+                }
+            })
+            .collect();
+        let spacing = s.lattice.1.x.min(s.lattice.1.y);
+        Self {
+            integrals,
+            plane,
+            discs,
+            walls,
+            nu,
+            support: s.support,
+            lever_floor: 0.25 * spacing,
+            slot: Vec::new(),
+            near: Vec::new(),
+            shares: Vec::new(),
+            gamma: Vec::new(),
+            gain: 0.0,
+        }
+    }
+
+    /// `(γ_s, ∇γ_s)` of wall `w` at `q`, in the shape's own frame.
+    fn solid_at(&self, w: &Wall, q: DVec2) -> (f64, DVec2) {
+        match &w.solid {
+            Solid::HalfPlane { point, normal } => self.integrals.half_plane(q, *point, *normal),
+            Solid::Disc {
+                centre,
+                table,
+                outside,
+            } => {
+                let (g, d) = self.discs[*table].at(q, *centre);
+                if *outside { (1.0 - g, -d) } else { (g, d) }
+            }
+            Solid::Polygon { vertices, outside } => {
+                if vertices.is_empty() {
+                    return (0.0, DVec2::ZERO);
+                }
+                let (g, d) = self.integrals.polygon(q, vertices);
+                if *outside { (1.0 - g, -d) } else { (g, d) }
+            }
+        }
+    }
+
+    /// Wall `k`'s share of a particle at `x`, `g` the body force; `None`
+    /// when the particle is a support or more from it.
+    fn share(
+        &self,
+        k: usize,
+        surface: &BoundarySurface,
+        x: DVec2,
+        domain: &Domain,
+        g: DVec2,
+    ) -> Option<WallShare> {
+        let wall = &self.walls[k];
+        let x = match wall.anchor {
+            Some(a) => {
+                let a = surface.to_world(a);
+                a + domain.min_image(x - a)
+            }
+            None => x,
+        };
+        if surface.project(x).distance >= self.support {
+            return None;
+        }
+        let (q, turn) = local(surface, x);
+        let (solid, grad) = self.solid_at(wall, q);
+        let grad = turn.rotate(grad);
+        // Each face as its tangent half-plane: first their shares, whose
+        // sum the exact γ_s rescales, then their terms.
+        let mut sum_gamma = 0.0;
+        let mut nearest = (f64::INFINITY, DVec2::ZERO);
+        for face in &wall.faces {
+            let proj = surface.project_face(face, x);
+            if proj.distance < self.support {
+                sum_gamma += self.plane.at(proj.distance).gamma;
+                if proj.distance < nearest.0 {
+                    nearest = (proj.distance, proj.point);
+                }
+            }
+        }
+        let sigma = if sum_gamma > 0.0 {
+            solid / sum_gamma
+        } else {
+            0.0
+        };
+        let motion = surface.motion();
+        let mut out = WallShare {
+            solid,
+            grad,
+            velocity: motion.velocity_at(nearest.1),
+            ..WallShare::default()
+        };
+        let mut tangential_hydro = DVec2::ZERO;
+        for face in &wall.faces {
+            let proj = surface.project_face(face, x);
+            if proj.distance >= self.support {
+                continue;
+            }
+            let (d, n, foot) = (proj.distance, proj.normal, proj.point);
+            let m = self.plane.at(d);
+            let forcing = g - motion.acceleration_at(foot);
+            let lever = d.max(self.lever_floor);
+            let drag = sigma * (m.a + m.b / lever);
+            out.drag += drag;
+            out.drag_v += drag * motion.velocity_at(foot);
+            let along = forcing - forcing.dot(n) * n;
+            out.bend += sigma * (m.c + lever * m.b) * along;
+            tangential_hydro += sigma * d.max(0.0) * m.slope * forcing.dot(n) * n;
+        }
+        let forcing = g - motion.acceleration_at(nearest.1);
+        out.hydro = tangential_hydro + solid * forcing;
+        Some(out)
+    }
+
+    /// `γ_i` of particle `i` (1 far from every wall).
+    #[inline]
+    fn gamma_of(&self, i: usize) -> f64 {
+        match self.slot.get(i) {
+            Some(&s) if s != u32::MAX => self.gamma[s as usize],
+            _ => 1.0,
+        }
+    }
+
+    /// The shares of particle `i` (empty far from every wall).
+    #[inline]
+    fn shares_of(&self, i: usize) -> &[WallShare] {
+        match self.slot.get(i) {
+            Some(&s) if s != u32::MAX => {
+                let n = self.walls.len();
+                &self.shares[s as usize * n..(s as usize + 1) * n]
+            }
+            _ => &[],
+        }
+    }
+
+    /// The shares of the particle `i` as last prepared (for tests and
+    /// diagnostics): `γ_i` and each wall's share.
+    pub fn shares(&self, i: usize) -> (f64, &[WallShare]) {
+        (self.gamma_of(i), self.shares_of(i))
+    }
+}
+
+/// The particle's position in the shape's own frame, and the turn that
+/// takes the frame's directions to the world's.
+fn local(s: &BoundarySurface, p: DVec2) -> (DVec2, DVec2) {
+    if s.angle == 0.0 || s.turn_is_invisible() {
+        return (p - s.offset, DVec2::X);
+    }
+    let back = DVec2::from_angle(-s.angle);
+    (
+        back.rotate(p - s.offset - s.centre) + s.centre,
+        DVec2::from_angle(s.angle),
+    )
+}
+
+impl WallModel for SemiAnalyticModel {
+    type Term<'a, K: Kernel + 'a, V: PairViscosity + 'a> = SemiAnalytic<'a>;
+
+    fn prepare(
+        &mut self,
+        walls: &[BoundarySurface],
+        x: &[DVec2],
+        _support: f64,
+        candidates: Option<&[u32]>,
+        setting: super::Setting<'_>,
+    ) {
+        let n = x.len();
+        let domain = setting.domain;
+        let g = setting.body_force;
+        let nw = self.walls.len();
+        // Which particles are near a wall.
+        let pool: Vec<u32> = match candidates {
+            Some(c) => c.to_vec(),
+            None => (0..n as u32).collect(),
+        };
+        let mut flags = vec![false; pool.len()];
+        {
+            let this = &*self;
+            par::for_each_mut(&mut flags, |k, f| {
+                let xi = x[pool[k] as usize];
+                *f = (0..nw).any(|w| {
+                    let wall = &this.walls[w];
+                    let xe = match wall.anchor {
+                        Some(a) => {
+                            let a = walls[w].to_world(a);
+                            a + domain.min_image(xi - a)
+                        }
+                        None => xi,
+                    };
+                    walls[w].project(xe).distance < this.support
+                });
+            });
+        }
+        self.near.clear();
+        self.near
+            .extend(pool.iter().zip(&flags).filter(|(_, f)| **f).map(|(i, _)| *i));
+        self.slot.clear();
+        self.slot.resize(n, u32::MAX);
+        for (k, &i) in self.near.iter().enumerate() {
+            self.slot[i as usize] = k as u32;
+        }
+        let mut shares = std::mem::take(&mut self.shares);
+        shares.clear();
+        shares.resize(self.near.len() * nw, WallShare::default());
+        let mut gamma = std::mem::take(&mut self.gamma);
+        gamma.clear();
+        if nw > 0 {
+            let this = &*self;
+            let mut rows: Vec<&mut [WallShare]> = shares.chunks_mut(nw).collect();
+            par::for_each_mut(&mut rows, |k, row| {
+                let i = this.near[k] as usize;
+                for (w, out) in row.iter_mut().enumerate() {
+                    *out = (this.share(w, &walls[w], x[i], domain, g)).unwrap_or_default();
+                }
+            });
+            gamma.extend(shares.chunks(nw).map(|row| {
+                (1.0 - row.iter().map(|s| s.solid).sum::<f64>()).max(GAMMA_FLOOR)
+            }));
+        }
+        self.shares = shares;
+        self.gamma = gamma;
+        let full = self.plane.full_plane().abs();
+        self.gain = (0..self.near.len())
+            .map(|k| {
+                let row = &self.shares[k * nw..(k + 1) * nw];
+                row.iter().map(|s| s.drag.abs()).sum::<f64>() / full
+            })
+            .fold(0.0, f64::max);
+    }
+
+    fn viscous_gain(&self) -> f64 {
+        if self.nu.is_some() { self.gain } else { 0.0 }
+    }
+
+    fn term<'a, K: Kernel, V: PairViscosity>(
+        &'a self,
+        _inputs: super::TermInputs<'a, K, V>,
+    ) -> SemiAnalytic<'a> {
+        SemiAnalytic {
+            model: self,
+            nu: if V::ACTS { self.nu } else { None },
+        }
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.slot.capacity() * 4
+            + self.near.capacity() * 4
+            + self.gamma.capacity() * 8
+            + self.shares.capacity() * size_of::<WallShare>()
+            + self.plane.nodes.capacity() * 48
+    }
+}
+
+/// Model 4's term: the renormalised density and the wall's pressure and
+/// shear from the prepared shares.
+#[derive(Debug, Clone, Copy)]
+pub struct SemiAnalytic<'a> {
+    model: &'a SemiAnalyticModel,
+    /// `ν` of the explicit wall shear (`None` when the force pass carries
+    /// no viscosity: an implicit scheme's solve holds it).
+    nu: Option<f64>,
+}
+
+impl SemiAnalytic<'_> {
+    /// The wall shear of `s` on a particle moving at `v`.
+    #[inline]
+    fn shear(&self, s: &WallShare, v: DVec2) -> DVec2 {
+        match self.nu {
+            Some(nu) => 2.0 * nu * (s.drag * v - s.drag_v) + s.bend,
+            None => DVec2::ZERO,
+        }
+    }
+}
+
+impl WallTerm for SemiAnalytic<'_> {
+    #[inline]
+    fn density(&self, _: usize) -> f64 {
+        0.0
+    }
+
+    #[inline]
+    fn summation(&self, i: usize, fluid: f64) -> f64 {
+        fluid / self.model.gamma_of(i)
+    }
+
+    #[inline]
+    fn continuity(&self, _: usize, _: &[DVec2]) -> f64 {
+        0.0
+    }
+
+    #[inline]
+    fn continuity_rate(&self, i: usize, fluid: f64, v: &[DVec2], rho_i: f64) -> f64 {
+        let shares = self.model.shares_of(i);
+        if shares.is_empty() {
+            return fluid;
+        }
+        let wall: f64 = shares.iter().map(|s| (v[i] - s.velocity).dot(s.grad)).sum();
+        (fluid + rho_i * wall) / self.model.gamma_of(i)
+    }
+
+    #[inline]
+    fn accel(&self, i: usize, f: &Fields<'_>, only: Option<usize>) -> DVec2 {
+        let shares = self.model.shares_of(i);
+        if shares.is_empty() {
+            return DVec2::ZERO;
+        }
+        // p_i/ρ_i = P_i ρ_i.
+        let p_over_rho = f.pr2[i] * f.rho[i];
+        let vi = f.v[i];
+        let mut a = DVec2::ZERO;
+        for (w, s) in shares.iter().enumerate() {
+            if only.is_some_and(|o| o != w) {
+                continue;
+            }
+            a += -2.0 * p_over_rho * s.grad - s.hydro + self.shear(s, vi);
+        }
+        a
+    }
+
+    /// The shear is linear in `v_i`: `2ν drag` on the diagonal and `2ν
+    /// (−drag_v) + bend` in the constant.
+    fn laminar_row(
+        &self,
+        i: usize,
+        _f: &Fields<'_>,
+        _nu: f64,
+        _off: &mut dyn FnMut(usize, f64),
+    ) -> (f64, DVec2) {
+        let Some(nu) = self.model.nu else {
+            return (0.0, DVec2::ZERO);
+        };
+        let (mut diag, mut c) = (0.0, DVec2::ZERO);
+        for s in self.model.shares_of(i) {
+            diag += 2.0 * nu * s.drag;
+            c += -2.0 * nu * s.drag_v + s.bend;
+        }
+        (diag, c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::HalfPlaneTable;
+    use crate::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2};
+    use glam::DVec2;
+
+    /// `∫ f` over the half-plane `y < −d` by polar quadrature about the
+    /// particle: brute force for the table.
+    fn brute<K: Kernel>(k: &K, d: f64, f: impl Fn(f64, f64) -> f64) -> f64 {
+        let r_max = k.support();
+        let (nr, nt) = (2000, 2000);
+        let mut sum = 0.0;
+        for a in 0..nr {
+            let r = (a as f64 + 0.5) / nr as f64 * r_max;
+            for b in 0..nt {
+                let t = (b as f64 + 0.5) / nt as f64 * std::f64::consts::TAU;
+                let y = r * t.sin();
+                if y < -d {
+                    sum += f(r, -y - d) * r;
+                }
+            }
+        }
+        sum * (r_max / nr as f64) * (std::f64::consts::TAU / nt as f64)
+    }
+
+    fn check<K: Kernel>(k: &K) {
+        let t = HalfPlaneTable::new(k, 384);
+        let full = -std::f64::consts::TAU * k.w0();
+        assert!((t.full_plane() - full).abs() < 1e-9 * full.abs());
+        for &q in &[0.0, 0.13, 0.5, 0.77, 1.0, 1.41, 2.2] {
+            let d = q * k.h();
+            if d >= k.support() {
+                continue;
+            }
+            let m = t.at(d);
+            let f = |r: f64| k.dw_dr(r.max(1e-12)) / r.max(1e-12);
+            let g = brute(k, d, |r, _| k.w(r));
+            let a = brute(k, d, |r, _| f(r));
+            let b = brute(k, d, |r, s| f(r) * s);
+            let c = brute(k, d, |r, s| f(r) * s * s);
+            let scale = full.abs();
+            assert!((m.gamma - g).abs() < 2e-5, "γ at {q}: {} vs {g}", m.gamma);
+            assert!((m.a - a).abs() < 2e-5 * scale, "A at {q}: {} vs {a}", m.a);
+            let h = k.h();
+            assert!((m.b - b).abs() < 2e-5 * scale * h, "B at {q}: {} vs {b}", m.b);
+            assert!((m.c - c).abs() < 2e-5 * scale * h * h, "C at {q}");
+            // γ and its slope against the closed form.
+            let exact = crate::walls::solid_fraction::SolidIntegrals::new(k).half_plane(
+                DVec2::new(0.0, d),
+                DVec2::ZERO,
+                DVec2::Y,
+            );
+            assert!((m.gamma - exact.0).abs() < 1e-10, "γ at {q}");
+            // The slope is the interpolant's derivative, O(step³).
+            let slope = exact.1.length();
+            assert!((m.slope - slope).abs() < 1e-6 * slope.max(1.0 / h), "|∇γ| at {q}");
+        }
+    }
+
+    #[test]
+    fn the_half_plane_table_matches_quadrature_for_every_kernel() {
+        for kind in KernelKind::ALL {
+            match kind {
+                KernelKind::CubicSpline => check(&CubicSpline::new(0.013)),
+                KernelKind::WendlandC2 => check(&WendlandC2::new(1.7)),
+                KernelKind::QuinticSpline => check(&QuinticSpline::new(0.4)),
+            }
+        }
+    }
+}
