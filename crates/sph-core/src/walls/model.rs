@@ -418,6 +418,9 @@ pub struct WallSetup<'a> {
     /// The kinematic viscosity of the wall's shear under model 4: the
     /// laminar `ν`, or the artificial term's effective `α h c / C`.
     pub wall_nu: Option<f64>,
+    /// The laminar operator's lattice sum `K` on the liquid's lattice
+    /// (model 4 completes the operator's moments to it).
+    pub laminar_sum: f64,
 }
 
 /// What a wall model keeps between steps that the scene does not rebuild,

@@ -218,6 +218,16 @@ struct Wall {
 }
 
 /// Wall `w`'s share of the sums of a particle beside it.
+///
+/// The wall's shear is a completion of the laminar operator's moments
+/// (module docs): with the fluid's first and second moments `S1 = Σ_j
+/// c_ij r_ji`, `S2 = Σ_j c_ij r_ji ⊗ r_ji` (`c_ij` the Morris weights),
+/// each face `f` at distance `d_f` and normal `n_f` owes the deficits
+/// `D1_f = −w_f S1·n_f` and `D2_f = w_f (−K − n_f·S2·n_f)` of a full
+/// lattice, and the quadratic continuation of the velocity through it
+/// turns them into `−(2ν/K)(D1_f/d_f)(v_i − v_w,f) + (1/K)(g − a_w,f)_t
+/// (d_f D1_f + D2_f)`. The face sums below are the coefficients of that
+/// expression in `S1` and `S2`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct WallShare {
     /// `γ_s`, the share of the support in the wall's solid.
@@ -228,13 +238,16 @@ pub struct WallShare {
     pub velocity: DVec2,
     /// `(g − a_w)·T_s`, the hydrostatic continuation's moment.
     pub hydro: DVec2,
-    /// `Σ_f σ (A + B/d)`, the viscous term's coefficient of `v_i`
-    /// (per `2ν`; negative).
-    pub drag: f64,
-    /// `Σ_f σ (A + B/d) v_w,f`.
-    pub drag_v: DVec2,
-    /// `Σ_f σ (C + d B) (g − a_w,f)_t`, the curvature's term.
-    pub bend: DVec2,
+    /// `Σ_f (w_f/d_f) n_f`.
+    pub lever: DVec2,
+    /// `Σ_f (w_f/d_f) n_f,x v_w,f` and the same with `n_f,y`.
+    pub moving: [DVec2; 2],
+    /// `Σ_f w_f d_f n_f,x t_f` and with `n_f,y` (`t_f = (g − a_w,f)_t`).
+    pub bend1: [DVec2; 2],
+    /// `Σ_f w_f t_f`.
+    pub bend0: DVec2,
+    /// `Σ_f w_f t_f` times `n_x²`, `2 n_x n_y`, `n_y²`.
+    pub bend2: [DVec2; 3],
 }
 
 /// Model 4's state: the kernel's integrals, the walls' solids, and each
@@ -258,6 +271,10 @@ pub struct SemiAnalyticModel {
     shares: Vec<WallShare>,
     /// `γ_i` of each near particle.
     gamma: Vec<f64>,
+    /// The laminar operator's lattice sum `K`.
+    lattice_sum: f64,
+    /// Each near particle's fluid moments `(S1x, S1y, S2xx, S2xy, S2yy)`.
+    moments: Vec<[f64; 5]>,
     gain: f64,
 }
 
@@ -355,6 +372,8 @@ impl SemiAnalyticModel {
             near: Vec::new(),
             shares: Vec::new(),
             gamma: Vec::new(),
+            lattice_sum: s.laminar_sum,
+            moments: Vec::new(),
             gain: 0.0,
         }
     }
@@ -405,25 +424,22 @@ impl SemiAnalyticModel {
         let (q, turn) = local(surface, x);
         let (solid, grad) = self.solid_at(wall, q);
         let grad = turn.rotate(grad);
-        // Each face as its tangent half-plane: first their shares, whose
-        // sum the exact γ_s rescales, then their terms.
-        let mut sum_gamma = 0.0;
+        // Each face as its tangent half-plane: the shares `γ_hp,f` weight
+        // the faces (two faces with one normal share a deficit; two at
+        // right angles each owe their own).
+        let motion = surface.motion();
+        let mut faces: Vec<(f64, DVec2, DVec2, f64)> = Vec::new();
         let mut nearest = (f64::INFINITY, DVec2::ZERO);
         for face in &wall.faces {
             let proj = surface.project_face(face, x);
             if proj.distance < self.support {
-                sum_gamma += self.plane.at(proj.distance).gamma;
+                let m = self.plane.at(proj.distance);
                 if proj.distance < nearest.0 {
                     nearest = (proj.distance, proj.point);
                 }
+                faces.push((proj.distance, proj.normal, proj.point, m.gamma));
             }
         }
-        let sigma = if sum_gamma > 0.0 {
-            solid / sum_gamma
-        } else {
-            0.0
-        };
-        let motion = surface.motion();
         let mut out = WallShare {
             solid,
             grad,
@@ -431,20 +447,26 @@ impl SemiAnalyticModel {
             ..WallShare::default()
         };
         let mut tangential_hydro = DVec2::ZERO;
-        for face in &wall.faces {
-            let proj = surface.project_face(face, x);
-            if proj.distance >= self.support {
-                continue;
-            }
-            let (d, n, foot) = (proj.distance, proj.normal, proj.point);
-            let m = self.plane.at(d);
+        for &(d, n, foot, share) in &faces {
+            let overlap: f64 = (faces.iter())
+                .map(|&(_, m, _, g)| g * n.dot(m).powi(2))
+                .sum();
+            let w = if overlap > 0.0 { share / overlap } else { 0.0 };
             let forcing = g - motion.acceleration_at(foot);
             let lever = d.max(self.lever_floor);
-            let drag = sigma * (m.a + m.b / lever);
-            out.drag += drag;
-            out.drag_v += drag * motion.velocity_at(foot);
-            let along = forcing - forcing.dot(n) * n;
-            out.bend += sigma * (m.c + lever * m.b) * along;
+            let vw = motion.velocity_at(foot);
+            out.lever += (w / lever) * n;
+            out.moving[0] += (w / lever * n.x) * vw;
+            out.moving[1] += (w / lever * n.y) * vw;
+            let t = forcing - forcing.dot(n) * n;
+            out.bend1[0] += (w * lever * n.x) * t;
+            out.bend1[1] += (w * lever * n.y) * t;
+            out.bend0 += w * t;
+            out.bend2[0] += (w * n.x * n.x) * t;
+            out.bend2[1] += (2.0 * w * n.x * n.y) * t;
+            out.bend2[2] += (w * n.y * n.y) * t;
+            let m = self.plane.at(d);
+            let sigma = if faces.len() == 1 { solid / share.max(1e-300) } else { w };
             tangential_hydro += sigma * d.max(0.0) * m.slope * forcing.dot(n) * n;
         }
         let forcing = g - motion.acceleration_at(nearest.1);
@@ -559,11 +581,47 @@ impl WallModel for SemiAnalyticModel {
         }
         self.shares = shares;
         self.gamma = gamma;
-        let full = self.plane.full_plane().abs();
+    }
+
+    /// The fluid's moments of the laminar weights about each near
+    /// particle, at the densities just computed; and the gain of the
+    /// wall's shear on the stiffest one.
+    fn after_density<K: Kernel>(&mut self, kernel: &K, setting: super::Setting<'_>, p: &crate::Particles) {
+        let mut moments = std::mem::take(&mut self.moments);
+        moments.clear();
+        moments.resize(self.near.len(), [0.0; 5]);
+        let (list, domain) = (setting.list, setting.domain);
+        let near = &self.near;
+        par::for_each_mut(&mut moments, |k, out| {
+            let i = near[k] as usize;
+            let xi = p.x[i];
+            let inv_i = p.inv_rho[i];
+            let mut m = [0.0; 5];
+            for &j in list.neighbors(i) {
+                let j = j as usize;
+                let r = domain.min_image(p.x[j] - xi);
+                let len = r.length();
+                if len >= kernel.support() || len == 0.0 {
+                    continue;
+                }
+                let c = 0.5 * p.m[j] * (inv_i + p.inv_rho[j]) * kernel.dw_dr(len) / len;
+                m[0] += c * r.x;
+                m[1] += c * r.y;
+                m[2] += c * r.x * r.x;
+                m[3] += c * r.x * r.y;
+                m[4] += c * r.y * r.y;
+            }
+            *out = m;
+        });
+        self.moments = moments;
+        let nw = self.walls.len();
+        // The bulk diagonal of the operator per 2ν/K, −Σ c_ij ≈ 2π W(0).
+        let bulk = self.plane.full_plane().abs() * self.lattice_sum;
         self.gain = (0..self.near.len())
             .map(|k| {
+                let s1 = DVec2::new(self.moments[k][0], self.moments[k][1]);
                 let row = &self.shares[k * nw..(k + 1) * nw];
-                row.iter().map(|s| s.drag.abs()).sum::<f64>() / full
+                row.iter().map(|s| s1.dot(s.lever).abs()).sum::<f64>() / bulk
             })
             .fold(0.0, f64::max);
     }
@@ -602,12 +660,28 @@ pub struct SemiAnalytic<'a> {
 }
 
 impl SemiAnalytic<'_> {
-    /// The wall shear of `s` on a particle moving at `v`.
+    /// The wall shear of `s` on a particle moving at `v` whose fluid
+    /// moments are `m` (the completion in [`WallShare`]'s docs), as the
+    /// diagonal coefficient of `v` and the constant.
     #[inline]
-    fn shear(&self, s: &WallShare, v: DVec2) -> DVec2 {
-        match self.nu {
-            Some(nu) => 2.0 * nu * (s.drag * v - s.drag_v) + s.bend,
-            None => DVec2::ZERO,
+    fn shear_row(&self, s: &WallShare, m: &[f64; 5], nu: f64) -> (f64, DVec2) {
+        let k = self.model.lattice_sum;
+        let s1 = DVec2::new(m[0], m[1]);
+        let two_nu_k = 2.0 * nu / k;
+        let diag = two_nu_k * s1.dot(s.lever);
+        let moving = s.moving[0] * s1.x + s.moving[1] * s1.y;
+        let bend = -(s.bend1[0] * s1.x + s.bend1[1] * s1.y)
+            - k * s.bend0
+            - (s.bend2[0] * m[2] + s.bend2[1] * m[3] + s.bend2[2] * m[4]);
+        (diag, -two_nu_k * moving + bend / k)
+    }
+
+    /// The near particle's row of moments.
+    #[inline]
+    fn moments_of(&self, i: usize) -> Option<&[f64; 5]> {
+        match self.model.slot.get(i) {
+            Some(&s) if s != u32::MAX => self.model.moments.get(s as usize),
+            _ => None,
         }
     }
 }
@@ -647,18 +721,22 @@ impl WallTerm for SemiAnalytic<'_> {
         // p_i/ρ_i = P_i ρ_i.
         let p_over_rho = f.pr2[i] * f.rho[i];
         let vi = f.v[i];
+        let moments = self.nu.and_then(|nu| self.moments_of(i).map(|m| (nu, m)));
         let mut a = DVec2::ZERO;
         for (w, s) in shares.iter().enumerate() {
             if only.is_some_and(|o| o != w) {
                 continue;
             }
-            a += -2.0 * p_over_rho * s.grad - s.hydro + self.shear(s, vi);
+            a += -2.0 * p_over_rho * s.grad - s.hydro;
+            if let Some((nu, m)) = moments {
+                let (diag, c) = self.shear_row(s, m, nu);
+                a += diag * vi + c;
+            }
         }
         a
     }
 
-    /// The shear is linear in `v_i`: `2ν drag` on the diagonal and `2ν
-    /// (−drag_v) + bend` in the constant.
+    /// The shear is linear in `v_i`: its diagonal and constant.
     fn laminar_row(
         &self,
         i: usize,
@@ -666,13 +744,14 @@ impl WallTerm for SemiAnalytic<'_> {
         _nu: f64,
         _off: &mut dyn FnMut(usize, f64),
     ) -> (f64, DVec2) {
-        let Some(nu) = self.model.nu else {
+        let (Some(nu), Some(m)) = (self.model.nu, self.moments_of(i)) else {
             return (0.0, DVec2::ZERO);
         };
         let (mut diag, mut c) = (0.0, DVec2::ZERO);
         for s in self.model.shares_of(i) {
-            diag += 2.0 * nu * s.drag;
-            c += -2.0 * nu * s.drag_v + s.bend;
+            let (d, k) = self.shear_row(s, m, nu);
+            diag += d;
+            c += k;
         }
         (diag, c)
     }

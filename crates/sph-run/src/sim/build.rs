@@ -328,6 +328,7 @@ impl Simulation {
             // curvature.
             laminar_nu: scene.viscosity.laminar_nu(),
             wall_nu: Some(visc.nu),
+            laminar_sum: visc.laminar_sum,
         };
         let model = wall_model(&scene, &walls, &served, setup);
         let stages = stages(&scene, &derived, &eos, contact_period);
