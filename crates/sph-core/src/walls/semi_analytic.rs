@@ -159,9 +159,8 @@ impl HalfPlaneTable {
         let (p, q) = (&self.nodes[k], &self.nodes[k + 1]);
         // Value and derivative of each column: G' = −L_W, A' = −L_F,
         // B' = −A, C' = −2B.
-        let herm = |v0: f64, s0: f64, v1: f64, s1: f64| {
-            h00 * v0 + h10 * h * s0 + h01 * v1 + h11 * h * s1
-        };
+        let herm =
+            |v0: f64, s0: f64, v1: f64, s1: f64| h00 * v0 + h10 * h * s0 + h01 * v1 + h11 * h * s1;
         let slope_of_g = {
             let (d00, d10, d01, d11) = (
                 (6.0 * t2 - 6.0 * t) / h,
@@ -199,10 +198,7 @@ enum Solid {
         outside: bool,
     },
     /// The polygon (counter-clockwise), or its outside.
-    Polygon {
-        vertices: Vec<DVec2>,
-        outside: bool,
-    },
+    Polygon { vertices: Vec<DVec2>, outside: bool },
 }
 
 /// One wall as the model integrates it.
@@ -236,8 +232,9 @@ pub struct WallShare {
     pub grad: DVec2,
     /// The wall's velocity at the point nearest the particle.
     pub velocity: DVec2,
-    /// `(g − a_w)·T_s`, the hydrostatic continuation's moment.
-    pub hydro: DVec2,
+    /// `g − a_w` at the point nearest the particle: what the pressure's
+    /// hydrostatic continuation through the wall balances.
+    pub forcing: DVec2,
     /// `Σ_f (w_f/d_f) n_f`.
     pub lever: DVec2,
     /// `Σ_f (w_f/d_f) n_f,x v_w,f` and the same with `n_f,y`.
@@ -248,6 +245,8 @@ pub struct WallShare {
     pub bend0: DVec2,
     /// `Σ_f w_f t_f` times `n_x²`, `2 n_x n_y`, `n_y²`.
     pub bend2: [DVec2; 3],
+    /// Whether faces of two directions are within reach (a corner).
+    pub corner: bool,
 }
 
 /// Model 4's state: the kernel's integrals, the walls' solids, and each
@@ -258,6 +257,9 @@ pub struct SemiAnalyticModel {
     plane: HalfPlaneTable,
     discs: Vec<DiscTable>,
     walls: Vec<Wall>,
+    /// Pairs of walls whose solids are half-planes that cross: their
+    /// overlap (a wedge) is counted once.
+    crossings: Vec<(usize, usize)>,
     /// `ν` of the wall's shear (`None`: no shear).
     nu: Option<f64>,
     support: f64,
@@ -273,8 +275,13 @@ pub struct SemiAnalyticModel {
     gamma: Vec<f64>,
     /// The laminar operator's lattice sum `K`.
     lattice_sum: f64,
+    /// The walls where they were at the last preparation.
+    surfaces: Vec<BoundarySurface>,
     /// Each near particle's fluid moments `(S1x, S1y, S2xx, S2xy, S2yy)`.
     moments: Vec<[f64; 5]>,
+    /// Each near particle's pressure completion: the share of `Q` and of
+    /// `K I + Σ_j V_j F_ij r_ji ⊗ r_ji` (`xx, xy, yy`) the walls owe.
+    pressure: Vec<(DVec2, [f64; 3])>,
     gain: f64,
 }
 
@@ -360,20 +367,37 @@ impl SemiAnalyticModel {
             })
             .collect();
         let spacing = s.lattice.1.x.min(s.lattice.1.y);
+        let planes: Vec<(usize, DVec2)> = (s.walls.iter().enumerate())
+            .filter_map(|(k, w)| match &w.shape {
+                Shape::HalfPlane(p) => Some((k, p.normal)),
+                _ => None,
+            })
+            .collect();
+        let mut crossings = Vec::new();
+        for (a, &(ka, na)) in planes.iter().enumerate() {
+            for &(kb, nb) in &planes[a + 1..] {
+                if na.perp_dot(nb).abs() >= 1e-12 {
+                    crossings.push((ka, kb));
+                }
+            }
+        }
         Self {
+            crossings,
             integrals,
             plane,
             discs,
             walls,
             nu,
             support: s.support,
-            lever_floor: 0.25 * spacing,
+            lever_floor: 0.5 * spacing,
             slot: Vec::new(),
             near: Vec::new(),
             shares: Vec::new(),
             gamma: Vec::new(),
             lattice_sum: s.laminar_sum,
+            surfaces: Vec::new(),
             moments: Vec::new(),
+            pressure: Vec::new(),
             gain: 0.0,
         }
     }
@@ -411,48 +435,70 @@ impl SemiAnalyticModel {
         g: DVec2,
     ) -> Option<WallShare> {
         let wall = &self.walls[k];
-        let x = match wall.anchor {
+        let x = self.image_of(wall, surface, x, domain);
+        let nearest = surface.project(x);
+        if nearest.distance >= self.support {
+            return None;
+        }
+        let (q, turn) = local(surface, x);
+        let (solid, grad) = self.solid_at(wall, q);
+        let motion = surface.motion();
+        Some(WallShare {
+            solid,
+            grad: turn.rotate(grad),
+            velocity: motion.velocity_at(nearest.point),
+            forcing: g - motion.acceleration_at(nearest.point),
+            ..WallShare::default()
+        })
+    }
+
+    /// The particle's position as wall `wall` sees it: the minimum image
+    /// about the wall's anchor across periodic edges.
+    fn image_of(&self, wall: &Wall, surface: &BoundarySurface, x: DVec2, domain: &Domain) -> DVec2 {
+        match wall.anchor {
             Some(a) => {
                 let a = surface.to_world(a);
                 a + domain.min_image(x - a)
             }
             None => x,
-        };
-        if surface.project(x).distance >= self.support {
-            return None;
         }
-        let (q, turn) = local(surface, x);
-        let (solid, grad) = self.solid_at(wall, q);
-        let grad = turn.rotate(grad);
-        // Each face as its tangent half-plane: the shares `γ_hp,f` weight
-        // the faces (two faces with one normal share a deficit; two at
-        // right angles each owe their own).
+    }
+
+    /// The face sums of wall `k`'s shear on a particle at `x` ([`WallShare`]),
+    /// into `out`: each face within reach as its tangent half-plane, with
+    /// the wall-tangential forcing `(g − a_w − ∇p/ρ)_t` that the profile's
+    /// curvature balances (`g − ∇p/ρ` given as `drive`). The shares
+    /// `γ_hp,f` weight the faces: two faces with one normal share a
+    /// deficit; two at right angles each owe their own.
+    fn shear_faces(
+        &self,
+        k: usize,
+        surface: &BoundarySurface,
+        x: DVec2,
+        domain: &Domain,
+        drive: DVec2,
+        out: &mut WallShare,
+    ) {
+        let wall = &self.walls[k];
+        let x = self.image_of(wall, surface, x, domain);
         let motion = surface.motion();
         let mut faces: Vec<(f64, DVec2, DVec2, f64)> = Vec::new();
-        let mut nearest = (f64::INFINITY, DVec2::ZERO);
         for face in &wall.faces {
             let proj = surface.project_face(face, x);
             if proj.distance < self.support {
-                let m = self.plane.at(proj.distance);
-                if proj.distance < nearest.0 {
-                    nearest = (proj.distance, proj.point);
-                }
-                faces.push((proj.distance, proj.normal, proj.point, m.gamma));
+                let share = self.plane.at(proj.distance).gamma;
+                faces.push((proj.distance, proj.normal, proj.point, share));
             }
         }
-        let mut out = WallShare {
-            solid,
-            grad,
-            velocity: motion.velocity_at(nearest.1),
-            ..WallShare::default()
-        };
-        let mut tangential_hydro = DVec2::ZERO;
+        out.corner = faces
+            .iter()
+            .any(|&(_, a, _, _)| faces.iter().any(|&(_, b, _, _)| a.perp_dot(b).abs() > 0.1));
         for &(d, n, foot, share) in &faces {
             let overlap: f64 = (faces.iter())
                 .map(|&(_, m, _, g)| g * n.dot(m).powi(2))
                 .sum();
             let w = if overlap > 0.0 { share / overlap } else { 0.0 };
-            let forcing = g - motion.acceleration_at(foot);
+            let forcing = drive - motion.acceleration_at(foot);
             let lever = d.max(self.lever_floor);
             let vw = motion.velocity_at(foot);
             out.lever += (w / lever) * n;
@@ -465,13 +511,33 @@ impl SemiAnalyticModel {
             out.bend2[0] += (w * n.x * n.x) * t;
             out.bend2[1] += (2.0 * w * n.x * n.y) * t;
             out.bend2[2] += (w * n.y * n.y) * t;
-            let m = self.plane.at(d);
-            let sigma = if faces.len() == 1 { solid / share.max(1e-300) } else { w };
-            tangential_hydro += sigma * d.max(0.0) * m.slope * forcing.dot(n) * n;
         }
-        let forcing = g - motion.acceleration_at(nearest.1);
-        out.hydro = tangential_hydro + solid * forcing;
-        Some(out)
+    }
+
+    /// Takes the overlap of each pair of crossing half-planes out of the
+    /// shares `row` of a particle at `x` (half from each wall's share),
+    /// so that a corner's wedge is counted once.
+    fn count_overlaps_once(&self, walls: &[BoundarySurface], x: DVec2, row: &mut [WallShare]) {
+        for &(a, b) in &self.crossings {
+            if row[a].solid == 0.0 || row[b].solid == 0.0 {
+                continue;
+            }
+            let line = |w: &BoundarySurface| match &w.shape {
+                Shape::HalfPlane(p) => {
+                    let (point, turn) = (w.to_world(p.point), rotation(w));
+                    (point, turn.rotate(p.normal))
+                }
+                _ => unreachable!("crossings pair half-planes"),
+            };
+            let Some((gamma, grad)) = self.integrals.wedge(x, line(&walls[a]), line(&walls[b]))
+            else {
+                continue;
+            };
+            for k in [a, b] {
+                row[k].solid -= 0.5 * gamma;
+                row[k].grad -= 0.5 * grad;
+            }
+        }
     }
 
     /// `γ_i` of particle `i` (1 far from every wall).
@@ -499,6 +565,67 @@ impl SemiAnalyticModel {
     /// diagnostics): `γ_i` and each wall's share.
     pub fn shares(&self, i: usize) -> (f64, &[WallShare]) {
         (self.gamma_of(i), self.shares_of(i))
+    }
+}
+
+/// The part of the pressure sums' deficits that the walls owe a particle
+/// with shares `row`: the uniform part `Q = Σ_j m_j (1/ρ_i² + 1/ρ_j²)
+/// ∇_i W_ij` and the hydrostatic tensor `K I + Σ_j V_j F_ij r_ji ⊗ r_ji`
+/// (`xx, xy, yy`), which a full lattice would cancel. Beside walls of one
+/// direction `n` only their normal parts are the walls' (a void along the
+/// wall, such as a free surface, is not completed); the tangential part of
+/// the tensor is then the solid's own, `K γ_s`, times `shallow` (below one
+/// where the continuation would reach the liquid's free surface). Beside
+/// walls of two directions (a corner) the whole deficit is.
+fn complete_pressure(
+    row: &[WallShare],
+    q: DVec2,
+    t: [f64; 3],
+    k: f64,
+    shallow: f64,
+) -> (DVec2, [f64; 3]) {
+    let mut normal: Option<DVec2> = None;
+    let mut corner = row.iter().any(|s| s.corner && s.solid > 0.0);
+    let mut solid = 0.0;
+    for s in row {
+        let len = s.grad.length();
+        if len == 0.0 {
+            continue;
+        }
+        solid += s.solid;
+        let n = s.grad / len;
+        match normal {
+            None => normal = Some(n),
+            Some(m) if m.perp_dot(n).abs() > 0.1 => corner = true,
+            Some(_) => {}
+        }
+    }
+    match normal {
+        None => (DVec2::ZERO, [0.0; 3]),
+        Some(_) if corner => (q, t),
+        Some(n) => {
+            let tn = DVec2::new(t[0] * n.x + t[1] * n.y, t[1] * n.x + t[2] * n.y);
+            let nn = n.dot(tn);
+            let tt = k * solid.max(0.0) * shallow;
+            let u = n.perp();
+            (
+                q.dot(n) * n,
+                [
+                    nn * n.x * n.x + tt * u.x * u.x,
+                    nn * n.x * n.y + tt * u.x * u.y,
+                    nn * n.y * n.y + tt * u.y * u.y,
+                ],
+            )
+        }
+    }
+}
+
+/// The turn that takes a surface's own frame to the world's.
+fn rotation(s: &BoundarySurface) -> DVec2 {
+    if s.angle == 0.0 || s.turn_is_invisible() {
+        DVec2::X
+    } else {
+        DVec2::from_angle(s.angle)
     }
 }
 
@@ -554,8 +681,12 @@ impl WallModel for SemiAnalyticModel {
             });
         }
         self.near.clear();
-        self.near
-            .extend(pool.iter().zip(&flags).filter(|(_, f)| **f).map(|(i, _)| *i));
+        self.near.extend(
+            pool.iter()
+                .zip(&flags)
+                .filter(|(_, f)| **f)
+                .map(|(i, _)| *i),
+        );
         self.slot.clear();
         self.slot.resize(n, u32::MAX);
         for (k, &i) in self.near.iter().enumerate() {
@@ -574,29 +705,49 @@ impl WallModel for SemiAnalyticModel {
                 for (w, out) in row.iter_mut().enumerate() {
                     *out = (this.share(w, &walls[w], x[i], domain, g)).unwrap_or_default();
                 }
+                this.count_overlaps_once(walls, x[i], row);
             });
-            gamma.extend(shares.chunks(nw).map(|row| {
-                (1.0 - row.iter().map(|s| s.solid).sum::<f64>()).max(GAMMA_FLOOR)
-            }));
+            gamma.extend(
+                shares
+                    .chunks(nw)
+                    .map(|row| (1.0 - row.iter().map(|s| s.solid).sum::<f64>()).max(GAMMA_FLOOR)),
+            );
         }
         self.shares = shares;
         self.gamma = gamma;
+        self.surfaces.clear();
+        self.surfaces.extend(walls.iter().cloned());
     }
 
     /// The fluid's moments of the laminar weights about each near
     /// particle, at the densities just computed; and the gain of the
     /// wall's shear on the stiffest one.
-    fn after_density<K: Kernel>(&mut self, kernel: &K, setting: super::Setting<'_>, p: &crate::Particles) {
-        let mut moments = std::mem::take(&mut self.moments);
-        moments.clear();
-        moments.resize(self.near.len(), [0.0; 5]);
+    fn after_density<K: Kernel>(
+        &mut self,
+        kernel: &K,
+        setting: super::Setting<'_>,
+        p: &crate::Particles,
+    ) {
+        let nw = self.walls.len();
+        let mut shares = std::mem::take(&mut self.shares);
+        let surfaces = std::mem::take(&mut self.surfaces);
+        let mut rows: Vec<(&mut [WallShare], [f64; 5], (DVec2, [f64; 3]))> = if nw > 0 {
+            (shares.chunks_mut(nw))
+                .map(|c| (c, [0.0; 5], (DVec2::ZERO, [0.0; 3])))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let (list, domain) = (setting.list, setting.domain);
-        let near = &self.near;
-        par::for_each_mut(&mut moments, |k, out| {
-            let i = near[k] as usize;
+        let k_lattice = self.lattice_sum;
+        let g = setting.body_force;
+        let this = &*self;
+        par::for_each_mut(&mut rows, |k, (row, m_out, p_out)| {
+            let i = this.near[k] as usize;
             let xi = p.x[i];
             let inv_i = p.inv_rho[i];
-            let mut m = [0.0; 5];
+            let p_i = p.pr2[i] * p.rho_eval[i] * p.rho_eval[i];
+            let (mut m, mut q, mut t, mut gp) = ([0.0; 5], DVec2::ZERO, [0.0; 3], DVec2::ZERO);
             for &j in list.neighbors(i) {
                 let j = j as usize;
                 let r = domain.min_image(p.x[j] - xi);
@@ -604,17 +755,57 @@ impl WallModel for SemiAnalyticModel {
                 if len >= kernel.support() || len == 0.0 {
                     continue;
                 }
-                let c = 0.5 * p.m[j] * (inv_i + p.inv_rho[j]) * kernel.dw_dr(len) / len;
+                let f = kernel.dw_dr(len) / len;
+                let inv_j = p.inv_rho[j];
+                let c = 0.5 * p.m[j] * (inv_i + inv_j) * f;
                 m[0] += c * r.x;
                 m[1] += c * r.y;
                 m[2] += c * r.x * r.x;
                 m[3] += c * r.x * r.y;
                 m[4] += c * r.y * r.y;
+                // ∇_i W_ij = −F r_ji.
+                q -= (p.m[j] * (inv_i * inv_i + inv_j * inv_j) * f) * r;
+                let v = p.m[j] * inv_j * f;
+                t[0] += v * r.x * r.x;
+                t[1] += v * r.x * r.y;
+                t[2] += v * r.y * r.y;
+                let p_j = p.pr2[j] / (inv_j * inv_j);
+                gp -= (v * (p_j - p_i)) * r;
             }
-            *out = m;
+            // The pressure gradient from the fluid alone, renormalised by
+            // its own moment (exact for a linear field): G = −t·∇p.
+            let det = t[0] * t[2] - t[1] * t[1];
+            let grad_p = if det > 0.0 {
+                DVec2::new(t[2] * gp.x - t[1] * gp.y, t[0] * gp.y - t[1] * gp.x) / -det
+            } else {
+                DVec2::ZERO
+            };
+            let drive = g - grad_p * inv_i;
+            for (w, share) in row.iter_mut().enumerate() {
+                this.shear_faces(w, &surfaces[w], xi, domain, drive, share);
+            }
+            let deficit = [k_lattice + t[0], t[1], k_lattice + t[2]];
+            // The hydrostatic continuation along a wall stops at the free
+            // surface: clipped at zero pressure, the half of it above the
+            // particle is gone when the particle is at the surface, none
+            // of it a support or more below.
+            let head = p.rho_eval[i] * g.length() * kernel.support();
+            let shallow = if head > 0.0 {
+                0.5 + 0.5 * (p_i / head).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            *m_out = m;
+            *p_out = complete_pressure(row, q, deficit, k_lattice, shallow);
         });
-        self.moments = moments;
-        let nw = self.walls.len();
+        self.moments.clear();
+        self.pressure.clear();
+        for (_, m, pr) in rows {
+            self.moments.push(m);
+            self.pressure.push(pr);
+        }
+        self.shares = shares;
+        self.surfaces = surfaces;
         // The bulk diagonal of the operator per 2ν/K, −Σ c_ij ≈ 2π W(0).
         let bulk = self.plane.full_plane().abs() * self.lattice_sum;
         self.gain = (0..self.near.len())
@@ -679,8 +870,16 @@ impl SemiAnalytic<'_> {
     /// The near particle's row of moments.
     #[inline]
     fn moments_of(&self, i: usize) -> Option<&[f64; 5]> {
+        self.slot_of(i).and_then(|k| self.model.moments.get(k))
+    }
+
+    /// The near particle's row among the prepared ones.
+    #[inline]
+    fn slot_of(&self, i: usize) -> Option<usize> {
         match self.model.slot.get(i) {
-            Some(&s) if s != u32::MAX => self.model.moments.get(s as usize),
+            Some(&s) if s != u32::MAX && (s as usize) < self.model.moments.len() => {
+                Some(s as usize)
+            }
             _ => None,
         }
     }
@@ -718,16 +917,25 @@ impl WallTerm for SemiAnalytic<'_> {
         if shares.is_empty() {
             return DVec2::ZERO;
         }
-        // p_i/ρ_i = P_i ρ_i.
-        let p_over_rho = f.pr2[i] * f.rho[i];
+        let Some(k) = self.slot_of(i) else {
+            return DVec2::ZERO;
+        };
+        // p_i = P_i ρ_i².
+        let p_i = f.pr2[i] * f.rho[i] * f.rho[i];
+        let (q, t) = self.model.pressure[k];
+        let total: f64 = shares.iter().map(|s| s.grad.length()).sum();
         let vi = f.v[i];
-        let moments = self.nu.and_then(|nu| self.moments_of(i).map(|m| (nu, m)));
+        let moments = self.nu.map(|nu| (nu, &self.model.moments[k]));
         let mut a = DVec2::ZERO;
         for (w, s) in shares.iter().enumerate() {
             if only.is_some_and(|o| o != w) {
                 continue;
             }
-            a += -2.0 * p_over_rho * s.grad - s.hydro;
+            if total > 0.0 {
+                let g = s.forcing;
+                let hydro = DVec2::new(g.x * t[0] + g.y * t[1], g.x * t[1] + g.y * t[2]);
+                a += (s.grad.length() / total) * (p_i * q - hydro);
+            }
             if let Some((nu, m)) = moments {
                 let (diag, c) = self.shear_row(s, m, nu);
                 a += diag * vi + c;
@@ -801,7 +1009,11 @@ mod tests {
             assert!((m.gamma - g).abs() < 2e-5, "γ at {q}: {} vs {g}", m.gamma);
             assert!((m.a - a).abs() < 2e-5 * scale, "A at {q}: {} vs {a}", m.a);
             let h = k.h();
-            assert!((m.b - b).abs() < 2e-5 * scale * h, "B at {q}: {} vs {b}", m.b);
+            assert!(
+                (m.b - b).abs() < 2e-5 * scale * h,
+                "B at {q}: {} vs {b}",
+                m.b
+            );
             assert!((m.c - c).abs() < 2e-5 * scale * h * h, "C at {q}");
             // γ and its slope against the closed form.
             let exact = crate::walls::solid_fraction::SolidIntegrals::new(k).half_plane(
@@ -812,7 +1024,10 @@ mod tests {
             assert!((m.gamma - exact.0).abs() < 1e-10, "γ at {q}");
             // The slope is the interpolant's derivative, O(step³).
             let slope = exact.1.length();
-            assert!((m.slope - slope).abs() < 1e-6 * slope.max(1.0 / h), "|∇γ| at {q}");
+            assert!(
+                (m.slope - slope).abs() < 1e-6 * slope.max(1.0 / h),
+                "|∇γ| at {q}"
+            );
         }
     }
 

@@ -78,6 +78,43 @@ impl SolidIntegrals {
         (0.5 + h_a, -normal * b)
     }
 
+    /// `(γ_S, ∇γ_S)` at `x` for the wedge `S` where the solids of two
+    /// half-planes overlap (each given by a point of its line and its unit
+    /// normal out of the solid); `None` when the lines are parallel (the
+    /// solids are then nested or apart, never a wedge). The wedge's
+    /// boundary is two rays from the lines' crossing, closed at infinity
+    /// where the field adds `θ/(2π)` for an opening angle `θ`.
+    pub fn wedge(&self, x: DVec2, a: (DVec2, DVec2), b: (DVec2, DVec2)) -> Option<(f64, DVec2)> {
+        let ((pa, na), (pb, nb)) = (a, b);
+        let cross = na.perp_dot(nb);
+        if cross.abs() < 1e-12 {
+            return None;
+        }
+        // The crossing v: (v − pa)·na = 0 and (v − pb)·nb = 0.
+        let (ca, cb) = (pa.dot(na), pb.dot(nb));
+        let v = DVec2::new(ca * nb.y - cb * na.y, na.x * cb - nb.x * ca) / cross;
+        let (mut gamma, mut grad) = (0.0, DVec2::ZERO);
+        let mut dirs = [DVec2::ZERO; 2];
+        for (k, (n, other)) in [(na, nb), (nb, na)].into_iter().enumerate() {
+            // Along the edge with the outward normal on its right.
+            let t = n.perp();
+            let h = (v - x).dot(n);
+            let s_v = (v - x).dot(t);
+            // The ray inside the other solid: forward if t leads into it.
+            let (s0, s1, out) = if t.dot(other) < 0.0 {
+                (s_v, f64::INFINITY, t)
+            } else {
+                (f64::NEG_INFINITY, s_v, -t)
+            };
+            let (h_a, w) = self.line_integrals(h, s0, s1);
+            gamma += h_a;
+            grad -= n * w;
+            dirs[k] = out;
+        }
+        let theta = dirs[0].dot(dirs[1]).clamp(-1.0, 1.0).acos();
+        Some((gamma + self.m_total * theta, grad))
+    }
+
     /// One edge `a → b` of a counter-clockwise boundary (outward normal on
     /// its right): its terms of `γ` and of `∇γ`.
     fn edge(&self, x: DVec2, a: DVec2, b: DVec2) -> (f64, DVec2) {
@@ -571,5 +608,48 @@ mod tests {
             check(WendlandC2::new(h));
             check(QuinticSpline::new(h));
         }
+    }
+
+    /// Two half-planes' overlap against the polygon of the same wedge
+    /// truncated far beyond the support: a right-angled corner, an acute
+    /// one and an obtuse one, particles in the liquid, in one solid and in
+    /// the wedge itself.
+    #[test]
+    fn a_wedge_is_its_truncated_polygon() {
+        let k = CubicSpline::new(0.7);
+        let s = SolidIntegrals::new(&k);
+        let far = 100.0;
+        let v = DVec2::new(0.3, -0.2);
+        for (da, db) in [(0.0f64, 90.0f64), (10.0, 55.0), (-20.0, 110.0)] {
+            // Rays from v at angles da and db, the wedge between them.
+            let (ua, ub) = (
+                DVec2::from_angle(da.to_radians()),
+                DVec2::from_angle(db.to_radians()),
+            );
+            // Normals out of the wedge: ray a's points away from ub.
+            let na = -ua.perp();
+            let nb = ub.perp();
+            assert!(na.dot(ub) < 0.0 && nb.dot(ua) < 0.0);
+            let poly = [v, v + far * ua, v + far * (ua + ub), v + far * ub];
+            for x in [
+                v + DVec2::new(-0.3, -0.4),
+                v + 0.5 * (ua + ub),
+                v + 0.2 * ua - 0.3 * na,
+                v - 0.6 * (ua + ub),
+                v + 1.1 * ub - 0.2 * nb,
+            ] {
+                let (g, d) = s.wedge(x, (v + 3.0 * ua, na), (v - 2.0 * ub, nb)).unwrap();
+                let (gp, dp) = s.polygon(x, &poly);
+                assert!((g - gp).abs() < 1e-10, "{da}, {db}, {x}: {g} vs {gp}");
+                assert!(
+                    (d - dp).length() * k.h() < 1e-10,
+                    "{da}, {db}, {x}: {d} vs {dp}"
+                );
+            }
+        }
+        assert!(
+            s.wedge(v, (v, DVec2::Y), (v + DVec2::X, -DVec2::Y))
+                .is_none()
+        );
     }
 }

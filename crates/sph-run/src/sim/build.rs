@@ -59,13 +59,11 @@ fn walls_of(
         // particles past the surface, where the dummy particles failed
         // to hold them; so is model 2's on a circle, polygon or
         // polyline, which has model 3's particles behind it.
-        let radius = w
-            .contact_radius
-            .unwrap_or(if particles_behind {
-                0.0
-            } else {
-                scene.wall_model.contact_reach() * dx
-            });
+        let radius = w.contact_radius.unwrap_or(if particles_behind {
+            0.0
+        } else {
+            scene.wall_model.contact_reach() * dx
+        });
         // Model 2's ghosts give the no-slip condition; friction would
         // add a second, unphysical wall drag on the first row.
         let friction = if scene.wall_model.has_friction() {
