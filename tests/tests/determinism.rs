@@ -50,6 +50,8 @@ fn strategies_and_threads_agree_bit_for_bit() {
         ("couette", "dummy", "verlet"),
         ("poiseuille_implicit", "mirror", "verlet"),
         ("poiseuille_implicit", "dummy", "heun"),
+        ("couette", "semi_analytic", "verlet"),
+        ("poiseuille_implicit", "semi_analytic", "heun"),
     ] {
         let base = case(
             name,

@@ -31,6 +31,24 @@ fn resumed_couette_with_moving_wall_particles_is_bit_identical() {
 }
 
 #[test]
+fn resumed_semi_analytic_walls_are_bit_identical() {
+    // Model 4 keeps no state between steps: its shares are recomputed from
+    // the walls' pose at every evaluation, so a resumed run must retrace
+    // the uninterrupted one exactly, a moving lid included.
+    let mut scene = case(
+        "couette",
+        &[
+            "resolution.particles=300",
+            "time.end=0.05",
+            "wall_model=semi_analytic",
+            "probes.error_times=[0.02]",
+        ],
+    );
+    scene.walls[1].velocity = [0.002, 0.0];
+    whole_and_resumed_agree(&scene, 0.0311, "semi");
+}
+
+#[test]
 fn resumed_implicit_solve_under_wall_particles_is_bit_identical() {
     // The implicit solve's fixed point on the wall particles' ghost
     // velocities keeps the directions it explored from step to step; the

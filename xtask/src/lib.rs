@@ -28,6 +28,7 @@ pub mod bench;
 pub mod calibrate;
 pub mod cavity_reference;
 pub mod jobs;
+pub mod models;
 pub mod plot;
 pub mod stress;
 pub mod sweep;

@@ -142,7 +142,7 @@ fn wall_cases(quick: bool, cases: &mut Vec<Case>) -> Result<(), String> {
     // Wall models: does each keep summation and continuity density stable
     // next to its walls, and up to which step? Models 2 and 3 run without
     // background pressure, as the sweep runs them.
-    for wall in ["penalty", "mirror", "dummy"] {
+    for wall in crate::models::every_wall_model() {
         for (density, set) in densities {
             for &f in if quick {
                 &[1.0][..]
@@ -617,7 +617,7 @@ fn wall_models(cases: &[Case], results: &[Outcome], md: &mut String) {
             c.method, c.dt_factor, c.force_factor, o.status, o.reason, o.density_dev
         );
     }
-    let summation_ok: Vec<&str> = ["penalty", "mirror", "dummy"]
+    let summation_ok: Vec<&str> = crate::models::every_wall_model()
         .into_iter()
         .filter(|w| {
             cases.iter().zip(results).any(|(c, o)| {

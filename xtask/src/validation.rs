@@ -94,7 +94,7 @@ fn matrix(quick: bool) -> Vec<Spec> {
     };
     let mut v = Vec::new();
     for case in ["poiseuille", "couette"] {
-        for walls in ["penalty", "mirror", "dummy"] {
+        for walls in crate::models::every_wall_model() {
             for &n in counts {
                 v.push(spec(case, case, walls, "cubic_spline", 1.3, n));
             }
@@ -102,14 +102,14 @@ fn matrix(quick: bool) -> Vec<Spec> {
     }
     let kernel_counts: &[usize] = if quick { &[300] } else { &[300, 1200, 3000] };
     for (k, r) in KERNELS {
-        for walls in ["mirror", "dummy"] {
+        for walls in crate::models::no_slip_wall_models() {
             for &n in kernel_counts {
                 v.push(spec("kernels", "poiseuille", walls, k, r, n));
             }
         }
     }
     let tank_counts: &[usize] = if quick { &[400] } else { &[400, 1000, 2000] };
-    for walls in ["penalty", "mirror", "dummy"] {
+    for walls in crate::models::every_wall_model() {
         for &n in tank_counts {
             v.push(spec(
                 "hydrostatic",
@@ -312,7 +312,7 @@ fn channel_tables(ok: &[(&Spec, &Summary)], md: &mut String, out: &Path) -> Resu
             );
         }
         // The convergence figure: L2 against the particle count per model.
-        let series: Vec<crate::plot::Series> = ["penalty", "mirror", "dummy"]
+        let series: Vec<crate::plot::Series> = crate::models::every_wall_model()
             .iter()
             .map(|walls| {
                 (
@@ -345,7 +345,7 @@ fn channel_tables(ok: &[(&Spec, &Summary)], md: &mut String, out: &Path) -> Resu
                 .map_err(|e| format!("{}: {e}", out.join(&name).display()))?;
             let _ = writeln!(md, "\n![{title}: L2 against particle count]({name})");
         }
-        for walls in ["penalty", "mirror", "dummy"] {
+        for walls in crate::models::every_wall_model() {
             let rows: Vec<(f64, f64)> = ok
                 .iter()
                 .filter(|(s, _)| s.table == table && s.walls == walls)
@@ -388,7 +388,7 @@ fn kernel_table(ok: &[(&Spec, &Summary)], md: &mut String) {
         "### Kernels: Poiseuille, L2 at the particles\n\n| kernel | h/dx | wall model | L2 at t = {TRANSIENT_TIME} s by particle count | observed order | L2 at t = 1 s |\n|---|---|---|---|---|---|"
     );
     for (k, ratio) in KERNELS {
-        for walls in ["mirror", "dummy"] {
+        for walls in crate::models::no_slip_wall_models() {
             let rows: Vec<(usize, f64, f64, f64)> = ok
                 .iter()
                 .filter(|(s, _)| {

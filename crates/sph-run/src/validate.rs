@@ -308,6 +308,14 @@ fn walls_and_time(s: &Scene) -> Check {
     let d = &s.domain;
     for (i, w) in s.walls.iter().enumerate() {
         wall(&format!("walls[{i}]"), w)?;
+        if s.wall_model == WallModelKind::SemiAnalytic
+            && matches!(w.shape, ShapeSpec::Polyline { .. })
+        {
+            return fail(
+                &format!("walls[{i}].shape"),
+                "a polyline has no solid behind it, and wall_model semi_analytic integrates the kernel over a wall's solid: give the wall as a polygon (the solid it bounds) or choose another wall_model".to_string(),
+            );
+        }
     }
     for (axis, name) in ["x", "y"].iter().enumerate() {
         if !d.periodic[axis] && !s.walls.iter().any(|w| bounds_axis(w, axis)) {
