@@ -1041,4 +1041,96 @@ mod tests {
             }
         }
     }
+
+    /// The model's `γ` beside a box equals that beside the box's four
+    /// sides given as crossing planes (each corner's overlap counted once),
+    /// and a box corner's liquid share is the quadrant's.
+    #[test]
+    fn a_box_and_its_four_planes_give_one_share() {
+        use crate::eos::Linear;
+        use crate::walls::{Setting, WallModel, WallSetup};
+        use crate::{Eos, KernelKind};
+        use sph_boundary::{BoundarySurface, BoxInterior, Contact, ContactSpec, HalfPlane, Shape};
+        use sph_neighbors::{Domain, NeighborList};
+        let contact = Contact::new(ContactSpec::Stiffness { k_s: 1.0, b_s: 0.0 }, 1.0);
+        let (lo, hi) = (DVec2::ZERO, DVec2::new(1.0, 0.6));
+        let boxed = [BoundarySurface::fixed(
+            Shape::Box(BoxInterior { min: lo, max: hi }),
+            contact,
+        )];
+        let planes: Vec<BoundarySurface> = [
+            (lo, DVec2::Y),
+            (hi, -DVec2::Y),
+            (lo, DVec2::X),
+            (hi, -DVec2::X),
+        ]
+        .into_iter()
+        .map(|(p, n)| BoundarySurface::fixed(Shape::HalfPlane(HalfPlane::new(p, n)), contact))
+        .collect();
+        let domain = Domain::new(DVec2::splat(-0.5), DVec2::splat(1.5), [false, false]);
+        let eos = Eos::Linear(Linear {
+            rho0: 1.0,
+            c0: 1.0,
+            background: 0.0,
+        });
+        let h = 0.05;
+        let x: Vec<DVec2> = [
+            (0.02, 0.03),
+            (0.5 * h, 0.5 * h),
+            (0.97, 0.58),
+            (0.5, 0.01),
+            (0.99, 0.3),
+            (0.5, 0.3),
+        ]
+        .into_iter()
+        .map(|(a, b)| DVec2::new(a, b))
+        .collect();
+        let list = NeighborList::default();
+        let gamma_of = |walls: &[BoundarySurface]| -> Vec<f64> {
+            let behind = vec![false; walls.len()];
+            let setup = WallSetup {
+                walls,
+                behind: &behind,
+                follow: false,
+                kernel: KernelKind::CubicSpline,
+                h,
+                lattice: (DVec2::ZERO, DVec2::splat(h / 1.3)),
+                domain: &domain,
+                support: 2.0 * h,
+                eos: &eos,
+                laminar_nu: None,
+                wall_nu: None,
+                laminar_sum: 1.0,
+            };
+            let mut m = super::SemiAnalyticModel::build(&setup, None);
+            let setting = Setting {
+                domain: &domain,
+                list: &list,
+                body_force: DVec2::ZERO,
+                eos: &eos,
+            };
+            m.prepare(walls, &x, 2.0 * h, None, setting);
+            (0..x.len()).map(|i| m.shares(i).0).collect()
+        };
+        let (a, b) = (gamma_of(&boxed), gamma_of(&planes));
+        for (k, (ga, gb)) in a.iter().zip(&b).enumerate() {
+            assert!(
+                (ga - gb).abs() < 1e-12,
+                "particle {k}: box {ga}, planes {gb}"
+            );
+        }
+        assert_eq!(a[5], 1.0, "far from every wall");
+        // At (h/2, h/2) from a corner: the quadrant's share, the product of
+        // the two half-planes' one-dimensional shares only for a kernel that
+        // separates, so compare with the polygon of the quadrant directly.
+        let s = crate::walls::solid_fraction::SolidIntegrals::new(&crate::CubicSpline::new(h));
+        let quadrant = [
+            DVec2::ZERO,
+            DVec2::new(5.0, 0.0),
+            DVec2::splat(5.0),
+            DVec2::new(0.0, 5.0),
+        ];
+        let expected = s.polygon(x[1], &quadrant).0;
+        assert!((a[1] - expected).abs() < 1e-12, "{} vs {expected}", a[1]);
+    }
 }
