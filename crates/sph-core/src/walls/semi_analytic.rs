@@ -405,7 +405,15 @@ impl SemiAnalyticModel {
     /// `(γ_s, ∇γ_s)` of wall `w` at `q`, in the shape's own frame.
     fn solid_at(&self, w: &Wall, q: DVec2) -> (f64, DVec2) {
         match &w.solid {
-            Solid::HalfPlane { point, normal } => self.integrals.half_plane(q, *point, *normal),
+            Solid::HalfPlane { point, normal } => {
+                // The half-plane's closed form, tabulated (within 1e-10 of
+                // it in γ, 1e-6 in the slope): the γ of a particle past
+                // the surface is one less that of its mirror point.
+                let d = (q - *point).dot(*normal);
+                let m = self.plane.at(d.abs());
+                let gamma = if d >= 0.0 { m.gamma } else { 1.0 - m.gamma };
+                (gamma, -*normal * m.slope)
+            }
             Solid::Disc {
                 centre,
                 table,
@@ -482,18 +490,38 @@ impl SemiAnalyticModel {
         let wall = &self.walls[k];
         let x = self.image_of(wall, surface, x, domain);
         let motion = surface.motion();
-        let mut faces: Vec<(f64, DVec2, DVec2, f64)> = Vec::new();
+        // The faces within reach: on the stack for up to eight.
+        let mut near = [(0.0, DVec2::ZERO, DVec2::ZERO, 0.0); 8];
+        let mut more: Vec<(f64, DVec2, DVec2, f64)> = Vec::new();
+        let mut count = 0;
         for face in &wall.faces {
             let proj = surface.project_face(face, x);
             if proj.distance < self.support {
                 let share = self.plane.at(proj.distance).gamma;
-                faces.push((proj.distance, proj.normal, proj.point, share));
+                let rec = (proj.distance, proj.normal, proj.point, share);
+                if count < near.len() {
+                    near[count] = rec;
+                } else {
+                    if more.is_empty() {
+                        more.extend_from_slice(&near);
+                    }
+                    more.push(rec);
+                }
+                count += 1;
             }
+        }
+        let faces: &[(f64, DVec2, DVec2, f64)] = if more.is_empty() {
+            &near[..count]
+        } else {
+            &more
+        };
+        if faces.is_empty() {
+            return;
         }
         out.corner = faces
             .iter()
             .any(|&(_, a, _, _)| faces.iter().any(|&(_, b, _, _)| a.perp_dot(b).abs() > 0.1));
-        for &(d, n, foot, share) in &faces {
+        for &(d, n, foot, share) in faces {
             let overlap: f64 = (faces.iter())
                 .map(|&(_, m, _, g)| g * n.dot(m).powi(2))
                 .sum();
