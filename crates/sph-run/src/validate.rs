@@ -312,7 +312,7 @@ fn walls_and_time(s: &Scene) -> Check {
             && matches!(w.shape, ShapeSpec::Polyline { .. })
         {
             return fail(
-                &format!("walls[{i}].shape"),
+                format!("walls[{i}].shape"),
                 "a polyline has no solid behind it, and wall_model semi_analytic integrates the kernel over a wall's solid: give the wall as a polygon (the solid it bounds) or choose another wall_model".to_string(),
             );
         }

@@ -281,7 +281,7 @@ pub struct SemiAnalyticModel {
     moments: Vec<[f64; 5]>,
     /// Each near particle's pressure completion: the share of `Q` and of
     /// `K I + Σ_j V_j F_ij r_ji ⊗ r_ji` (`xx, xy, yy`) the walls owe.
-    pressure: Vec<(DVec2, [f64; 3])>,
+    pressure: Vec<Completion>,
     gain: f64,
 }
 
@@ -596,6 +596,10 @@ impl SemiAnalyticModel {
     }
 }
 
+/// A near particle's pressure completion: the walls' share of the uniform
+/// part's deficit and of the hydrostatic tensor's (`xx, xy, yy`).
+type Completion = (DVec2, [f64; 3]);
+
 /// The part of the pressure sums' deficits that the walls owe a particle
 /// with shares `row`: the uniform part `Q = Σ_j m_j (1/ρ_i² + 1/ρ_j²)
 /// ∇_i W_ij` and the hydrostatic tensor `K I + Σ_j V_j F_ij r_ji ⊗ r_ji`
@@ -759,7 +763,7 @@ impl WallModel for SemiAnalyticModel {
         let nw = self.walls.len();
         let mut shares = std::mem::take(&mut self.shares);
         let surfaces = std::mem::take(&mut self.surfaces);
-        let mut rows: Vec<(&mut [WallShare], [f64; 5], (DVec2, [f64; 3]))> = if nw > 0 {
+        let mut rows: Vec<(&mut [WallShare], [f64; 5], Completion)> = if nw > 0 {
             (shares.chunks_mut(nw))
                 .map(|c| (c, [0.0; 5], (DVec2::ZERO, [0.0; 3])))
                 .collect()
