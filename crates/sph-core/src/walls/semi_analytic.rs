@@ -14,26 +14,27 @@
 //!   time derivative of that, `dρ_i/dt = (Σ_j m_j v_ij·∇W_ij + ρ_i (v_i −
 //!   v_w)·∇γ_s,i) / γ_i` (the particle's share changes as it moves
 //!   relative to the wall).
-//! - **Pressure.** The solid is taken as filled with a continuum of the
-//!   liquid at particle `i`'s density whose pressure continues the
-//!   hydrostatic balance, `p(y) = p_i + ρ_i (g − a_w)·(y − x_i)`; the pair
-//!   sum (13) over it is `−2 (p_i/ρ_i) ∇γ_s − (g − a_w)·T_s`, with `T_s =
-//!   ∫_S (y − x_i) ⊗ ∇_i W dy = d |∇γ_s| n⊗n + γ_s I` for the tangent
-//!   half-plane at distance `d` (exact on straight walls). A uniform
-//!   pressure then exerts no net force beside any wall, and a hydrostatic
-//!   one balances the body force.
-//! - **Viscosity.** The laminar pair term (Morris et al. 1997) over the
-//!   same continuum, whose velocity continues the liquid's through the
-//!   wall: at depth `s` behind a face at distance `d`, `v(y) = v_w − (v_i −
-//!   v_w) s/d + ½ κ s²`, linear through `v_i` and the wall with the
-//!   curvature `κ = −(g − a_w)_t / ν` that the momentum balance fixes on a
-//!   no-slip wall. Its integral is `2ν [(A + B/d)(v_i − v_w)] + (C + d B)
-//!   (g − a_w)_t`, with `A, B, C = ∫_S F, ∫_S F s, ∫_S F s²` (`F = W'/r`)
-//!   from a per-kernel table over the tangent half-plane
-//!   ([`HalfPlaneTable`]), scaled on each wall so that its faces' shares
-//!   add up to its exact `γ_s` (corners, curvature). The continuation is
-//!   exact for the Couette and Poiseuille profiles. Under the artificial
+//! - **Pressure.** The fluid's own sums beside a wall differ from the
+//!   exact integrals over the liquid's side by several per cent on a
+//!   coarse lattice, so the wall completes them rather than adding the
+//!   exact solid integral: for a uniform pressure it returns what (13)
+//!   lacks, `p_i Σ_j m_j (1/ρ_i² + 1/ρ_j²) ∇_i W_ij`, and for the
+//!   hydrostatic continuation `p(y) = p_i + ρ_i (g − a_w)·(y − x_i)`
+//!   `−(g − a_w)·(K I + Σ_j V_j F_ij r_ji ⊗ r_ji)`, the first-moment
+//!   deficit against the bulk lattice's `K I` (only the normal parts
+//!   beside walls of one direction). Each
+//!   wall takes the share of its `|∇γ_s|`.
+//! - **Viscosity.** The laminar pair term (Morris et al. 1997) completed
+//!   the same way: the velocity continues through each face as the
+//!   parabola through the wall's velocity and the particle's, with the
+//!   curvature the momentum balance fixes on a no-slip wall, `κ = −(g −
+//!   a_w − ∇p/ρ)_t / ν`, and the fluid's missing first and second moments
+//!   along the face's normal turn it into the wall's share of the
+//!   operator ([`WallShare`]). The continuation is exact for the Couette
+//!   and Poiseuille profiles on any arrangement. Under the artificial
 //!   viscosity the same term carries its effective `ν`.
+//!
+//! [`HalfPlaneTable`] gives a plane's `γ_s` and the face weights.
 //!
 //! The paper's penalty contact stays as a backstop at a quarter of a
 //! spacing from the surface, inside the band where the liquid rests.
@@ -59,7 +60,10 @@ pub const GAMMA_FLOOR: f64 = 0.1;
 ///
 /// With `F(r) = W'(r)/r`, `L_F(z) = ∫ F(√(z² + t²)) dt` and `L_W(z)` the
 /// same of `W`, the columns are `G = ∫_d^R L_W` (the half-plane's `γ_s`),
-/// `A = ∫_d^R L_F`, `B = ∫_d^R (z − d) L_F`, `C = ∫_d^R (z − d)² L_F`.
+/// `A = ∫_d^R L_F`, `B = ∫_d^R (z − d) L_F`, `C = ∫_d^R (z − d)² L_F`:
+/// the model reads `G` and its slope, and `A(0)` for the bulk operator's
+/// diagonal; `A, B, C` are the solid's exact shear integrals, kept for
+/// measuring the lattice's mismatch against them.
 #[derive(Debug, Clone)]
 pub struct HalfPlaneTable {
     support: f64,
