@@ -39,6 +39,7 @@
 pub mod calibration;
 pub mod cases;
 pub mod cavity;
+pub mod check;
 pub mod checkpoint;
 pub mod expr;
 pub mod fields;
@@ -67,10 +68,10 @@ pub mod writer;
 pub use hash::{Fnv1a, SOURCE_HASH, fnv1a};
 pub use load::{MAX_SCENE_BYTES, read_scene_source};
 pub use process::{
-    EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_IO, EXIT_SIMULATION, MAX_THREADS_PER_CORE, request_stop,
-    stop_requested,
+    EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_IO, EXIT_SIMULATION, MAX_THREADS_PER_CORE, clear_stop,
+    request_stop, stop_requested,
 };
-pub use run::{RunError, RunOptions, Status, Summary, resume, run};
+pub use run::{Finished, RunError, RunOptions, Status, Stepper, Summary, resume, run};
 
 pub use scene::{Scene, SceneError};
 pub use sim::Simulation;

@@ -25,3 +25,9 @@ pub fn request_stop() {
 pub fn stop_requested() -> bool {
     STOP.load(std::sync::atomic::Ordering::Relaxed)
 }
+
+/// Withdraws a stop asked for by [`request_stop`], so that a process that
+/// goes on after an interrupted run (a Python session) can start another.
+pub fn clear_stop() {
+    STOP.store(false, std::sync::atomic::Ordering::SeqCst);
+}

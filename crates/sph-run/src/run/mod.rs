@@ -1,10 +1,12 @@
 //! One run from a scene to its output folder: the step loop, with the
 //! observers that watch it (`observers`), the checkpoints it writes
-//! (`checkpoints`) and the summary it ends with (`summary`).
+//! (`checkpoints`) and the summary it ends with (`summary`); and its stop
+//! rules alone, for stepping by hand ([`Stepper`]).
 
 mod checkpoints;
 pub(crate) mod observers;
 mod pool;
+mod stepper;
 mod summary;
 
 pub use crate::probes::{ReferenceErrors, WallSample};
@@ -12,6 +14,7 @@ pub use observers::cylinder_array::ArrayDrag;
 pub use observers::outputs;
 pub use observers::taylor_green::Decay;
 pub use observers::wall_forces::WallLoadSummary;
+pub use stepper::{Finished, Stepper};
 pub use summary::{ProfileFit, Settling, Status, Summary};
 
 use crate::checkpoint::LoopState;

@@ -1,0 +1,196 @@
+//! What `sph check` reports of a scene before it runs: the quantities
+//! derived from it (particle count, spacing, smoothing length, mass,
+//! viscosity, time-step limits, predicted steps, reference scales), as the
+//! text the command prints and as one structured record.
+
+use crate::sim::{Derived, Simulation};
+use serde::Serialize;
+
+/// A scene's check: the record [`describe`] prints, for callers that read
+/// the numbers rather than the text (the Python bindings' `check()`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// The scene's name.
+    pub scene: String,
+    /// Its description.
+    pub description: String,
+    /// The quantities derived from the scene.
+    pub derived: Derived,
+    /// The viscosity in words, with its coefficients.
+    pub viscosity: String,
+    /// The wall model in words (`None` without walls).
+    pub wall_model: Option<String>,
+    /// The density scheme and integrator in words.
+    pub density: String,
+    /// The kernel's name.
+    pub kernel: String,
+    /// The neighbour search's name.
+    pub neighbors: String,
+    /// The text `sph check` prints.
+    pub text: String,
+}
+
+impl Report {
+    /// The check of the simulation built from a scene (before any step).
+    pub fn of(sim: &Simulation) -> Report {
+        let s = &sim.scene;
+        let d = &sim.derived;
+        Report {
+            scene: s.name.clone(),
+            description: s.description.clone(),
+            derived: d.clone(),
+            viscosity: d
+                .viscous
+                .describe(d.nu, d.artificial_constant, s.viscous_scheme),
+            wall_model: (!s.walls.is_empty()).then(|| s.wall_model.describe().to_string()),
+            density: density_scheme(sim).to_string(),
+            kernel: s.kernel.name().to_string(),
+            neighbors: s.neighbors.name().to_string(),
+            text: describe(sim),
+        }
+    }
+}
+
+/// The density scheme and integrator in words.
+fn density_scheme(sim: &Simulation) -> &'static str {
+    match (sim.scene.density, sim.scene.integrator) {
+        (crate::scene::DensityMode::Summation, _) => {
+            "summation (8), velocity Verlet (two pair passes per step)"
+        }
+        (_, crate::scene::Integrator::Verlet) => {
+            "continuity (10), velocity Verlet with the density as a position (two pair passes per step)"
+        }
+        (_, crate::scene::Integrator::Heun) => {
+            "continuity (10), Heun: rates at the predicted state (one pair pass per step)"
+        }
+    }
+}
+
+/// What `sph check` prints: the scene's particles, spacing, smoothing
+/// length, viscosity, walls, density scheme, time-step limits (the binding
+/// one named), predicted steps, the reference's scales and the neighbour
+/// search, one line each.
+pub fn describe(sim: &Simulation) -> String {
+    use std::fmt::Write;
+    let d = &sim.derived;
+    let s = &sim.scene;
+    let mut o = String::new();
+    let _ = writeln!(o, "scene        {} — {}", s.name, s.description);
+    let _ = writeln!(o, "particles    {}", d.particles);
+    if d.lattice_sites != d.particles {
+        let cuts: Vec<String> = d
+            .removed_by_wall
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| **n > 0)
+            .map(|(k, n)| format!("walls[{k}] {n}"))
+            .chain(
+                d.removed_by_subtract
+                    .iter()
+                    .enumerate()
+                    .map(|(k, n)| format!("subtract[{k}] {n}")),
+            )
+            .collect();
+        let _ = writeln!(
+            o,
+            "             of {} lattice sites in the regions; removed: {}",
+            d.lattice_sites,
+            cuts.join(", ")
+        );
+    }
+    let _ = writeln!(
+        o,
+        "dx           {:.4e} m  (regions: {:?})",
+        d.dx, d.region_spacing
+    );
+    let _ = writeln!(
+        o,
+        "h            {:.4e} m  (h/dx = {}, {} kernel, support {:.4e} m)",
+        d.h,
+        s.h_over_dx,
+        s.kernel.name(),
+        d.support
+    );
+    let _ = writeln!(o, "mass         {:.4e} kg/m", d.mass);
+    let _ = writeln!(
+        o,
+        "viscosity    {}",
+        d.viscous
+            .describe(d.nu, d.artificial_constant, s.viscous_scheme)
+    );
+    if !s.walls.is_empty() {
+        let _ = writeln!(
+            o,
+            "walls        {} surface(s), wall model {}",
+            s.walls.len(),
+            s.wall_model.describe()
+        );
+    }
+    let _ = writeln!(o, "density      {}", density_scheme(sim));
+    let l = d.limits;
+    let _ = writeln!(
+        o,
+        "time step    acoustic {:.3e} s, viscous {:.3e} s, force {:.3e} s, contact {:.3e} s -> {:.3e} s ({:?} binds)",
+        l.acoustic,
+        l.viscous,
+        l.force,
+        l.contact,
+        l.dt(),
+        d.binding
+    );
+    let _ = writeln!(
+        o,
+        "steps        about {:.0} to t = {} s{}",
+        d.predicted_steps,
+        s.time.end,
+        if s.time.until_settled {
+            " (at most; the run stops once settled)"
+        } else {
+            ""
+        }
+    );
+    if let Some(peak) = d.expected_peak {
+        let _ = write!(
+            o,
+            "reference    {:?}: {} {:.4e} m/s, Re = {:.4e}",
+            s.reference,
+            if matches!(
+                s.reference,
+                crate::scene::Reference::Poiseuille | crate::scene::Reference::Couette
+            ) {
+                "peak"
+            } else {
+                "speed scale"
+            },
+            peak,
+            d.reynolds.unwrap_or(f64::NAN),
+        );
+        if let Some(t) = d.expected_settling_time {
+            let _ = write!(
+                o,
+                ", settling ({}% band) at {t:.4e} s",
+                crate::plots::percent(s.time.settle_band)
+            );
+        }
+        o.push('\n');
+    } else if s.domain.periodic[0] && !s.domain.periodic[1] && s.body_force[0] != 0.0 {
+        let l = d.channel_width;
+        let peak = s.body_force[0] * l * l / (8.0 * d.nu);
+        let _ = writeln!(
+            o,
+            "estimate     no-slip Poiseuille with nu = {:.4e}: peak {:.4e} m/s, Re = {:.3e}",
+            d.nu,
+            peak,
+            peak * l / d.nu
+        );
+    }
+    for (i, w) in d.walls.iter().enumerate() {
+        let _ = writeln!(
+            o,
+            "wall {i}       k_s = {:.3e}, omega = {:.3e} rad/s, zeta = {:.3}, mu_k = {}, contact radius {:.3e} m, dt limit {:.3e} s",
+            w.k_s, w.omega, w.zeta, w.friction, w.contact_radius, w.dt_limit
+        );
+    }
+    let _ = writeln!(o, "neighbours   {}", s.neighbors.name());
+    o
+}
