@@ -7,7 +7,7 @@ where the error is the spatial discretisation's and falls as dx^2; near the
 steady state (the case's own end, t = 1 s) it settles on a floor of about
 5e-5 of the peak at every resolution.
 
-    python examples/poiseuille_profiles.py [--out DIR] [--particles 300 1000 3000]
+    python examples/poiseuille_profiles.py [--out DIR] [--particles 300 1000 3000] [--check]
 
 Writes DIR/poiseuille_profiles.png (matplotlib, no display needed) and
 prints one line per particle count.
@@ -29,6 +29,11 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("out/python"))
     parser.add_argument("--particles", type=int, nargs="+", default=[300, 1000, 3000])
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="exit 1 unless the error falls at second order (the scheme's order on this lattice)",
+    )
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
 
@@ -61,11 +66,14 @@ def main():
     png = args.out / "poiseuille_profiles.png"
     fig.savefig(png, dpi=120)
 
+    orders = []
     for (n0, e0), (n1, e1) in zip(errors, errors[1:]):
         # L2 ~ dx^p and dx ~ n^(-1/2) in 2D.
-        order = 2.0 * np.log(e0 / e1) / np.log(n1 / n0)
-        print(f"order of convergence {n0} -> {n1}: {order:.2f}")
+        orders.append(2.0 * np.log(e0 / e1) / np.log(n1 / n0))
+        print(f"order of convergence {n0} -> {n1}: {orders[-1]:.2f}")
     print(f"wrote {png}")
+    if args.check and not all(p > 1.8 for p in orders):
+        raise SystemExit(f"the error does not fall at second order: {orders}")
 
 
 if __name__ == "__main__":

@@ -637,7 +637,7 @@ impl Simulation {
         self.field2(py, |i| [v[i].x, v[i].y])
     }
 
-    /// Densities, shape (N,), kg/m³ (per metre of depth: kg/m² in 2D).
+    /// Densities, shape (N,), kg/m³.
     #[getter]
     fn density(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
         PyArray1::from_slice(py, &self.run.sim.particles.rho).unbind()
