@@ -18,6 +18,7 @@ with the command line's overrides; a :class:`Simulation` steps it by the rules
 from __future__ import annotations
 
 import os
+from importlib.metadata import PackageNotFoundError, version
 from typing import Any, Mapping, Optional, Union
 
 from ._native import (
@@ -34,6 +35,11 @@ from ._native import (
     run,
     source_hash,
 )
+
+try:
+    __version__ = version("sph_tube")
+except PackageNotFoundError:  # imported from a source tree, not installed
+    __version__ = "unknown"
 
 __all__ = [
     "CheckpointError",

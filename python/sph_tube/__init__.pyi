@@ -6,6 +6,7 @@ from typing import Any, Dict, List, Literal, Mapping, Optional, Union
 import numpy as np
 import numpy.typing as npt
 
+__version__: str
 MAX_SCENE_BYTES: int
 
 Finished = Literal["end", "max_steps", "settled"]

@@ -952,9 +952,29 @@ fn source_hash() -> &'static str {
     sph_run::SOURCE_HASH
 }
 
+/// Log lines (the runs' progress, warnings) go to the process's standard
+/// error, filtered by `SPH_LOG` (the syntax of `RUST_LOG`); by default
+/// warnings, and the progress lines that `progress=True` asks for.
+fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_env("SPH_LOG").unwrap_or_else(|_| {
+        tracing_subscriber::EnvFilter::new("warn,sph_run::run::observers::progress=info")
+    });
+    // Another library of the process may have set a subscriber first: its
+    // own then receives the lines.
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .log_internal_errors(false)
+        .with_ansi(false)
+        .compact()
+        .try_init();
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    init_logging();
     m.add_class::<Scene>()?;
     m.add_class::<Simulation>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;

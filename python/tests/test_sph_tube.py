@@ -303,7 +303,8 @@ def test_the_interpreter_runs_other_threads_while_a_simulation_steps():
     import threading
 
     sim = sph_tube.Simulation(
-        sph_tube.load("poiseuille", particles=300, overrides={"time.end": 0.4, "probes.error_times": []})
+        sph_tube.load("poiseuille", particles=300, overrides={"time.end": 3.0, "probes.error_times": []}),
+        threads=1,
     )
     worker = threading.Thread(target=sim.run)
     ticks = 0
