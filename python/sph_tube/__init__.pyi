@@ -24,7 +24,17 @@ class SimulationError(RuntimeError):
     """A run failed while stepping; ``diagnosis`` is the watchdog's record."""
 
     diagnosis: Optional[Dict[str, Any]]
-    path: str
+    step: Optional[int]
+    time: Optional[float]
+    particle: Optional[int]
+    position: Optional[List[float]]
+    quantity: Optional[str]
+    value: Optional[float]
+    limit: Optional[float]
+    limits: Optional[Dict[str, float]]
+    binding: Optional[str]
+    advice: Optional[str]
+    path: Optional[str]
 
 class OutputError(OSError):
     """An output folder could not be claimed or a file not written."""
@@ -126,6 +136,7 @@ class Simulation:
         self, points: npt.ArrayLike, t: Optional[float] = None
     ) -> npt.NDArray[np.float64]: ...
     def reference_pressure(self, points: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
+    def reference_errors(self) -> Optional[Dict[str, Any]]: ...
     def state_digest(self) -> str: ...
     def particles_outside(self) -> int: ...
     def check(self) -> Dict[str, Any]: ...

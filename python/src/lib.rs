@@ -39,8 +39,10 @@ create_exception!(
     PyRuntimeError,
     "A run failed while stepping: the watchdog stopped it, a value became non-finite, \
      the neighbour search or the implicit solve failed. Attribute `diagnosis` holds the \
-     watchdog's record as a dict (step, time, particle, position, quantity, value, limit, \
-     limits, binding, advice), None for the other failures."
+     watchdog's record as a dict, and each of its fields is an attribute too (step, time, \
+     particle, position, quantity, value, limit, limits, binding, advice); None for the \
+     other failures. `path`: the output folder of a whole run (its summary and time \
+     series up to the failure are there), None for a Simulation."
 );
 create_exception!(
     sph_tube,
@@ -130,12 +132,37 @@ fn to_py<T: serde::Serialize>(py: Python<'_>, v: &T) -> PyResult<Py<PyAny>> {
 /// A failure while stepping as `SimulationError`, the watchdog's
 /// diagnosis attached.
 fn step_error(py: Python<'_>, e: &sph_run::sim::StepError) -> PyErr {
-    let err = SimulationError::new_err(format!("simulation failed: {e}"));
+    diagnosed(py, format!("simulation failed: {e}"), e)
+}
+
+/// `SimulationError` with `message`: the watchdog's diagnosis as the dict
+/// `diagnosis` and each of its fields as an attribute (`step`, `time`,
+/// `particle`, `position`, `quantity`, `value`, `limit`, `limits`,
+/// `binding`, `advice`), None for failures the watchdog did not diagnose.
+fn diagnosed(py: Python<'_>, message: String, e: &sph_run::sim::StepError) -> PyErr {
+    let err = SimulationError::new_err(message);
     let diagnosis = match e {
-        sph_run::sim::StepError::Watchdog(d) => to_py(py, &**d).unwrap_or_else(|_| none(py)),
-        _ => none(py),
+        sph_run::sim::StepError::Watchdog(d) => to_py(py, &**d).ok(),
+        _ => None,
     };
-    with_attrs(py, err, &[("diagnosis", diagnosis)])
+    let mut attrs: Vec<(String, Py<PyAny>)> = Vec::new();
+    for k in [
+        "step", "time", "particle", "position", "quantity", "value", "limit", "limits", "binding",
+        "advice",
+    ] {
+        let v = (diagnosis.as_ref())
+            .and_then(|d| d.bind(py).get_item(k).ok())
+            .map_or_else(|| none(py), |v| v.unbind());
+        attrs.push((k.to_string(), v));
+    }
+    attrs.push(("diagnosis".into(), diagnosis.unwrap_or_else(|| none(py))));
+    // A whole run's failure names its output folder (set by the caller).
+    attrs.push(("path".into(), none(py)));
+    let refs: Vec<(&str, Py<PyAny>)> = attrs
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.clone_ref(py)))
+        .collect();
+    with_attrs(py, err, &refs)
 }
 
 /// A run's failure as the matching exception, with the message `sph run`
@@ -177,22 +204,14 @@ fn run_error(py: Python<'_>, e: &sph_run::RunError, out: &std::path::Path) -> Py
             )
         }
         E::Simulation(s) => {
-            let err = step_error(py, s);
             let msg = format!(
                 "{e}\n(the summary and time series up to the failure are in {})",
                 out.display()
             );
-            let value = err.value(py);
-            let diagnosis = value
-                .getattr("diagnosis")
-                .map_or_else(|_| none(py), |d| d.unbind());
             with_attrs(
                 py,
-                SimulationError::new_err(msg),
-                &[
-                    ("diagnosis", diagnosis),
-                    ("path", obj(py, out.display().to_string())),
-                ],
+                diagnosed(py, msg, s),
+                &[("path", obj(py, out.display().to_string()))],
             )
         }
     }
@@ -764,6 +783,20 @@ impl Simulation {
             ))
         })?;
         Ok(PyArray1::from_vec(py, p).unbind())
+    }
+
+    /// The errors of the present state against the scene's analytic
+    /// reference, as `summary.json`'s `reference_errors` reports them at the
+    /// end: a dict with `quantity` (velocity or pressure), `time`, the
+    /// `particles` compared, the `scale` (the steady peak speed, or the
+    /// floor's hydrostatic pressure), `l2` and `max` relative to it, and the
+    /// same relative to the scale at this time (`scale_at_time`,
+    /// `l2_at_time`, `max_at_time`); None where the scene has no reference
+    /// or its reference fixes no field at the particles.
+    fn reference_errors(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        sph_run::run::reference_errors(&self.run.sim)
+            .map(|e| to_py(py, &e))
+            .transpose()
     }
 
     /// FNV-1a hash (16 hex digits) of every particle's position, velocity

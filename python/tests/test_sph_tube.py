@@ -129,11 +129,14 @@ def test_the_watchdog_raises_simulation_error_with_its_diagnosis(out):
     d = e.value.diagnosis
     assert d["quantity"].startswith("|rho/rho0 - 1|") or "density" in d["quantity"]
     assert d["value"] > d["limit"] == 1e-9 and len(d["position"]) == 2 and d["advice"]
+    assert (e.value.step, e.value.quantity, e.value.limit) == (d["step"], d["quantity"], 1e-9)
+    assert e.value.path is None
     # The whole run fails the same way and leaves its summary.
     with pytest.raises(sph_tube.SimulationError) as e:
         sph_tube.run(scene, out)
     assert e.value.diagnosis["step"] == d["step"]
     assert json.loads((out / "summary.json").read_text())["status"] == "failed"
+    assert e.value.path == str(out) and e.value.step == d["step"]
 
 
 def test_an_output_folder_that_is_a_file_raises_output_error(tmp_path):
@@ -210,6 +213,8 @@ def test_stepped_from_python_ends_in_the_state_sph_run_ends_in(tmp_path):
     assert other.state_digest() == digest
     summary = sph_tube.run(scene, tmp_path / "py")
     assert summary["state_digest"] == digest and summary["steps"] == sim.steps
+    # The errors the summary reports, from the stepped state.
+    assert sim.reference_errors() == summary["reference_errors"]
     exe = sph_binary()
     if os.environ.get("SPH_BIN") or exe:
         assert exe, "SPH_BIN is set but names no file"

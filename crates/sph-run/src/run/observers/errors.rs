@@ -66,6 +66,17 @@ impl Observer for ErrorTimes {
     }
 }
 
+/// The errors of `sim`'s present state against its scene's analytic
+/// reference, as `summary.json`'s `reference_errors` reports them at the
+/// end (the same particles, the same scales); `None` where the scene has
+/// no reference or its reference fixes no field at the particles (the
+/// cylinder array's drag, the cavity's tables).
+pub fn reference_errors(sim: &Simulation) -> Option<ReferenceErrors> {
+    Analytic::resolved(&sim.scene, sim.derived.nu)
+        .filter(|r| r.has_field())
+        .map(|r| errors_against(sim, r, &Probes::new(sim)))
+}
+
 /// The errors against the reference at the current time, particle by
 /// particle.
 pub(crate) fn errors_against(sim: &Simulation, r: Analytic, probes: &Probes) -> ReferenceErrors {
