@@ -27,7 +27,7 @@ pub fn stop_requested() -> bool {
 }
 
 /// Withdraws a stop asked for by [`request_stop`], so that a process that
-/// goes on after an interrupted run (a Python session) can start another.
+/// goes on after an interrupted run (a Python interpreter) can start another.
 pub fn clear_stop() {
     STOP.store(false, std::sync::atomic::Ordering::SeqCst);
 }
