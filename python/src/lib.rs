@@ -203,6 +203,7 @@ fn run_error(py: Python<'_>, e: &sph_run::RunError, out: &std::path::Path) -> Py
                 ],
             )
         }
+        E::Reference(_) => SimulationError::new_err(e.to_string()),
         E::Simulation(s) => {
             let msg = format!(
                 "{e}\n(the summary and time series up to the failure are in {})",

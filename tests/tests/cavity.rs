@@ -65,7 +65,11 @@ fn the_cavity_centrelines_approach_ghia_with_resolution() {
         }
         assert_eq!(k, U_TABLE.len());
         let rms_u = (se / k as f64).sqrt();
-        assert!((rms_u - c.rms_u).abs() < 1e-12, "{rms_u} vs {}", c.rms_u);
+        let ghia_rms_u = c.rms_u.expect("Ghia tabulated Re = 100");
+        assert!(
+            (rms_u - ghia_rms_u).abs() < 1e-12,
+            "{rms_u} vs {ghia_rms_u}"
+        );
         assert_eq!(k_conv, 30);
         let rms_conv = (se_conv / k_conv as f64).sqrt();
         assert!(
@@ -79,7 +83,7 @@ fn the_cavity_centrelines_approach_ghia_with_resolution() {
             c.u_min < -0.15 && c.v_max > 0.12 && c.v_min < -0.15,
             "{c:?}"
         );
-        rms.push((c.rms, c.rms_converged));
+        rms.push((c.rms.unwrap(), c.rms_converged));
     }
     // Measured 1.71% and 0.71% RMS of U against Ghia, 1.95% and 0.90%
     // against the converged solution (2,500 particles: 0.32%, 0.48%).
@@ -121,20 +125,24 @@ fn the_background_pressures_shift_brings_the_cavity_closer_to_ghia() {
     // -4.4/-4.7/-5.8% and -3.4/-2.5/-3.4%; against the converged solution
     // 2.19%, 1.06% and 0.90%.
     for shifted in &runs[1..] {
-        assert!(shifted.rms < 0.8 * plain.rms, "{plain:?}\n{shifted:?}");
+        assert!(
+            shifted.rms.unwrap() < 0.8 * plain.rms.unwrap(),
+            "{plain:?}\n{shifted:?}"
+        );
         assert!(
             shifted.rms_converged < 0.8 * plain.rms_converged,
             "{plain:?}\n{shifted:?}"
         );
         let pairs = plain
             .extrema_errors
-            .iter()
-            .zip(&shifted.extrema_errors)
+            .unwrap()
+            .into_iter()
+            .zip(shifted.extrema_errors.unwrap())
             .chain(
                 plain
                     .extrema_errors_converged
-                    .iter()
-                    .zip(&shifted.extrema_errors_converged),
+                    .into_iter()
+                    .zip(shifted.extrema_errors_converged),
             );
         for (a, b) in pairs {
             assert!(b.abs() < a.abs(), "{plain:?}\n{shifted:?}");
@@ -143,9 +151,10 @@ fn the_background_pressures_shift_brings_the_cavity_closer_to_ghia() {
 }
 
 #[test]
-fn a_cavity_that_ghias_tables_do_not_describe_is_refused() {
+fn a_cavity_without_a_steady_reference_is_refused() {
     for (set, field) in [
-        ("viscosity.laminar.nu=0.002", "viscosity"),
+        // Re = U L / ν = 10,000: beyond the steady references (5,000).
+        ("viscosity.laminar.nu=0.0001", "viscosity"),
         ("walls.0.velocity=[1.0, 0.0]", "walls[0].velocity"),
         ("body_force=[0.0, -1.0]", "body_force"),
         ("domain.periodic=[true, false]", "domain.periodic"),
@@ -167,8 +176,8 @@ fn the_cavity_is_compared_with_the_table_of_its_reynolds_number() {
     let Ok(Some(Analytic::LidCavity(c))) = Analytic::of(&scene, 0.001) else {
         panic!("a cavity reference at Re = 1000");
     };
-    assert_eq!(c.tabulated.number(), 1000.0);
-    let (u, v) = c.tables();
+    assert_eq!(c.ghia, Some(sph_core::analytic::GhiaRe::Re1000));
+    let (u, v) = c.tables().unwrap();
     assert_eq!(u, &sph_core::analytic::GHIA_RE1000_U);
     assert_eq!(v, &sph_core::analytic::GHIA_RE1000_V);
     let least = u.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
@@ -177,5 +186,55 @@ fn the_cavity_is_compared_with_the_table_of_its_reynolds_number() {
     let Ok(Some(Analytic::LidCavity(c))) = Analytic::of(&case("cavity", &[]), 0.01) else {
         panic!("a cavity reference at Re = 100");
     };
-    assert_eq!(c.tables().0, &sph_core::analytic::GHIA_RE100_U);
+    assert_eq!(c.tables().unwrap().0, &sph_core::analytic::GHIA_RE100_U);
+    // Re = 500: no table, the converged solution alone.
+    let Ok(Some(Analytic::LidCavity(c))) =
+        Analytic::of(&case("cavity", &["viscosity.laminar.nu=0.002"]), 0.002)
+    else {
+        panic!("a cavity reference at Re = 500");
+    };
+    assert_eq!((c.ghia, c.reynolds()), (None, 500.0));
+}
+
+/// A lid sliding along −x drives the mirror image of the +x cavity: read
+/// in the mirror, its centrelines over the (negative) lid speed are the
+/// +x run's, point by point, to round-off grown over the run, so both
+/// compare with the same references. Under dummy walls this also needs the
+/// corners' wall particles shared alike in both (a site on a corner's
+/// bisector goes to the first wall listed, not to whichever distance the
+/// round-off makes smaller: before, the two runs differed by 0.021 `U`).
+#[test]
+fn a_lid_sliding_the_other_way_reads_the_same_centrelines() {
+    let rows = |speed: f64| {
+        let scene = case(
+            "cavity",
+            &[
+                "resolution.particles=400",
+                "time.end=2.0",
+                "output.plots=false",
+                &format!("walls.1.velocity=[{speed}, 0.0]"),
+            ],
+        );
+        let (s, out) = run(&scene, &format!("cavity_lid{speed}"));
+        assert_eq!(s.status, Status::Completed);
+        let f = std::fs::read_to_string(out.join("cavity.csv")).unwrap();
+        let sph: Vec<f64> = f
+            .lines()
+            .skip(1)
+            .filter_map(|l| l.split(',').nth(2).and_then(|v| v.parse().ok()))
+            .collect();
+        (s.cavity.unwrap(), sph)
+    };
+    let (plus, a) = rows(1.0);
+    let (minus, b) = rows(-1.0);
+    assert_eq!(a.len(), 30 + 2 * 91);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    // Measured 1.9e-13; a reading that is not mirrored
+    // puts the v line backwards and of the wrong sign, off by O(0.1).
+    assert!(worst < 1e-6, "largest difference {worst:e}");
+    assert!((plus.rms_converged - minus.rms_converged).abs() < 1e-6);
 }

@@ -6,7 +6,7 @@
 //!                       [--out DIR] [--shard i/n] [--jobs J] [--strategy-steps N|full]
 //!     cargo xtask sweep collect --from DIR [--from DIR]... [same matrix flags] [--out DIR]
 //!     cargo xtask validation [--quick] [--out DIR]
-//!     cargo xtask cavity-reference [--re 100|1000] [--levels 3] [--run DIR]...
+//!     cargo xtask cavity-reference [--re RE] [--levels 3] [--run DIR]...
 //!     cargo xtask calibrate [--scene S] [--reference N] [--particles N1,N2,…]
 //!                           [--match profile|peak|settling|all] [--param PATH[,PATH]]
 //!                           [--start V[,V]] [--tolerance T] [--set key=value]... [--out DIR]
@@ -63,9 +63,11 @@ enum Command {
     Timestep(TimestepArgs),
     /// A converged finite-difference reference for the lid-driven cavity's
     /// centrelines at Ghia et al.'s points (Richardson-extrapolated), Ghia's
-    /// tables against it, and runs' `cavity.csv` against both.
+    /// tables against it where they tabulated the number, and runs'
+    /// `cavity.csv` against both.
     CavityReference {
-        /// Reynolds number: 100 or 1000.
+        /// Reynolds number, up to 5000 (Ghia et al. tabulated 100, 400,
+        /// 1000, 3200 and 5000).
         #[arg(long, default_value_t = 100.0)]
         re: f64,
         /// Grids of 128, 256, … cells a side (at least 3).
@@ -283,11 +285,7 @@ fn main() -> ExitCode {
         Command::Calibrate(a) => calibrate(a),
         Command::Timestep(a) => timestep(a),
         Command::CavityReference { re, levels, runs } => {
-            let Some(tabulated) = sph_core::analytic::GhiaRe::of(re) else {
-                say_err!("error: --re: Ghia et al. tabulated Re = 100 and 1000, not {re}");
-                return ExitCode::from(2);
-            };
-            match xtask::cavity_reference::run(tabulated, levels, &runs) {
+            match xtask::cavity_reference::run(re, levels, &runs) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     say_err!("error: {e}");

@@ -13,7 +13,9 @@ use glam::DVec2;
 /// signed distance to at least one surface is below `band` (behind it, or
 /// less than `band ≥ 0` in front of it) and that lie no deeper than `depth`
 /// behind any surface. Each point comes with the index of the surface it
-/// lies deepest behind, or closest in front of (whose velocity it takes).
+/// lies deepest behind, or closest in front of (whose velocity it takes);
+/// a tie (depths within a billionth of the spacing, a site on a corner's
+/// bisector) goes to the first of them listed.
 ///
 /// With `band = 0` the points are the solid's. A positive band takes the
 /// lattice sites just in front of a curved or skew surface as well, which
@@ -57,6 +59,11 @@ pub fn wall_lattice(
     if surfaces.is_empty() || !(spacing.x > 0.0 && spacing.y > 0.0) {
         return out;
     }
+    // Depths within this of each other are a tie (a site on the bisector
+    // of a corner), which goes to the first surface listed: otherwise the
+    // round-off in each distance would pick, and mirror-image corners
+    // could go to different walls.
+    let tie = 1e-9 * spacing.x.min(spacing.y);
     let first = ((min - origin) / spacing).floor();
     let last = ((max - origin) / spacing).ceil();
     let (i0, i1) = (first.x as i64, last.x as i64);
@@ -72,7 +79,7 @@ pub fn wall_lattice(
             for (k, s) in surfaces.iter().enumerate() {
                 let d = s.signed_distance(p);
                 too_deep |= d < -depth;
-                if d < deepest.1 {
+                if d < deepest.1 - tie {
                     deepest = (k, d);
                 }
             }

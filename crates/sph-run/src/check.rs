@@ -66,6 +66,39 @@ fn density_scheme(sim: &Simulation) -> &'static str {
     }
 }
 
+/// The line of a cavity scene's references: where its converged solution
+/// comes from (shipped, a cache file, or solved when the run starts) and
+/// Ghia et al.'s tables, if they tabulated the number.
+fn cavity_reference(sim: &Simulation, o: &mut String) {
+    use crate::cavity::reference::{Source, available, cache_dir, solved_at};
+    use std::fmt::Write;
+    let Some(crate::reference::Analytic::LidCavity(c)) =
+        crate::reference::Analytic::resolved(&sim.scene, sim.derived.nu)
+    else {
+        return;
+    };
+    let re = c.reynolds();
+    let source = match available(re) {
+        Some(Source::Cached(file)) => format!("cached in {}", file.display()),
+        Some(_) => "shipped".to_string(),
+        None => format!(
+            "solved at Re = {} when the run starts (about a minute), {}",
+            solved_at(re),
+            cache_dir().map_or("not cached (no cache folder)".to_string(), |d| format!(
+                "cached in {}",
+                d.display()
+            ))
+        ),
+    };
+    let ghia = c.ghia.map_or("none at this Re".to_string(), |g| {
+        format!("Re = {}", g.number())
+    });
+    let _ = writeln!(
+        o,
+        "cavity       converged centrelines {source}; Ghia et al.'s tables: {ghia}"
+    );
+}
+
 /// What `sph check` prints: the scene's particles, spacing, smoothing
 /// length, viscosity, walls, density scheme, time-step limits (the binding
 /// one named), predicted steps, the reference's scales and the neighbour
@@ -173,6 +206,7 @@ pub fn describe(sim: &Simulation) -> String {
             );
         }
         o.push('\n');
+        cavity_reference(sim, &mut o);
     } else if s.domain.periodic[0] && !s.domain.periodic[1] && s.body_force[0] != 0.0 {
         let l = d.channel_width;
         let peak = s.body_force[0] * l * l / (8.0 * d.nu);

@@ -264,6 +264,10 @@ fn main() -> ExitCode {
                     tell!("error: {e}");
                     ExitCode::from(EXIT_IO as u8)
                 }
+                Err(e @ RunError::Reference(_)) => {
+                    tell!("error: {e} (nothing was written)");
+                    ExitCode::from(EXIT_SIMULATION as u8)
+                }
                 Err(e) => {
                     tell!(
                         "error: {e}\n(the summary and time series up to the failure are in {})",
@@ -337,25 +341,32 @@ fn report(s: &sph_run::Summary, out: &std::path::Path) -> String {
     if let Some(c) = &s.cavity {
         let _ = writeln!(
             o,
-            "centrelines against Ghia et al. (averaged over t = {:.3}–{:.3} s, {} samples): RMS {:.3}% of U (u {:.3}%, v {:.3}%); u_min {:+.2}%, v_max {:+.2}%, v_min {:+.2}%",
+            "centrelines at Re = {:.6} against the converged solution (averaged over t = {:.3}–{:.3} s, {} samples): RMS {:.3}% of U (u {:.3}%, v {:.3}%); u_min {:+.2}%, v_max {:+.2}%, v_min {:+.2}%",
+            c.reynolds,
             c.from,
             c.to,
             c.samples,
-            100.0 * c.rms,
-            100.0 * c.rms_u,
-            100.0 * c.rms_v,
-            100.0 * c.extrema_errors[0],
-            100.0 * c.extrema_errors[1],
-            100.0 * c.extrema_errors[2]
-        );
-        let _ = writeln!(
-            o,
-            "centrelines against the converged solution: RMS {:.3}% of U; u_min {:+.2}%, v_max {:+.2}%, v_min {:+.2}%",
             100.0 * c.rms_converged,
+            100.0 * c.rms_u_converged,
+            100.0 * c.rms_v_converged,
             100.0 * c.extrema_errors_converged[0],
             100.0 * c.extrema_errors_converged[1],
             100.0 * c.extrema_errors_converged[2]
         );
+        if let (Some(re), Some(rms), Some(u), Some(v), Some(e)) =
+            (c.ghia_reynolds, c.rms, c.rms_u, c.rms_v, c.extrema_errors)
+        {
+            let _ = writeln!(
+                o,
+                "centrelines against Ghia et al.'s tables at Re = {re}: RMS {:.3}% of U (u {:.3}%, v {:.3}%); u_min {:+.2}%, v_max {:+.2}%, v_min {:+.2}%",
+                100.0 * rms,
+                100.0 * u,
+                100.0 * v,
+                100.0 * e[0],
+                100.0 * e[1],
+                100.0 * e[2]
+            );
+        }
     }
     let cavity = s.cavity.is_some();
     if let Some(f) = s

@@ -332,7 +332,8 @@ pub fn profile_svg(
 /// `cavity.svg`: the lid-driven cavity's averaged centreline velocities,
 /// `u/U` along `x = L/2` (left, against `y/L`) and `v/U` along `y = L/2`
 /// (right, against `x/L`), each with Ghia et al.'s points joined and the
-/// converged solution at their points as crosses.
+/// converged solution at their points as crosses (the converged solution
+/// joined where Ghia did not tabulate the Reynolds number).
 pub fn cavity_svg(lines: &[crate::cavity::CentreLine; 2], title: &str) -> std::io::Result<String> {
     let mut out = String::new();
     {
@@ -352,9 +353,20 @@ pub fn cavity_svg(lines: &[crate::cavity::CentreLine; 2], title: &str) -> std::i
                     y_desc,
                     points: line.sph.clone(),
                     points_label: "SPH, time-averaged",
-                    curve: line.ghia.clone(),
-                    curve_label: "Ghia et al. 1982",
-                    markers: Some((line.converged.clone(), "converged solution")),
+                    // Without a Ghia table at this number, the converged
+                    // solution is the joined curve.
+                    curve: if line.ghia.is_empty() {
+                        line.converged.clone()
+                    } else {
+                        line.ghia.clone()
+                    },
+                    curve_label: if line.ghia.is_empty() {
+                        "converged solution"
+                    } else {
+                        "Ghia et al. 1982"
+                    },
+                    markers: (!line.ghia.is_empty())
+                        .then(|| (line.converged.clone(), "converged solution")),
                 },
             )?;
         }

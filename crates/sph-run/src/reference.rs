@@ -10,8 +10,8 @@
 use crate::scene::FieldError;
 use crate::scene::{Reference, Scene, ShapeSpec};
 use sph_core::analytic::{
-    ChannelFlow, CylinderArray, GhiaRe, Hydrostatic, LidCavity, StokesPlate, TaylorCouette,
-    TaylorGreen,
+    ChannelFlow, CylinderArray, GhiaRe, Hydrostatic, LidCavity, MAX_STEADY_RE, StokesPlate,
+    TaylorCouette, TaylorGreen,
 };
 
 /// A resolved analytic reference.
@@ -32,13 +32,14 @@ pub enum Analytic {
     /// Stokes flow through a square array of cylinders (one per periodic
     /// cell).
     CylinderArray(CylinderArray),
-    /// The lid-driven cavity at Re = 100.
+    /// The lid-driven cavity at a steady Reynolds number.
     LidCavity(LidCavity),
 }
 
 /// The cavity of a lid-driven scene: a square closed domain whose top
 /// plane wall slides along x at a constant speed, every other wall at
-/// rest, at Re = 100 or 1000.
+/// rest, at a Reynolds number up to [`MAX_STEADY_RE`] (where the steady
+/// flow the reference describes exists).
 fn lid_cavity(scene: &Scene, nu: f64) -> Result<LidCavity, FieldError> {
     let d = &scene.domain;
     if d.periodic != [false, false] {
@@ -94,20 +95,20 @@ fn lid_cavity(scene: &Scene, nu: f64) -> Result<LidCavity, FieldError> {
         );
     };
     let re = speed.abs() * lx / scene_nu;
-    let Some(tabulated) = GhiaRe::of(re) else {
+    if re > MAX_STEADY_RE {
         return refuse(
             "viscosity",
             format!(
-                "`lid_driven_cavity` holds Ghia et al.'s tables at Re = U L / ν = 100 and 1000 (to 1%), got {re:.4}"
+                "`lid_driven_cavity` compares with the steady flow, given up to Re = U L / ν = {MAX_STEADY_RE} (the square cavity's flow turns unsteady near Re = 8,000), got {re:.6}"
             ),
         );
-    };
+    }
     Ok(LidCavity {
         origin: d.min,
         side: lx,
         speed,
         nu,
-        tabulated,
+        ghia: GhiaRe::of(re),
     })
 }
 

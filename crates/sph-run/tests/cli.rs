@@ -912,3 +912,83 @@ fn a_full_disk_under_stdout_and_stderr_costs_the_messages_only() {
     assert!(d.join("ok").join("summary.json").is_file());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A cavity at a Reynolds number Ghia et al. did not tabulate (250) is
+/// compared with the converged solution the run solves itself, which is
+/// cached: `sph check` names the cache file it will go to, the first run
+/// writes it, and a second run reads it back (the file untouched) and
+/// reports the same comparison.
+#[test]
+fn a_cavity_at_any_steady_reynolds_number_solves_its_reference_once() {
+    let dir = temp("cavity-re");
+    let cache = dir.join("cache");
+    let args = |out: &Path| {
+        let mut c = sph();
+        c.env("SPH_CACHE_DIR", &cache)
+            .args(["run", "cavity", "--particles", "100", "--quiet"])
+            .args(["--set", "viscosity.laminar.nu=0.004"])
+            .args(["--set", "time.end=0.5", "--set", "output.plots=false"])
+            .arg("--out")
+            .arg(out);
+        c
+    };
+    let o = sph()
+        .env("SPH_CACHE_DIR", &cache)
+        .args(["check", "cavity", "--set", "viscosity.laminar.nu=0.004"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{text}");
+    assert!(
+        text.contains("solved at Re = 250 when the run starts")
+            && text.contains("Ghia et al.'s tables: none at this Re"),
+        "{text}"
+    );
+    let file = cache.join("cavity-re2.50000e2.json");
+    let mut cavities = Vec::new();
+    for k in 0..2 {
+        let out = dir.join(format!("out{k}"));
+        let o = args(&out).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let modified = std::fs::metadata(&file).unwrap().modified().unwrap();
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        let c = s["cavity"].clone();
+        assert_eq!(c["reynolds"].as_f64(), Some(250.0), "{c}");
+        assert!(c["ghia_reynolds"].is_null() && c["rms"].is_null(), "{c}");
+        assert!(c["rms_converged"].as_f64().unwrap().is_finite(), "{c}");
+        // No Ghia column; the converged one at the 30 points and walls.
+        let csv = std::fs::read_to_string(out.join("cavity.csv")).unwrap();
+        let rows: Vec<Vec<&str>> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect())
+            .collect();
+        assert!(rows.iter().all(|r| r[3].is_empty()));
+        assert_eq!(rows.iter().filter(|r| !r[4].is_empty()).count(), 34);
+        cavities.push((c, modified));
+    }
+    assert_eq!(cavities[0], cavities[1]);
+    let o = sph()
+        .env("SPH_CACHE_DIR", &cache)
+        .args(["check", "cavity", "--set", "viscosity.laminar.nu=0.004"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("converged centrelines cached in"), "{text}");
+    // The cached solution is the converged cavity at Re = 250: a clockwise
+    // vortex between those at Re = 100 and 400 (the least u along x = L/2).
+    let e: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let u_min = e["solution"]["extrema"][0].as_f64().unwrap();
+    assert!(u_min < -0.21 && u_min > -0.33, "u_min at Re = 250: {u_min}");
+    let orders: Vec<f64> = e["orders"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!((orders[15] - 2.0).abs() < 0.1, "observed orders {orders:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -64,6 +64,9 @@ pub enum RunError {
     /// Another run holds the output folder.
     #[error("{0}")]
     Busy(crate::outdir::ClaimError),
+    /// The scene's reference could not be computed; nothing was written.
+    #[error("the scene's reference: {0}")]
+    Reference(String),
 }
 
 impl From<crate::outdir::ClaimError> for RunError {
@@ -106,6 +109,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
         // Built before anything is written: a scene that cannot start
         // leaves no folder behind.
         let sim = Simulation::new(scene).map_err(RunError::Scene)?;
+        observers::cavity::prepare(&sim).map_err(RunError::Reference)?;
         let dir = OutDir::claim(&opts.out)?;
         let run_id = dir.start_fresh(outputs())?;
         pool::with_workers_awake(|| run_loop(sim, None, opts, run_id))
@@ -133,6 +137,7 @@ pub fn resume(opts: &RunOptions) -> Result<Summary, RunError> {
                 path: file.clone(),
                 message: e.to_string(),
             })?;
+        observers::cavity::prepare(&sim).map_err(RunError::Reference)?;
         // The earlier piece's other outputs go; its checkpoint, VTK series
         // and run id are continued.
         let mut keep = crate::checkpoint::FILES.to_vec();

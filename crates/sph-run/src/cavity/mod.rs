@@ -1,5 +1,7 @@
 //! The lid-driven cavity's measurement: the centreline velocities averaged
-//! over the last quarter of the run, against Ghia, Ghia & Shin (1982).
+//! over the last quarter of the run, against the converged solution at the
+//! scene's Reynolds number ([`reference`], solved by [`solver`]) and
+//! Ghia, Ghia & Shin's (1982) tables where they tabulated it.
 //!
 //! At each time-series sample from `0.75 t_end` on, the velocity is
 //! interpolated from the particles (a kernel-weighted linear least-squares
@@ -12,10 +14,13 @@
 //! the primary vortex's extrema (the least `u`, the largest and least `v`)
 //! are read from the averaged lines.
 
+pub mod reference;
+pub mod solver;
+
 use crate::sim::Simulation;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
-use sph_core::analytic::LidCavity;
+use sph_core::analytic::{CavityConverged, LidCavity, U_POINTS, V_POINTS};
 use sph_core::{Kernel, with_kernel};
 
 /// Points along each centreline for the extrema (between a twentieth of the
@@ -32,9 +37,9 @@ pub struct CavitySums {
     pub samples: usize,
     /// Time of the first sample summed (s).
     pub from: f64,
-    /// `Σ u` at Ghia's interior points of Table I (in its order).
+    /// `Σ u` at Ghia's interior points of Table I ([`U_POINTS`]).
     pub u_ghia: Vec<f64>,
-    /// `Σ v` at Ghia's interior points of Table II.
+    /// `Σ v` at Ghia's interior points of Table II ([`V_POINTS`]).
     pub v_ghia: Vec<f64>,
     /// `Σ u` along `x = L/2` at [`line()`]'s heights.
     pub u_line: Vec<f64>,
@@ -45,6 +50,12 @@ pub struct CavitySums {
 /// The interior points of a Ghia table (the walls' rows left out).
 fn interior(table: &[(f64, f64)]) -> impl Iterator<Item = (f64, f64)> + '_ {
     table.iter().copied().filter(|&(s, _)| s > 0.0 && s < 1.0)
+}
+
+/// The walls' rows of a centreline: `(position, value/U)` at either end,
+/// the lid's `u = 1` at the top of the `u` line.
+fn walls(u_line: bool) -> [(f64, f64); 2] {
+    [(1.0, if u_line { 1.0 } else { 0.0 }), (0.0, 0.0)]
 }
 
 /// The fractions of the side [`CavitySums::u_line`] samples.
@@ -122,18 +133,23 @@ pub fn interpolate_at<K: Kernel>(
 }
 
 impl CavitySums {
-    /// Adds the current state.
+    /// Adds the current state. A lid sliding along −x drives the mirror
+    /// image (about `x = L/2`) of the flow under a lid along +x, with `v`
+    /// the same and `u` reversed; its lines are read in that mirror
+    /// (`x → L − x`, `v → −v`), so that over the (negative) lid speed they
+    /// compare with the references' +x values point by point.
     pub fn add(&mut self, sim: &Simulation, c: &LidCavity) {
         let o = DVec2::from(c.origin);
-        let at = |x: f64, y: f64| o + c.side * DVec2::new(x, y);
+        let mirror = c.speed < 0.0;
+        let at = |x: f64, y: f64| o + c.side * DVec2::new(if mirror { 1.0 - x } else { x }, y);
+        let flip = if mirror { -1.0 } else { 1.0 };
         let lines = line();
-        let (tu, tv) = c.tables();
-        let mut pts: Vec<DVec2> = interior(tu).map(|(y, _)| at(0.5, y)).collect();
-        pts.extend(interior(tv).map(|(x, _)| at(x, 0.5)));
+        let mut pts: Vec<DVec2> = U_POINTS.iter().map(|&y| at(0.5, y)).collect();
+        pts.extend(V_POINTS.iter().map(|&x| at(x, 0.5)));
         pts.extend(lines.iter().map(|&y| at(0.5, y)));
         pts.extend(lines.iter().map(|&x| at(x, 0.5)));
         let v = interpolate(sim, &pts);
-        let (nu, nv) = (interior(tu).count(), interior(tv).count());
+        let (nu, nv) = (U_POINTS.len(), V_POINTS.len());
         let n = LINE_POINTS;
         if self.samples == 0 {
             self.from = sim.time;
@@ -146,19 +162,19 @@ impl CavitySums {
             *sum += q.x;
         }
         for (sum, q) in self.v_ghia.iter_mut().zip(&v[nu..nu + nv]) {
-            *sum += q.y;
+            *sum += flip * q.y;
         }
         for (sum, q) in self.u_line.iter_mut().zip(&v[nu + nv..nu + nv + n]) {
             *sum += q.x;
         }
         for (sum, q) in self.v_line.iter_mut().zip(&v[nu + nv + n..]) {
-            *sum += q.y;
+            *sum += flip * q.y;
         }
         self.samples += 1;
     }
 }
 
-/// The averaged centrelines against Ghia et al.
+/// The averaged centrelines against the converged solution and Ghia et al.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CavityResult {
     /// Samples averaged.
@@ -167,12 +183,19 @@ pub struct CavityResult {
     pub from: f64,
     /// Its end (s).
     pub to: f64,
+    /// The scene's `Re = U L / ν`.
+    #[serde(default)]
+    pub reynolds: f64,
+    /// The Reynolds number of Ghia et al.'s tables compared with (within
+    /// 1% of the scene's), if they tabulated one.
+    #[serde(default)]
+    pub ghia_reynolds: Option<f64>,
     /// RMS of `u/U − u_Ghia` over Table I's 15 interior points.
-    pub rms_u: f64,
+    pub rms_u: Option<f64>,
     /// RMS of `v/U − v_Ghia` over Table II's 15 interior points.
-    pub rms_v: f64,
+    pub rms_v: Option<f64>,
     /// RMS over all 30.
-    pub rms: f64,
+    pub rms: Option<f64>,
     /// Least `u/U` along `x = L/2` (Ghia at Re = 100: −0.21090 at
     /// y = 0.4531; at 1000: −0.38289 at y = 0.1719).
     pub u_min: f64,
@@ -184,40 +207,45 @@ pub struct CavityResult {
     pub v_min: f64,
     /// Each extremum over the table's (its least `u`, largest and least
     /// `v`), less one.
-    pub extrema_errors: [f64; 3],
+    pub extrema_errors: Option<[f64; 3]>,
     /// RMS of the 30 points' velocities over `U` against the converged
     /// solution at the same points ([`sph_core::analytic::CavityConverged`];
     /// Ghia's tables themselves are 0.40% from it at Re = 100).
-    #[serde(default)]
     pub rms_converged: f64,
-    /// Each extremum over the converged solution's, less one.
+    /// The same over the 15 points of `u` along `x = L/2`.
     #[serde(default)]
+    pub rms_u_converged: f64,
+    /// The same over the 15 points of `v` along `y = L/2`.
+    #[serde(default)]
+    pub rms_v_converged: f64,
+    /// Each extremum over the converged solution's, less one.
     pub extrema_errors_converged: [f64; 3],
 }
 
 impl CavityResult {
-    /// The result of `sums` for the cavity `c` at the run's end `to`;
+    /// The result of `sums` for the cavity `c`, against the converged
+    /// solution `conv` at its Reynolds number, at the run's end `to`;
     /// `None` without samples.
-    pub fn of(sums: &CavitySums, c: &LidCavity, to: f64) -> Option<CavityResult> {
+    pub fn of(
+        sums: &CavitySums,
+        c: &LidCavity,
+        conv: &CavityConverged,
+        to: f64,
+    ) -> Option<CavityResult> {
         if sums.samples == 0 {
             return None;
         }
         let n = sums.samples as f64;
         let u = c.speed;
-        let rms = |sum: &[f64], table: &[(f64, f64)]| {
+        // The mean square of `sum/n/U − reference`, and the count.
+        let ms = |sum: &[f64], reference: &mut dyn Iterator<Item = f64>| {
             let e: Vec<f64> = sum
                 .iter()
-                .zip(interior(table))
-                .map(|(s, (_, g))| s / n / u - g)
+                .zip(reference)
+                .map(|(s, r)| s / n / u - r)
                 .collect();
-            (
-                e.iter().map(|e| e * e).sum::<f64>() / e.len() as f64,
-                e.len(),
-            )
+            e.iter().map(|e| e * e).sum::<f64>() / e.len() as f64
         };
-        let (tu, tv) = c.tables();
-        let (su, nu) = rms(&sums.u_ghia, tu);
-        let (sv, nv) = rms(&sums.v_ghia, tv);
         let least = |v: &[f64]| v.iter().map(|s| s / n / u).fold(f64::INFINITY, f64::min);
         let most = |v: &[f64]| {
             v.iter()
@@ -225,58 +253,71 @@ impl CavityResult {
                 .fold(f64::NEG_INFINITY, f64::max)
         };
         let (u_min, v_max, v_min) = (least(&sums.u_line), most(&sums.v_line), least(&sums.v_line));
-        let conv = c.tabulated.converged();
-        let sq: f64 = sums
-            .u_ghia
-            .iter()
-            .zip(&conv.u)
-            .chain(sums.v_ghia.iter().zip(&conv.v))
-            .map(|(s, r)| (s / n / u - r).powi(2))
-            .sum();
-        let rms_converged = (sq / (conv.u.len() + conv.v.len()) as f64).sqrt();
+        let ghia = c.tables().map(|(tu, tv)| {
+            let su = ms(&sums.u_ghia, &mut interior(tu).map(|p| p.1));
+            let sv = ms(&sums.v_ghia, &mut interior(tv).map(|p| p.1));
+            let extrema = [
+                u_min / tu.iter().map(|p| p.1).fold(f64::INFINITY, f64::min) - 1.0,
+                v_max / tv.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max) - 1.0,
+                v_min / tv.iter().map(|p| p.1).fold(f64::INFINITY, f64::min) - 1.0,
+            ];
+            (su, sv, extrema)
+        });
+        let su = ms(&sums.u_ghia, &mut conv.u.iter().copied());
+        let sv = ms(&sums.v_ghia, &mut conv.v.iter().copied());
         let [cu, cvmax, cvmin] = conv.extrema;
         Some(CavityResult {
             samples: sums.samples,
             from: sums.from,
             to,
-            rms_u: su.sqrt(),
-            rms_v: sv.sqrt(),
-            rms: ((su * nu as f64 + sv * nv as f64) / (nu + nv) as f64).sqrt(),
+            reynolds: c.reynolds(),
+            ghia_reynolds: c.ghia.map(|g| g.number()),
+            rms_u: ghia.map(|g| g.0.sqrt()),
+            rms_v: ghia.map(|g| g.1.sqrt()),
+            rms: ghia.map(|g| (0.5 * (g.0 + g.1)).sqrt()),
             u_min,
             v_max,
             v_min,
-            extrema_errors: [
-                u_min / tu.iter().map(|p| p.1).fold(f64::INFINITY, f64::min) - 1.0,
-                v_max / tv.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max) - 1.0,
-                v_min / tv.iter().map(|p| p.1).fold(f64::INFINITY, f64::min) - 1.0,
-            ],
-            rms_converged,
+            extrema_errors: ghia.map(|g| g.2),
+            rms_converged: (0.5 * (su + sv)).sqrt(),
+            rms_u_converged: su.sqrt(),
+            rms_v_converged: sv.sqrt(),
             extrema_errors_converged: [u_min / cu - 1.0, v_max / cvmax - 1.0, v_min / cvmin - 1.0],
         })
     }
 }
 
-/// `cavity.csv`: the averaged centrelines and Ghia et al.'s points, one row
-/// per point: `line` (`u` along x = L/2 or `v` along y = L/2), `s` (the
-/// fraction of the side along the line), `sph` (over `U`; empty where
-/// only Ghia has a value), `ghia` (empty where only the run has one),
-/// `converged` (the converged solution at Ghia's interior points, empty
-/// elsewhere).
-pub fn cavity_csv(sums: &CavitySums, c: &LidCavity) -> String {
+/// `cavity.csv`: the averaged centrelines, Ghia et al.'s points and the
+/// converged solution, one row per point: `line` (`u` along x = L/2 or `v`
+/// along y = L/2), `s` (the fraction of the side along the line), `sph`
+/// (over `U`; empty at the walls' rows), `ghia` (Ghia's value where they
+/// tabulated the scene's Reynolds number, empty elsewhere), `converged`
+/// (the converged solution at Ghia's interior points, the boundary
+/// condition at the walls' rows, empty along the lines).
+pub fn cavity_csv(sums: &CavitySums, c: &LidCavity, conv: &CavityConverged) -> String {
     let n = sums.samples.max(1) as f64;
     let mut o = String::from("line,s,sph,ghia,converged\n");
     let lines = line();
-    let (tu, tv) = c.tables();
-    let conv = c.tabulated.converged();
-    for (name, sum, table, along, exact) in [
-        ("u", &sums.u_ghia, tu, &sums.u_line, &conv.u),
-        ("v", &sums.v_ghia, tv, &sums.v_line, &conv.v),
-    ] {
-        for ((s, (x, g)), r) in sum.iter().zip(interior(table)).zip(exact) {
-            o.push_str(&format!("{name},{x},{},{g},{r}\n", s / n / c.speed));
+    let tables = c.tables();
+    let cell = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+    for (k, (name, sum, points, along, exact)) in [
+        ("u", &sums.u_ghia, &U_POINTS, &sums.u_line, &conv.u),
+        ("v", &sums.v_ghia, &V_POINTS, &sums.v_line, &conv.v),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let table = tables.map(|t| if k == 0 { t.0 } else { t.1 });
+        let ghia = |p: usize| table.map(|t| t[p + 1].1);
+        for (p, ((s, x), r)) in sum.iter().zip(points).zip(exact).enumerate() {
+            o.push_str(&format!(
+                "{name},{x},{},{},{r}\n",
+                s / n / c.speed,
+                cell(ghia(p))
+            ));
         }
-        for &(x, g) in table.iter().filter(|(s, _)| *s == 0.0 || *s == 1.0) {
-            o.push_str(&format!("{name},{x},,{g},\n"));
+        for (x, w) in walls(k == 0) {
+            o.push_str(&format!("{name},{x},,{},{w}\n", cell(table.map(|_| w))));
         }
         for (x, s) in lines.iter().zip(along.iter()) {
             o.push_str(&format!("{name},{x},{},,\n", s / n / c.speed));
@@ -289,15 +330,16 @@ pub fn cavity_csv(sums: &CavitySums, c: &LidCavity) -> String {
 pub struct CentreLine {
     /// The run's averaged `(s, value/U)`.
     pub sph: Vec<(f64, f64)>,
-    /// Ghia et al.'s tabulated points.
+    /// Ghia et al.'s tabulated points (empty where they did not tabulate
+    /// the scene's Reynolds number).
     pub ghia: Vec<(f64, f64)>,
-    /// The converged solution at Ghia's points.
+    /// The converged solution at Ghia's points and the walls.
     pub converged: Vec<(f64, f64)>,
 }
 
 /// The averaged lines, Ghia's tables and the converged solution at their
 /// points, for the plot.
-pub fn plot_data(sums: &CavitySums, c: &LidCavity) -> [CentreLine; 2] {
+pub fn plot_data(sums: &CavitySums, c: &LidCavity, conv: &CavityConverged) -> [CentreLine; 2] {
     let n = sums.samples.max(1) as f64;
     let lines = line();
     let pts = |v: &[f64]| -> Vec<(f64, f64)> {
@@ -307,27 +349,26 @@ pub fn plot_data(sums: &CavitySums, c: &LidCavity) -> [CentreLine; 2] {
             .map(|(x, s)| (*x, s / n / c.speed))
             .collect()
     };
-    let table = |t: &[(f64, f64)]| {
-        let mut v = t.to_vec();
+    let sorted = |mut v: Vec<(f64, f64)>| {
         v.sort_by(|a, b| a.0.total_cmp(&b.0));
         v
     };
-    let at_points = |t: &[(f64, f64)], values: &[f64]| {
-        let v: Vec<_> = t.iter().zip(values).map(|(p, c)| (p.0, *c)).collect();
-        table(&v)
+    let at_points = |points: &[f64], values: &[f64], u_line: bool| {
+        let mut v: Vec<_> = points.iter().copied().zip(values.iter().copied()).collect();
+        v.extend(walls(u_line));
+        sorted(v)
     };
-    let (tu, tv) = c.tables();
-    let conv = c.tabulated.converged();
+    let tables = c.tables();
     [
         CentreLine {
             sph: pts(&sums.u_line),
-            ghia: table(tu),
-            converged: at_points(&tu[1..tu.len() - 1], &conv.u),
+            ghia: tables.map(|t| sorted(t.0.to_vec())).unwrap_or_default(),
+            converged: at_points(&U_POINTS, &conv.u, true),
         },
         CentreLine {
             sph: pts(&sums.v_line),
-            ghia: table(tv),
-            converged: at_points(&tv[1..tv.len() - 1], &conv.v),
+            ghia: tables.map(|t| sorted(t.1.to_vec())).unwrap_or_default(),
+            converged: at_points(&V_POINTS, &conv.v, false),
         },
     ]
 }
