@@ -1,6 +1,6 @@
 //! The lid-driven cavity's measurement: the centreline velocities averaged
 //! over the last quarter of the run, against the converged solution at the
-//! scene's Reynolds number ([`reference`], solved by [`solver`]) and
+//! scene's Reynolds number ([`mod@reference`], solved by [`solver`]) and
 //! Ghia, Ghia & Shin's (1982) tables where they tabulated it.
 //!
 //! At each time-series sample from `0.75 t_end` on, the velocity is
