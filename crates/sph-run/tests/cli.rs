@@ -932,13 +932,16 @@ fn a_cavity_at_any_steady_reynolds_number_solves_its_reference_once() {
             .arg(out);
         c
     };
-    let o = sph()
-        .env("SPH_CACHE_DIR", &cache)
-        .args(["check", "cavity", "--set", "viscosity.laminar.nu=0.004"])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{text}");
+    let check = || {
+        let o = sph()
+            .env("SPH_CACHE_DIR", &cache)
+            .args(["check", "cavity", "--set", "viscosity.laminar.nu=0.004"])
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let text = check();
     assert!(
         text.contains("solved at Re = 250 when the run starts")
             && text.contains("Ghia et al.'s tables: none at this Re"),
@@ -970,12 +973,7 @@ fn a_cavity_at_any_steady_reynolds_number_solves_its_reference_once() {
         cavities.push((c, modified));
     }
     assert_eq!(cavities[0], cavities[1]);
-    let o = sph()
-        .env("SPH_CACHE_DIR", &cache)
-        .args(["check", "cavity", "--set", "viscosity.laminar.nu=0.004"])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&o.stdout);
+    let text = check();
     assert!(text.contains("converged centrelines cached in"), "{text}");
     // The cached solution is the converged cavity at Re = 250: a clockwise
     // vortex between those at Re = 100 and 400 (the least u along x = L/2).
