@@ -706,17 +706,24 @@ impl Simulation {
 
     /// The load the liquid puts on each wall at the last evaluation, one
     /// dict a wall: `force` (fx, fy) in N/m and `torque` in N·m/m about the
-    /// wall's torque centre (the whole load), and its two parts, `contact`
-    /// (the penalty contact) and `pairs` (the wall model's pair terms).
+    /// wall's torque centre (the whole load), its two parts, `contact`
+    /// (the penalty contact) and `pairs` (the wall model's pair terms), and
+    /// the whole load integrated from the run's start, `impulse` (N·s/m)
+    /// and `angular_impulse` (N·m·s/m): the difference of two readings over
+    /// the time between them is the exact mean load over that interval.
     fn wall_loads<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let loads = self.run.sim.wall_loads();
+        let integrals = self.run.sim.wall_impulses().total();
         let list = PyList::empty(py);
-        for ((total, c), p) in loads.total().iter().zip(&loads.contact).zip(&loads.pairs) {
+        let parts = loads.contact.iter().zip(&loads.pairs);
+        for ((total, (c, p)), j) in loads.total().iter().zip(parts).zip(&integrals) {
             let d = PyDict::new(py);
             d.set_item("force", (total.force[0], total.force[1]))?;
             d.set_item("torque", total.torque)?;
             d.set_item("contact", to_py(py, c)?)?;
             d.set_item("pairs", to_py(py, p)?)?;
+            d.set_item("impulse", (j.force[0], j.force[1]))?;
+            d.set_item("angular_impulse", j.torque)?;
             list.append(d)?;
         }
         Ok(list)

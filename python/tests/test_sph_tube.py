@@ -176,7 +176,21 @@ def test_particle_fields_are_arrays_of_the_right_shapes_and_types():
     assert set(ts) == {"t", "u_centre", "kinetic_energy", "max_density_deviation"}
     assert ts["t"][0] == 0.0 and len(ts["t"]) >= 1
     loads = sim.wall_loads()
-    assert len(loads) == 2 and set(loads[0]) == {"force", "torque", "contact", "pairs"}
+    assert len(loads) == 2 and set(loads[0]) == {
+        "force",
+        "torque",
+        "contact",
+        "pairs",
+        "impulse",
+        "angular_impulse",
+    }
+    # From rest, the liquid's momentum is the body force's impulse less
+    # the walls' integrated loads, to round-off.
+    p = (sim.mass[:, None] * sim.velocities).sum(axis=0)
+    g = np.array(sim.scene.to_dict()["body_force"])
+    body = sim.mass.sum() * g * sim.time
+    walls = np.sum([w["impulse"] for w in loads], axis=0)
+    assert np.linalg.norm(p - (body - walls)) <= 1e-9 * np.linalg.norm(body)
 
 
 def test_the_reference_is_the_analytic_start_up_flow():

@@ -26,7 +26,7 @@ const MAGIC: &[u8; 8] = b"SPHCKPT:";
 
 /// The layout version of the serialised state; a file of another version is
 /// refused by name.
-pub const FORMAT: u32 = 6;
+pub const FORMAT: u32 = 7;
 
 /// The checkpoint's file.
 pub const FILE: &str = "checkpoint.bin";
@@ -84,8 +84,8 @@ struct Checkpoint<'a> {
     watchdog: [f64; 3],
     walls: Vec<WallState>,
     phases: PhaseTimes,
-    /// The walls' contact impulses so far.
-    contact_impulse: Vec<crate::sim::WallLoad>,
+    /// The walls' loads at the last evaluation and integrated so far.
+    wall_loads: crate::sim::LoadMemory,
     run: LoopState,
     particles: Arrays<'a>,
     /// What the wall model keeps between steps.
@@ -112,7 +112,7 @@ pub fn save(sim: &Simulation, run: &LoopState, out: &Writer) -> Result<(), Write
         ],
         walls: sim.walls.states(),
         phases: sim.phases,
-        contact_impulse: sim.contact.impulse.clone(),
+        wall_loads: sim.loads.memory(),
         run: run.clone(),
         particles: Arrays {
             x: Cow::Borrowed(&p.x),
@@ -273,8 +273,10 @@ pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), 
         w.step_penetration,
     ] = h.watchdog;
     sim.phases = h.phases;
-    if h.contact_impulse.len() == sim.contact.impulse.len() {
-        sim.contact.impulse = h.contact_impulse;
+    if !sim.loads.restore(h.wall_loads) {
+        return Err(ResumeError::Format(
+            "the walls' loads do not match the scene's walls".into(),
+        ));
     }
     sim.model.walls_restored(sim.walls.surfaces(), &sim.domain);
     sim.model.restore(h.wall_model).map_err(|e| {

@@ -50,20 +50,27 @@ pub fn pressure_csv(bins: &[Bin], analytic: Option<&dyn Fn(f64) -> f64>, coord: 
     s
 }
 
-/// `wall_forces.csv`: `t,wall,fx,fy,torque`, the load the liquid puts on
-/// each wall at each sample (N/m and N·m/m per metre of depth).
+/// `wall_forces.csv`: `t,wall,fx,fy,torque,impulse_x,impulse_y,angular_impulse`:
+/// the load the liquid puts on each wall at each sample, instantaneous (N/m
+/// and N·m/m per metre of depth), and its integral from the run's start to
+/// the sample (N·s/m and N·m·s/m). The difference of two rows' integrals
+/// over the time between them is the exact mean load over that interval.
 pub fn wall_forces_csv(series: &[crate::probes::WallSample]) -> String {
-    let mut s = String::from("t,wall,fx,fy,torque\n");
+    let mut s = String::from("t,wall,fx,fy,torque,impulse_x,impulse_y,angular_impulse\n");
     for x in series {
         let t = &x.t;
-        for (w, l) in x.loads.total().iter().enumerate() {
+        let integrals = x.impulses.total();
+        for (w, (l, j)) in x.loads.total().iter().zip(&integrals).enumerate() {
             let _ = writeln!(
                 s,
-                "{},{w},{},{},{}",
+                "{},{w},{},{},{},{},{},{}",
                 num(*t),
                 num(l.force[0]),
                 num(l.force[1]),
-                num(l.torque)
+                num(l.torque),
+                num(j.force[0]),
+                num(j.force[1]),
+                num(j.torque)
             );
         }
     }

@@ -9,53 +9,41 @@
 //! enum with its state, `sph_core::walls::AnyWallModel`), the density
 //! scheme and the equation of state are matched inside, once per pass.
 
-use glam::DVec2;
 use sph_core::{Kernel, PairViscosity};
 
-/// The step and its parts, generic over the kernel and the viscous term
+/// The step and its parts, generic over the kernel and the viscous terms
 /// (the simulation implements them; a [`Plan`] calls them with its
 /// choices).
 pub(crate) trait Passes {
     /// Why a step failed.
     type Error;
     /// One step, cut so as not to pass `t_max`; returns its size.
-    fn step_with<K: Kernel, V: PairViscosity>(
+    fn step_with<K: Kernel, V: PairViscosity, R: PairViscosity>(
         &mut self,
-        kernel: &K,
-        viscosity: &V,
+        terms: &Resolved<K, V, R>,
         t_max: f64,
     ) -> Result<f64, Self::Error>;
-    /// Neighbours, density, pressure and accelerations at the current
-    /// positions; `half` is the half step.
-    fn evaluate_with<K: Kernel, V: PairViscosity>(
+    /// Neighbours, density, pressure, accelerations and the walls' loads
+    /// at the current positions; `half` is the half step.
+    fn evaluate_with<K: Kernel, V: PairViscosity, R: PairViscosity>(
         &mut self,
-        kernel: &K,
-        viscosity: &V,
+        terms: &Resolved<K, V, R>,
         half: f64,
     ) -> Result<(), Self::Error>;
-    /// Per wall, the acceleration its ghosts or wall particles give each
-    /// fluid particle at the last evaluation.
-    fn wall_accels_with<K: Kernel, V: PairViscosity>(
-        &self,
-        kernel: &K,
-        viscosity: &V,
-    ) -> Vec<Vec<DVec2>>;
 }
 
 /// The step's passes for one kernel and one viscous term, on a run `S`.
 pub(crate) trait Plan<S: Passes>: Send + Sync {
-    /// [`Passes::step_with`] with the force pass's viscous term.
+    /// [`Passes::step_with`] with this plan's terms.
     fn step(&self, sim: &mut S, t_max: f64) -> Result<f64, S::Error>;
-    /// [`Passes::evaluate_with`] with the force pass's viscous term.
+    /// [`Passes::evaluate_with`] with this plan's terms.
     fn evaluate(&self, sim: &mut S, half: f64) -> Result<(), S::Error>;
-    /// [`Passes::wall_accels_with`] with the scene's viscous term (also
-    /// where an implicit solve takes it out of the force pass).
-    fn wall_accels(&self, sim: &S) -> Vec<Vec<DVec2>>;
 }
 
 /// A [`Plan`] for kernel `K`, the force pass's viscous term `V` and the
 /// scene's viscous term `R` (the same as `V` unless an implicit solve
-/// takes the laminar term out of the force pass, where `V` is none).
+/// takes the laminar term out of the force pass, where `V` is none; the
+/// walls' loads are taken with `R`).
 pub(crate) struct Resolved<K, V, R> {
     /// The kernel.
     pub(crate) kernel: K,
@@ -67,12 +55,9 @@ pub(crate) struct Resolved<K, V, R> {
 
 impl<S: Passes, K: Kernel, V: PairViscosity, R: PairViscosity> Plan<S> for Resolved<K, V, R> {
     fn step(&self, sim: &mut S, t_max: f64) -> Result<f64, S::Error> {
-        sim.step_with(&self.kernel, &self.force, t_max)
+        sim.step_with(self, t_max)
     }
     fn evaluate(&self, sim: &mut S, half: f64) -> Result<(), S::Error> {
-        sim.evaluate_with(&self.kernel, &self.force, half)
-    }
-    fn wall_accels(&self, sim: &S) -> Vec<Vec<DVec2>> {
-        sim.wall_accels_with(&self.kernel, &self.scene)
+        sim.evaluate_with(self, half)
     }
 }

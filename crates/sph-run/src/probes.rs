@@ -660,6 +660,7 @@ pub struct WallSample {
     pub t: f64,
     /// The loads at this instant, in their two parts.
     pub loads: crate::sim::WallLoads,
-    /// Each wall's contact impulse up to this time.
-    pub contact_impulse: Vec<crate::sim::WallLoad>,
+    /// The loads integrated from the run's start to this time, in the same
+    /// two parts ([`crate::Simulation::wall_impulses`]).
+    pub impulses: crate::sim::WallLoads,
 }

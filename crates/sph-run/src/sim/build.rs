@@ -11,7 +11,7 @@ use super::report::{Derived, Extremes, PhaseTimes, WallInfo};
 use super::shift::ShiftStage;
 use super::walls::{Walls, set_motion};
 use super::watchdog::Watchdog;
-use super::{ContactStage, Simulation, Stages, StepError};
+use super::{ContactStage, LoadStage, Simulation, Stages, StepError};
 use crate::fill::Fill;
 use crate::motion::Motion;
 use crate::reference::Analytic;
@@ -341,7 +341,8 @@ impl Simulation {
         let plan = derived.viscous.plan(scene.kernel, h, theta.is_some());
         let mut sim = Simulation {
             lists: NeighborLists::new(scene.neighbors.make(), policy),
-            contact: ContactStage::new(walls.len()),
+            contact: ContactStage::default(),
+            loads: LoadStage::new(walls.len()),
             watchdog: Watchdog::new(scene.watchdog),
             limits: derived.limits,
             scene,

@@ -1,6 +1,6 @@
 //! The paper's penalty contact as a stage of the step (eqs. 25–28,
-//! `sph_core::walls::ContactPass`), with the walls' contact loads: as the
-//! last pass applied them, and integrated over the steps.
+//! `sph_core::walls::ContactPass`), with the walls' contact loads as the
+//! last pass applied them.
 
 use super::loads::WallLoad;
 use super::walls::Walls;
@@ -11,17 +11,12 @@ use sph_core::Particles;
 use sph_core::walls::{AnyWallModel, ContactInputs, ContactPass};
 
 /// The contact pass and the loads it puts on the walls.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct ContactStage {
     /// The pass and its near-wall candidates.
     pub(crate) pass: ContactPass,
     /// The step the last pass was taken for (its friction cap).
     dt: f64,
-    /// Each wall's contact load integrated over the steps so far,
-    /// `Σ dt F` (N·s/m and N·m·s/m): its mean over an interval is exact,
-    /// where sampled values of a contact that changes from step to step
-    /// as particles touch and leave are noisy.
-    pub impulse: Vec<WallLoad>,
 }
 
 /// The geometry a contact pass reads besides the particles and walls.
@@ -38,24 +33,14 @@ pub(crate) struct ContactSetting<'a> {
 }
 
 impl ContactStage {
-    /// The stage of `walls` walls, before its first pass.
-    pub(crate) fn new(walls: usize) -> Self {
-        Self {
-            pass: ContactPass::default(),
-            dt: 0.0,
-            impulse: vec![WallLoad::default(); walls],
-        }
-    }
-
     /// Each particle's contact acceleration of the last pass.
     pub(crate) fn accelerations(&self) -> &[DVec2] {
         self.pass.accelerations()
     }
 
     /// The contact accelerations `f_c / m` (25)–(28) for a step `dt`,
-    /// with the mirror model's marks of the particles near a wall; adds
-    /// the pass's loads times `dt` to [`Self::impulse`]. Returns the
-    /// deepest penetration in `dx`.
+    /// with the mirror model's marks of the particles near a wall. Returns
+    /// the deepest penetration in `dx`.
     pub(crate) fn run(
         &mut self,
         walls: &Walls,
@@ -77,34 +62,23 @@ impl ContactStage {
             moved: s.moved + walls.max_shift(s.support, s.domain),
         };
         let marks = model.near_marks(p.len());
-        let deepest = self.pass.run(inputs, marks);
-        self.integrate_impulse(walls, p);
-        deepest
+        self.pass.run(inputs, marks)
     }
 
-    /// Adds the last pass's loads, times its step, to [`Self::impulse`]:
-    /// only the near-wall candidates, where the pass keeps them, can touch
-    /// a wall.
-    fn integrate_impulse(&mut self, walls: &Walls, p: &Particles) {
-        let dt = self.dt;
-        if dt == 0.0 {
-            return;
-        }
-        for w in 0..walls.len() {
-            let l = match self.pass.candidates() {
+    /// Each wall's contact load as the last pass applied it: only the
+    /// near-wall candidates, where the pass keeps them, can touch a wall.
+    pub(crate) fn loads(&self, walls: &Walls, p: &Particles) -> Vec<WallLoad> {
+        (0..walls.len())
+            .map(|w| match self.pass.candidates() {
                 Some(c) => self.load(walls, w, p, c.iter().map(|&i| i as usize)),
                 None => self.load(walls, w, p, 0..p.len()),
-            };
-            let acc = &mut self.impulse[w];
-            acc.force[0] += l.force[0] * dt;
-            acc.force[1] += l.force[1] * dt;
-            acc.torque += l.torque * dt;
-        }
+            })
+            .collect()
     }
 
     /// Wall `w`'s contact load from the particles `indices` (ascending),
     /// as the last pass applied it (with its step's friction cap).
-    pub(crate) fn load(
+    fn load(
         &self,
         walls: &Walls,
         w: usize,

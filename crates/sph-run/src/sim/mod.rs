@@ -9,13 +9,13 @@
 //! |---|---|---|
 //! | the neighbour list with its skin | `lists` | the search, the list, the positions it was built at |
 //! | the walls' motion | `walls` | surfaces, motions, the poses of the last build, torque centres |
-//! | the penalty contact | `contact` | the contact pass, its candidates, the walls' contact impulses |
+//! | the penalty contact | `contact` | the contact pass, its candidates |
 //! | the pair passes | `passes` | (none: density and forces on the particle arrays) |
 //! | particle shifting | `shift` | the law, the concentration, the shifts |
 //! | density diffusion | `diffusion` | the coefficients, the rates |
 //! | the implicit viscous solve | `implicit` | the factor and its pattern |
 //! | the watchdog | `watchdog` | the bounds, the maxima over the run |
-//! | the wall loads | `loads` | (read from the others) |
+//! | the wall loads | `loads` | the loads of the last evaluation, their integrals, the particles near each wall |
 //!
 //! The wall model (`sph_core::walls::AnyWallModel`) owns its own state.
 //! The kernel and the viscous term are chosen once (`crate::plan`): the
@@ -38,6 +38,7 @@ mod watchdog;
 pub use crate::viscosity::Viscous;
 pub use build::MAX_WALL_LATTICE_SITES;
 pub use contact::ContactStage;
+pub(crate) use loads::{LoadMemory, LoadStage};
 pub use loads::{WallLoad, WallLoads};
 pub use report::{Derived, Extremes, ImplicitCounts, PhaseTimes, WallInfo};
 pub use walls::Walls;
@@ -84,8 +85,10 @@ pub struct Simulation {
     pub extremes: Extremes,
     /// The watchdog and the maxima over the run.
     pub watchdog: Watchdog,
-    /// The penalty contact and the walls' contact impulses.
+    /// The penalty contact.
     pub contact: ContactStage,
+    /// The walls' loads and their integrals over the steps.
+    pub(crate) loads: LoadStage,
     /// The wall model and its state (`sph_core::walls`).
     pub model: AnyWallModel,
     /// The neighbour list and what decides when it is rebuilt.
@@ -214,6 +217,7 @@ impl Simulation {
             + self.lists.memory_bytes()
             + self.model.memory_bytes()
             + self.contact.memory_bytes()
+            + self.loads.memory_bytes()
     }
 
     /// Particles that have left the fluid's space: past a wall by more than
@@ -243,6 +247,7 @@ impl Simulation {
             .build(&mut self.model, &self.particles.x, &self.domain)?;
         self.walls.mark_reference();
         self.contact.pass.forget_candidates();
+        self.loads.forget_near();
         Ok(())
     }
 

@@ -11,10 +11,8 @@ use super::passes::{self, PairInputs};
 use super::shift::ShiftSetting;
 use super::watchdog::{Moment, Scan};
 use super::{Extremes, Simulation, StepError, setting, with_wall_term};
-use crate::plan::Passes;
+use crate::plan::{Passes, Resolved};
 use glam::DVec2;
-use sph_boundary::Surface;
-use sph_core::forces::Fields;
 use sph_core::fused::{self, Displacement};
 use sph_core::{EquationOfState, Kernel, NoViscosity, PairViscosity};
 use std::time::Instant;
@@ -31,12 +29,12 @@ impl Passes for Simulation {
 
     /// One step of the size the step rule gives, cut so as not to pass
     /// `t_max`.
-    fn step_with<K: Kernel, V: PairViscosity>(
+    fn step_with<K: Kernel, V: PairViscosity, R: PairViscosity>(
         &mut self,
-        kernel: &K,
-        visc: &V,
+        terms: &Resolved<K, V, R>,
         t_max: f64,
     ) -> Result<f64, StepError> {
+        let kernel = &terms.kernel;
         // 1. The step rule: acoustic, viscous, force and contact limits.
         let dt = self.time_step(t_max)?;
         let mut t0 = Instant::now();
@@ -67,11 +65,12 @@ impl Passes for Simulation {
         let moved = self.move_walls(dt, moved);
         self.lists.drifted(moved);
         lap(&mut self.phases.integration, &mut t0);
-        // 6.–11. List, contact, density, forces and the closing kick.
-        self.evaluate_with(kernel, visc, 0.5 * dt)?;
+        // 6.–12. List, contact, density, forces, the closing kick and the
+        //    walls' loads.
+        self.evaluate_with(terms, 0.5 * dt)?;
         self.time += dt;
         self.steps += 1;
-        // 12. The watchdog.
+        // 13. The watchdog.
         let scan = Scan {
             particles: &self.particles,
             walls: self.walls.surfaces(),
@@ -86,14 +85,15 @@ impl Passes for Simulation {
         Ok(dt)
     }
 
-    /// Neighbours, density, pressure and accelerations at the current
-    /// positions and `v_eval`; `half` is the half step (0 at the start).
-    fn evaluate_with<K: Kernel, V: PairViscosity>(
+    /// Neighbours, density, pressure, accelerations and the walls' loads
+    /// at the current positions and `v_eval`; `half` is the half step (0
+    /// at the start).
+    fn evaluate_with<K: Kernel, V: PairViscosity, R: PairViscosity>(
         &mut self,
-        kernel: &K,
-        visc: &V,
+        terms: &Resolved<K, V, R>,
         half: f64,
     ) -> Result<(), StepError> {
+        let (kernel, visc) = (&terms.kernel, &terms.force);
         let mut t0 = Instant::now();
         // 6. The neighbour list (in cell order every `reorder_every` steps).
         self.refresh_list()?;
@@ -168,48 +168,13 @@ impl Passes for Simulation {
             viscous_gain: self.model.viscous_gain(),
         };
         self.watchdog.saw_density(density_dev);
+        // 12. The walls' loads, integrated over the step as its kicks
+        //     applied them.
+        if !self.walls.is_empty() {
+            self.record_loads(kernel, &terms.scene, 2.0 * half);
+            lap(&mut self.phases.contact, &mut t0);
+        }
         Ok(())
-    }
-
-    /// Per wall, the acceleration its ghosts or wall particles give each
-    /// fluid particle at the last evaluation (zeros under model 1).
-    fn wall_accels_with<K: Kernel, V: PairViscosity>(
-        &self,
-        kernel: &K,
-        visc: &V,
-    ) -> Vec<Vec<DVec2>> {
-        let p = &self.particles;
-        let f = Fields::of(p, &p.v_eval);
-        (0..self.walls.len())
-            .map(|w| {
-                // Model 2 counts faces: a wall's force is its faces' sum.
-                let parts = self.model.parts_of(w);
-                // Beyond a support of the surface no ghost or wall
-                // particle is within reach.
-                let wall = &self.walls.surfaces()[w];
-                let reach = self.derived.support;
-                with_wall_term!(
-                    &self.model,
-                    setting!(self),
-                    kernel,
-                    visc,
-                    &p.x,
-                    &p.m,
-                    |term| {
-                        (0..p.len())
-                            .map(|i| {
-                                let x = super::loads::nearest_copy(&self.domain, wall, p.x[i]);
-                                if parts.is_empty() || wall.signed_distance(x).abs() > reach {
-                                    DVec2::ZERO
-                                } else {
-                                    parts.iter().map(|&k| term.accel(i, &f, Some(k))).sum()
-                                }
-                            })
-                            .collect()
-                    }
-                )
-            })
-            .collect()
     }
 }
 

@@ -9,7 +9,8 @@ use crate::sim::{Simulation, WallLoad};
 use crate::writer::{WriteError, Writer};
 use serde::Serialize;
 
-/// Each wall's load at each sample, `t,wall,fx,fy,torque`.
+/// Each wall's load at each sample and its integral from the start,
+/// `t,wall,fx,fy,torque,impulse_x,impulse_y,angular_impulse`.
 pub(crate) const WALL_FORCES: &str = "wall_forces.csv";
 /// The files this observer writes.
 pub(crate) const FILES: &[&str] = &[WALL_FORCES];
@@ -21,12 +22,12 @@ pub struct WallLoadSummary {
     pub wall: usize,
     /// The load at the end.
     pub last: WallLoad,
-    /// The mean over the last tenth of the simulated time: of the contact
-    /// part exactly (from its impulse), of the pair part over the samples
-    /// in that tenth.
+    /// The mean over the last tenth of the simulated time (from the first
+    /// sample in it to the end), exact: the difference of the integrated
+    /// loads over the time between them.
     pub mean_last_tenth: WallLoad,
-    /// Samples in that mean.
-    pub samples_in_mean: usize,
+    /// The simulated time that mean is taken over (s).
+    pub mean_span: f64,
     /// Drag coefficient of the mean, `F_x / (½ ρ0 U² L)`, with the scene's
     /// `probes.reference_speed` and `probes.reference_length`.
     pub drag_coefficient: Option<f64>,
@@ -39,15 +40,14 @@ impl WallSample {
     pub fn of(sim: &Simulation) -> Self {
         Self {
             t: sim.time,
-            loads: sim.wall_loads(),
-            contact_impulse: sim.contact.impulse.clone(),
+            loads: sim.wall_loads().clone(),
+            impulses: sim.wall_impulses().clone(),
         }
     }
 }
 
-/// The per-wall summary of a series of wall loads: the contact part of the
-/// mean over the last tenth from the impulses (exact), the pair part from
-/// the samples in that tenth.
+/// The per-wall summary of a series of wall loads: the mean over the last
+/// tenth from the integrated loads (exact).
 fn summarise_loads(series: &[WallSample], scene: &Scene) -> Vec<WallLoadSummary> {
     let Some(last) = series.last() else {
         return Vec::new();
@@ -57,36 +57,25 @@ fn summarise_loads(series: &[WallSample], scene: &Scene) -> Vec<WallLoadSummary>
         .iter()
         .position(|s| s.t >= t_from)
         .unwrap_or(series.len() - 1);
-    let tail = &series[first..];
     let span = last.t - series[first].t;
     let dynamic = match (scene.probes.reference_speed, scene.probes.reference_length) {
         (Some(u), Some(l)) => Some(0.5 * scene.material.rho0 * u * u * l),
         _ => None,
     };
     let totals = last.loads.total();
+    let (from, to) = (series[first].impulses.total(), last.impulses.total());
     (0..totals.len())
         .map(|w| {
-            let n = tail.len() as f64;
-            let pair = |f: &dyn Fn(&WallLoad) -> f64| {
-                tail.iter().map(|s| f(&s.loads.pairs[w])).sum::<f64>() / n
-            };
-            let contact = |f: &dyn Fn(&WallLoad) -> f64| {
-                if span > 0.0 {
-                    (f(&last.contact_impulse[w]) - f(&series[first].contact_impulse[w])) / span
-                } else {
-                    f(&last.loads.contact[w])
-                }
-            };
-            let part = |f: &dyn Fn(&WallLoad) -> f64| pair(f) + contact(f);
-            let mean = WallLoad {
-                force: [part(&|l| l.force[0]), part(&|l| l.force[1])],
-                torque: part(&|l| l.torque),
+            let mean = if span > 0.0 {
+                to[w].minus(from[w]).times(1.0 / span)
+            } else {
+                totals[w]
             };
             WallLoadSummary {
                 wall: w,
                 last: totals[w],
                 mean_last_tenth: mean,
-                samples_in_mean: tail.len(),
+                mean_span: span,
                 drag_coefficient: dynamic.map(|q| mean.force[0] / q),
                 lift_coefficient: dynamic.map(|q| mean.force[1] / q),
             }
