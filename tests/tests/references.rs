@@ -218,7 +218,7 @@ fn wall_loads_balance_the_body_force_in_a_steady_channel() {
         assert!(fy.abs() < 0.005 * drive, "{wall}: net normal load {fy}");
         // The series is written, one row per wall and sample.
         let text = std::fs::read_to_string(out.join("wall_forces.csv")).unwrap();
-        assert!(text.starts_with("t,wall,fx,fy,torque\n"));
+        assert!(text.starts_with("t,wall,fx,fy,torque,impulse_x,impulse_y,angular_impulse\n"));
         assert!(text.lines().count() > 2 * 300, "{wall}");
         let _ = std::fs::remove_dir_all(out);
     }

@@ -50,8 +50,8 @@ pub struct Sample {
     wall: f64,
     rate: f64,
     /// Seconds per step of: neighbours, density, forces, contact,
-    /// integration, probes.
-    phases: [f64; 6],
+    /// integration, probes, wall loads.
+    phases: [f64; 7],
     peak_memory: f64,
     state_bytes: f64,
     neighbors_mean: f64,
@@ -131,6 +131,7 @@ fn run_one(
         p.contact,
         p.integration,
         p.probes,
+        p.wall_loads,
     ]
     .map(|t| t / steps as f64);
     // Throughput of the step loop itself (the phases), not of the set-up.
@@ -220,7 +221,7 @@ fn measure(cfg: &BenchConfig) -> Result<Vec<Sample>, String> {
 /// `bench.csv`: every run.
 fn write_csv(cfg: &BenchConfig, samples: &[Sample]) -> Result<(), String> {
     let mut csv = String::from(
-        "scene,particles,strategy,threads,repeat,steps,wall_time,particle_steps_per_second,neighbors_s_per_step,density_s_per_step,forces_s_per_step,contact_s_per_step,integration_s_per_step,probes_s_per_step,peak_memory_bytes,state_bytes_per_particle,mean_neighbors\n",
+        "scene,particles,strategy,threads,repeat,steps,wall_time,particle_steps_per_second,neighbors_s_per_step,density_s_per_step,forces_s_per_step,contact_s_per_step,integration_s_per_step,probes_s_per_step,wall_loads_s_per_step,peak_memory_bytes,state_bytes_per_particle,mean_neighbors\n",
     );
     for s in samples {
         let _ = write!(
@@ -254,7 +255,7 @@ fn tables(cfg: &BenchConfig, samples: &[Sample], md: &mut String) -> Vec<Series>
         }
     }
     md.push_str(
-        "# Benchmark\n\nEach configuration ran in its own `sph` process, repeated; figures are medians with the min–max spread in brackets. Throughput counts the step loop only (set-up excluded). The machine is shared and noisy: compare ratios measured in one run.\n\nOVERRIDES| scene | particles | strategy | threads | particle-steps/s | ns per particle-step | neighbours | density | forces | contact | integration | peak B/particle | state B/particle | neighbours/particle |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "# Benchmark\n\nEach configuration ran in its own `sph` process, repeated; figures are medians with the min–max spread in brackets. Throughput counts the step loop only (set-up excluded). The machine is shared and noisy: compare ratios measured in one run.\n\nOVERRIDES| scene | particles | strategy | threads | particle-steps/s | ns per particle-step | neighbours | density | forces | contact | wall loads | integration | peak B/particle | state B/particle | neighbours/particle |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     *md = md.replace(
         "OVERRIDES",
@@ -289,12 +290,13 @@ fn tables(cfg: &BenchConfig, samples: &[Sample], md: &mut String) -> Vec<Series>
         };
         let _ = writeln!(
             md,
-            "| {scene} | {n} | {st} | {t} | {med:.3e} [{lo:.2e}–{hi:.2e}] | {:.0} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.0} | {:.0} | {:.1} |",
+            "| {scene} | {n} | {st} | {t} | {med:.3e} [{lo:.2e}–{hi:.2e}] | {:.0} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.0} | {:.0} | {:.1} |",
             1e9 / med,
             ph(0),
             ph(1),
             ph(2),
             ph(3),
+            ph(6),
             ph(4),
             median(
                 group

@@ -541,6 +541,7 @@ fn a_run_writes_every_output_whole() {
         ("density", p.density),
         ("forces", p.forces),
         ("contact", p.contact),
+        ("wall_loads", p.wall_loads),
         ("integration", p.integration),
         ("probes", p.probes),
     ] {

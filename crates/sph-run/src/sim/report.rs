@@ -121,8 +121,11 @@ pub struct PhaseTimes {
     pub density: f64,
     /// Pressure, viscous and body forces.
     pub forces: f64,
-    /// Wall contact.
+    /// Wall contact and the wall model's preparations.
     pub contact: f64,
+    /// The walls' loads and their integrals (step 12).
+    #[serde(default)]
+    pub wall_loads: f64,
     /// Kicks, drifts and the step-size reductions.
     pub integration: f64,
     /// Probes and outputs during the run.
@@ -132,7 +135,13 @@ pub struct PhaseTimes {
 impl PhaseTimes {
     /// Sum of all phases (s).
     pub fn total(&self) -> f64 {
-        self.neighbors + self.density + self.forces + self.contact + self.integration + self.probes
+        self.neighbors
+            + self.density
+            + self.forces
+            + self.contact
+            + self.wall_loads
+            + self.integration
+            + self.probes
     }
 }
 

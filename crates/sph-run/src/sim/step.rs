@@ -172,7 +172,7 @@ impl Passes for Simulation {
         //     applied them.
         if !self.walls.is_empty() {
             self.record_loads(kernel, &terms.scene, 2.0 * half);
-            lap(&mut self.phases.contact, &mut t0);
+            lap(&mut self.phases.wall_loads, &mut t0);
         }
         Ok(())
     }
