@@ -102,6 +102,9 @@ pub struct KickOut<'a> {
     pub a: &'a mut [DVec2],
     /// `v_i`, kicked by `half · a_i`.
     pub v: &'a mut [DVec2],
+    /// Where given, each particle's acceleration from the wall model's
+    /// term alone (its share of `a_i`), for the walls' loads.
+    pub wall: Option<&'a mut [DVec2]>,
 }
 
 /// The accelerations besides the pair sums: the body force `g` and a
@@ -405,36 +408,71 @@ where
         domain,
     } = pass;
     let Forcing { body_force, extra } = forcing;
-    let (DensityOut { drho, rho }, KickOut { a, v }) = (density, kick);
+    let (
+        DensityOut { drho, rho },
+        KickOut {
+            a,
+            v,
+            wall: wall_out,
+        },
+    ) = (density, kick);
     let inv_rho0 = 1.0 / rho0;
     let sum = Rates::<K, V, true>::new(kernel, viscosity, domain.image(), &f);
-    let (m, dev) = par::rows_reduce4(
-        drho,
-        rho,
-        a,
-        v,
-        &sum,
-        list,
-        (ForceMaxima::START, 0.0f64),
-        |p, q| (ForceMaxima::merge(p.0, q.0), p.1.max(q.1)),
-        |i, (s, ax, ay), dr, r, ai, vi| {
-            let acc = DVec2::new(ax, ay);
-            let s = wall.continuity_rate(i, s, f.v, *r);
-            let total = acc + body_force + extra(i) + wall.accel(i, &f, None);
-            *dr = s;
-            *r += half * s;
-            *ai = total;
-            *vi += half * total;
-            (
-                ForceMaxima::of_squares(
-                    *vi,
-                    total,
-                    total.is_finite() && vi.is_finite() && r.is_finite(),
-                ),
-                (*r * inv_rho0 - 1.0).abs(),
-            )
-        },
-    );
+    type Max = (ForceMaxima, f64);
+    let merge = |p: Max, q: Max| (ForceMaxima::merge(p.0, q.0), p.1.max(q.1));
+    let row = |i: usize,
+               (s, ax, ay): (f64, f64, f64),
+               dr: &mut f64,
+               r: &mut f64,
+               ai: &mut DVec2,
+               vi: &mut DVec2,
+               wi: Option<&mut DVec2>| {
+        let acc = DVec2::new(ax, ay);
+        let s = wall.continuity_rate(i, s, f.v, *r);
+        let aw = wall.accel(i, &f, None);
+        let total = acc + body_force + extra(i) + aw;
+        if let Some(wi) = wi {
+            *wi = aw;
+        }
+        *dr = s;
+        *r += half * s;
+        *ai = total;
+        *vi += half * total;
+        (
+            ForceMaxima::of_squares(
+                *vi,
+                total,
+                total.is_finite() && vi.is_finite() && r.is_finite(),
+            ),
+            (*r * inv_rho0 - 1.0).abs(),
+        )
+    };
+    let start = (ForceMaxima::START, 0.0f64);
+    let (m, dev) = match wall_out {
+        None => par::rows_reduce4(
+            drho,
+            rho,
+            a,
+            v,
+            &sum,
+            list,
+            start,
+            merge,
+            |i, x, dr, r, ai, vi| row(i, x, dr, r, ai, vi, None),
+        ),
+        Some(aw) => par::rows_reduce5(
+            drho,
+            rho,
+            a,
+            v,
+            aw,
+            &sum,
+            list,
+            start,
+            merge,
+            |i, x, dr, r, ai, vi, wi| row(i, x, dr, r, ai, vi, Some(wi)),
+        ),
+    };
     (m.norms(), dev)
 }
 
@@ -554,23 +592,36 @@ where
         domain,
     } = pass;
     let Forcing { body_force, extra } = forcing;
-    let KickOut { a, v } = kick;
-    let sum = Rates::<K, V, false>::new(kernel, viscosity, domain.image(), &f);
-    par::rows_reduce2(
+    let KickOut {
         a,
         v,
-        &sum,
-        list,
-        ForceMaxima::START,
-        ForceMaxima::merge,
-        |i, (_, ax, ay), ai, vi| {
-            let acc = DVec2::new(ax, ay);
-            let total = acc + body_force + (extra(i) + wall.accel(i, &f, None));
-            *ai = total;
-            *vi += half * total;
-            ForceMaxima::of_squares(*vi, total, total.is_finite() && vi.is_finite())
-        },
-    )
+        wall: wall_out,
+    } = kick;
+    let sum = Rates::<K, V, false>::new(kernel, viscosity, domain.image(), &f);
+    let row = |i: usize,
+               (_, ax, ay): (f64, f64, f64),
+               ai: &mut DVec2,
+               vi: &mut DVec2,
+               wi: Option<&mut DVec2>| {
+        let acc = DVec2::new(ax, ay);
+        let aw = wall.accel(i, &f, None);
+        let total = acc + body_force + (extra(i) + aw);
+        if let Some(wi) = wi {
+            *wi = aw;
+        }
+        *ai = total;
+        *vi += half * total;
+        ForceMaxima::of_squares(*vi, total, total.is_finite() && vi.is_finite())
+    };
+    let (start, merge) = (ForceMaxima::START, ForceMaxima::merge);
+    match wall_out {
+        None => par::rows_reduce2(a, v, &sum, list, start, merge, |i, x, ai, vi| {
+            row(i, x, ai, vi, None)
+        }),
+        Some(aw) => par::rows_reduce3(a, v, aw, &sum, list, start, merge, |i, x, ai, vi, wi| {
+            row(i, x, ai, vi, Some(wi))
+        }),
+    }
     .norms()
 }
 

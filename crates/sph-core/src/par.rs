@@ -276,6 +276,13 @@ macro_rules! rows_reduce {
             .enumerate()
             .fold($id, |acc, (c, ($a, $b))| $op(acc, $chunk(c, $a, $b)))
     };
+    (@seq $chunk:ident, $id:ident, $op:ident; $a:ident, $b:ident, $c:ident) => {
+        $a.chunks_mut(ROW_CHUNK)
+            .zip($b.chunks_mut(ROW_CHUNK))
+            .zip($c.chunks_mut(ROW_CHUNK))
+            .enumerate()
+            .fold($id, |acc, (k, (($a, $b), $c))| $op(acc, $chunk(k, $a, $b, $c)))
+    };
     (@seq $chunk:ident, $id:ident, $op:ident; $a:ident, $b:ident, $c:ident, $d:ident) => {
         $a.chunks_mut(ROW_CHUNK)
             .zip($b.chunks_mut(ROW_CHUNK))
@@ -308,6 +315,10 @@ rows_reduce!(
     /// Every sum, and therefore every result, is the same bit for bit
     /// either way and whichever way the chunks are cut.
     rows_reduce2; a: A, b: B
+);
+rows_reduce!(
+    /// As [`rows_reduce2`] over three slices.
+    rows_reduce3; a: A, b: B, c: C
 );
 rows_reduce!(
     /// As [`rows_reduce2`] over four slices.

@@ -87,8 +87,12 @@ impl ContactStage {
     ) -> WallLoad {
         let wall = &walls.surfaces()[w];
         let centre = walls.torque_centre(w);
+        let touched = self.pass.accelerations();
         let (mut force, mut torque) = (DVec2::ZERO, 0.0);
-        for i in indices {
+        // A particle no wall touched has an acceleration of exactly zero
+        // (so has one whose walls' forces cancel exactly, leaving each of
+        // them out: their sum is zero all the same).
+        for i in indices.filter(|&i| touched[i] != DVec2::ZERO) {
             let proj = wall.project(p.x[i]);
             if proj.distance < wall.contact.radius {
                 let f = -wall.contact.force_stepped(

@@ -96,10 +96,19 @@ pub struct LoadStage {
     /// Each wall's load integrated over the steps so far, in the same two
     /// parts (N·s/m and N·m·s/m).
     pub(crate) impulse: WallLoads,
-    /// Per wall, the particles within two supports of it (ascending)
-    /// while `slack` is set: only they can be within a support of it until
-    /// the particles and the walls have moved a support since.
-    near: Vec<Vec<u32>>,
+    /// Per wall, the particles within a support and a margin of it
+    /// (ascending), each with its periodic copy nearest the wall when
+    /// taken, while `slack` is set: only they can be within a support of
+    /// it until the particles and the walls have moved the margin since.
+    near: Vec<Vec<(u32, DVec2)>>,
+    /// That margin (m).
+    margin: f64,
+    /// Each particle's acceleration from the wall term alone at the last
+    /// force pass, where that pass wrote it.
+    accel: Vec<DVec2>,
+    /// Evaluate every wall's part again for every particle, ignoring what
+    /// the force pass wrote (for tests: the results must agree).
+    pub(crate) evaluate_all: bool,
     /// How far the particles and walls had moved since the last list
     /// build when `near` was taken; `None` when it must be taken again.
     slack: Option<f64>,
@@ -121,8 +130,18 @@ impl LoadStage {
             now: WallLoads::zero(walls),
             impulse: WallLoads::zero(walls),
             near: vec![Vec::new(); walls],
+            margin: 0.0,
+            accel: Vec::new(),
+            evaluate_all: false,
             slack: None,
         }
+    }
+
+    /// The buffer of `n` particles the force pass writes the wall term's
+    /// accelerations into.
+    pub(crate) fn wall_accels(&mut self, n: usize) -> &mut [DVec2] {
+        self.accel.resize(n, DVec2::ZERO);
+        &mut self.accel
     }
 
     /// The evaluation closing a step `dt` gave the loads `now` (`dt = 0`
@@ -170,7 +189,9 @@ impl LoadStage {
 
     /// Bytes held.
     pub(crate) fn memory_bytes(&self) -> usize {
-        self.near.iter().map(|v| v.capacity() * 4).sum()
+        let entry = std::mem::size_of::<(u32, DVec2)>();
+        let near: usize = self.near.iter().map(|v| v.capacity() * entry).sum();
+        near + self.accel.capacity() * std::mem::size_of::<DVec2>()
     }
 }
 
@@ -198,39 +219,46 @@ impl Simulation {
 
     /// The walls' loads of the evaluation closing a step `dt` (the
     /// contact pass's, and the wall term's with the scene's viscous term
-    /// `visc`), added to their integrals.
+    /// `visc`), added to their integrals; `captured`: the force pass
+    /// wrote the wall term's accelerations.
     pub(crate) fn record_loads<K: Kernel, V: PairViscosity>(
         &mut self,
         kernel: &K,
         visc: &V,
         dt: f64,
+        captured: bool,
     ) {
         self.take_near();
         let contact = self.contact.loads(&self.walls, &self.particles);
-        let pairs = self.pair_loads_with(kernel, visc);
+        let captured = captured && !self.loads.evaluate_all;
+        let pairs = self.pair_loads_with(kernel, visc, captured);
         self.loads.record(WallLoads { contact, pairs }, dt);
     }
 
     /// Takes each wall's near particles again once the particles and the
-    /// walls may have moved a support since they were taken: those within
-    /// two supports of the wall, where a support is the wall term's reach.
+    /// walls may have moved the margin since they were taken: those within
+    /// a support (the wall term's reach) and a margin of the wall, the
+    /// margin the neighbour list's skin (at least a tenth of a support),
+    /// so that they are taken again about as often as the list is built.
     /// The distance from a wall's surface to the nearest periodic copy of
     /// a point changes by no more than the point moves.
     fn take_near(&mut self) {
         let support = self.derived.support;
         let moved = self.lists.moved_abs + self.walls.max_shift(support, &self.domain);
-        if self.loads.slack.is_some_and(|s| s + moved < support) {
+        let stage = &mut self.loads;
+        if stage.slack.is_some_and(|s| s + moved < stage.margin) {
             return;
         }
-        let (x, domain) = (&self.particles.x, &self.domain);
-        for (w, near) in self.walls.surfaces().iter().zip(&mut self.loads.near) {
+        stage.margin = (self.lists.radius - support).max(0.1 * support);
+        let (x, domain, far) = (&self.particles.x, &self.domain, support + stage.margin);
+        for (w, near) in self.walls.surfaces().iter().zip(&mut stage.near) {
             near.clear();
-            near.extend((0..x.len() as u32).filter(|&i| {
+            near.extend((0..x.len() as u32).filter_map(|i| {
                 let y = nearest_copy(domain, w, x[i as usize]);
-                w.signed_distance(y).abs() <= 2.0 * support
+                (w.signed_distance(y).abs() <= far).then_some((i, y))
             }));
         }
-        self.loads.slack = Some(moved);
+        stage.slack = Some(moved);
     }
 
     /// Per wall, the load of the pressure and viscous terms its ghosts,
@@ -239,11 +267,48 @@ impl Simulation {
     /// a turning wall's stress those terms leave out
     /// ([`Self::turning_stress`]). Each particle's share is its mass times
     /// the wall's acceleration on it, acting at its closest surface point;
-    /// the shares are summed in particle order.
-    fn pair_loads_with<K: Kernel, V: PairViscosity>(&self, kernel: &K, visc: &V) -> Vec<WallLoad> {
+    /// the shares are summed in particle order. A wall's term reaches no
+    /// particle farther than a support from it, so the acceleration the
+    /// force pass wrote (`captured`) is the whole share of a particle
+    /// within a support of one wall; for one within a support of several,
+    /// each wall's part is evaluated again.
+    fn pair_loads_with<K: Kernel, V: PairViscosity>(
+        &self,
+        kernel: &K,
+        visc: &V,
+        captured: bool,
+    ) -> Vec<WallLoad> {
         let p = &self.particles;
         let f = Fields::of(p, &p.v_eval);
         let reach = self.derived.support;
+        // Each wall's particles within reach, with their closest points on
+        // it, from the copy nearest it when they were taken: the one a
+        // particle's position now lies within half a period of (it has
+        // moved less than the margin since, and may have wrapped).
+        let lengths = self.domain.lengths();
+        let periodic = self.domain.periodic;
+        let same_copy = |now: DVec2, then: DVec2| {
+            let mut y = now;
+            for a in (0..2).filter(|&a| periodic[a]) {
+                y[a] += ((then[a] - now[a]) / lengths[a]).round() * lengths[a];
+            }
+            y
+        };
+        let within: Vec<Vec<(usize, DVec2)>> = (self.walls.surfaces().iter())
+            .zip(&self.loads.near)
+            .map(|(wall, near)| {
+                (near.iter())
+                    .filter_map(|&(i, then)| {
+                        let proj = wall.project(same_copy(p.x[i as usize], then));
+                        (proj.distance.abs() <= reach).then_some((i as usize, proj.point))
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut walls_near = vec![0u8; if captured { p.len() } else { 0 }];
+        for &(i, _) in within.iter().flatten().filter(|_| captured) {
+            walls_near[i] = walls_near[i].saturating_add(1);
+        }
         (0..self.walls.len())
             .map(|w| {
                 // Model 2 counts faces: a wall's force is its faces' sum.
@@ -251,9 +316,7 @@ impl Simulation {
                 if parts.is_empty() {
                     return self.turning_stress(w);
                 }
-                let wall = &self.walls.surfaces()[w];
                 let centre = self.walls.torque_centre(w);
-                let near = &self.loads.near[w];
                 let shares: Vec<(DVec2, f64)> = with_wall_term!(
                     &self.model,
                     setting!(self),
@@ -262,19 +325,16 @@ impl Simulation {
                     &p.x,
                     &p.m,
                     |term| {
-                        (near.par_iter())
+                        (within[w].par_iter())
                             .with_min_len(NEAR_GRAIN)
-                            .filter_map(|&i| {
-                                let i = i as usize;
-                                let x = nearest_copy(&self.domain, wall, p.x[i]);
-                                if wall.signed_distance(x).abs() > reach {
-                                    return None;
-                                }
-                                let a: DVec2 =
-                                    parts.iter().map(|&k| term.accel(i, &f, Some(k))).sum();
+                            .filter_map(|&(i, point)| {
+                                let a: DVec2 = if captured && walls_near[i] == 1 {
+                                    self.loads.accel[i]
+                                } else {
+                                    parts.iter().map(|&k| term.accel(i, &f, Some(k))).sum()
+                                };
                                 (a != DVec2::ZERO).then(|| {
                                     let force = -p.m[i] * a;
-                                    let point = wall.project(x).point;
                                     (force, (point - centre).perp_dot(force))
                                 })
                             })
@@ -345,4 +405,54 @@ pub(crate) fn nearest_copy(domain: &Domain, wall: &BoundarySurface, x: DVec2) ->
         }
     }
     best.1
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scene::Scene;
+
+    /// The loads from the force pass's accelerations agree with each
+    /// wall's part evaluated again, to round-off: four plane walls meeting
+    /// at corners (the cavity), a circle in a periodic cell, a box.
+    #[test]
+    fn the_force_pass_accelerations_give_the_walls_loads() {
+        for (case, over) in [
+            ("cavity", vec!["resolution.particles=400"]),
+            (
+                "cavity",
+                vec!["resolution.particles=400", "wall_model=mirror"],
+            ),
+            ("cylinder_array", vec!["resolution.particles=400"]),
+            (
+                "dam_break",
+                vec!["resolution.particles=300", "wall_model=dummy"],
+            ),
+        ] {
+            let text = crate::cases::get(case).expect("built-in case");
+            let o: Vec<String> = over.iter().map(|s| s.to_string()).collect();
+            let scene = Scene::load(text, case, &o).expect("valid scene");
+            let run = |all: bool| {
+                let mut sim = crate::Simulation::new(&scene).expect("builds");
+                sim.loads.evaluate_all = all;
+                for _ in 0..50 {
+                    sim.step(f64::INFINITY).expect("steps");
+                }
+                (
+                    sim.state_digest(),
+                    sim.wall_loads().clone(),
+                    sim.wall_impulses().clone(),
+                )
+            };
+            let (a, b) = (run(false), run(true));
+            assert_eq!(a.0, b.0, "{case}: the loads changed the run");
+            let scale: f64 = (a.1.pairs.iter())
+                .map(|l| l.force[0].hypot(l.force[1]))
+                .fold(0.0, f64::max);
+            assert!(scale > 0.0, "{case}");
+            for (x, y) in a.1.pairs.iter().zip(&b.1.pairs) {
+                let d = (x.force[0] - y.force[0]).hypot(x.force[1] - y.force[1]);
+                assert!(d <= 1e-12 * scale, "{case}: {x:?} against {y:?}");
+            }
+        }
+    }
 }

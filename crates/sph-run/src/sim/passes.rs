@@ -100,14 +100,16 @@ pub(crate) fn density<K: Kernel, V: PairViscosity>(
 /// The momentum equation (13) with the body force and the per-particle
 /// contact accelerations `contact` (empty without walls), and the closing
 /// kick; under Heun the continuity rate (10) and the density's kick from
-/// the same pass. Returns the force maxima and the largest density
-/// deviation after the step (`density_dev`, the density pass's, unless
-/// this pass kicks the density).
+/// the same pass. Where `wall_out` is given, each particle's acceleration
+/// from the wall model's term alone is written there. Returns the force
+/// maxima and the largest density deviation after the step
+/// (`density_dev`, the density pass's, unless this pass kicks the
+/// density).
 pub(crate) fn forces<K: Kernel, V: PairViscosity>(
     inputs: PairInputs<'_, K, V>,
     scheme: DensityScheme,
     p: &mut Particles,
-    contact: &[DVec2],
+    (contact, wall_out): (&[DVec2], Option<&mut [DVec2]>),
     (half, density_dev): (f64, f64),
 ) -> (ForceMaxima, f64) {
     let (body_force, rho0) = (inputs.setting.body_force, inputs.setting.eos.rho0());
@@ -135,7 +137,11 @@ pub(crate) fn forces<K: Kernel, V: PairViscosity>(
         c,
         m,
     };
-    let kick = fused::KickOut { a, v };
+    let kick = fused::KickOut {
+        a,
+        v,
+        wall: wall_out,
+    };
     let density = fused::DensityOut { drho, rho };
     // Each forcing its own monomorphised pass: without walls the contact
     // costs nothing.

@@ -132,11 +132,16 @@ impl Passes for Simulation {
             setting: setting!(self),
         };
         let touch = self.contact.accelerations();
+        // The wall term's share of each acceleration, for the walls'
+        // loads, where the force pass carries the scene's whole viscous
+        // term (not under an implicit solve).
+        let capture = !self.walls.is_empty() && self.stages.implicit.is_none();
+        let wall_out = capture.then(|| self.loads.wall_accels(self.particles.len()));
         let (fm, density_dev) = passes::forces(
             inputs,
             scheme,
             &mut self.particles,
-            touch,
+            (touch, wall_out),
             (half, dm.density_dev),
         );
         lap(&mut self.phases.forces, &mut t0);
@@ -171,7 +176,7 @@ impl Passes for Simulation {
         // 12. The walls' loads, integrated over the step as its kicks
         //     applied them.
         if !self.walls.is_empty() {
-            self.record_loads(kernel, &terms.scene, 2.0 * half);
+            self.record_loads(kernel, &terms.scene, 2.0 * half, capture);
             lap(&mut self.phases.wall_loads, &mut t0);
         }
         Ok(())
