@@ -122,3 +122,46 @@ fn a_turning_wall_s_torque_converges() {
     let narrow = torque_errors(3e-4, 0.0, 0.05, 3000)[1].abs();
     assert!(narrow < 0.12, "{narrow}");
 }
+
+/// A square stirrer (half-side 0.3 mm, 2 rad/s) in the shipped annulus's
+/// outer circle: the torques on the stirrer and on the container at rest
+/// balance once the spin-up (viscous time about 0.5 s over the widest gap)
+/// has decayed. Measured from the integrated loads over the last tenth to
+/// t = 2 s: 1.16% of the container's torque at 1,000 particles (0.85% at
+/// 2,000 to t = 3 s). Without the turning wall's stress part,
+/// `2 μ ω A` (a third of the torque here), they would differ by a third.
+#[test]
+fn a_turning_square_and_its_container_balance_their_torques() {
+    let text = sph_run::cases::get("taylor_couette").unwrap();
+    let inner = "circle(center: (0.0, 0.0), radius: 0.0005, fluid_inside: false),\n            motion: (angular_velocity: constant(0.05)),";
+    let reference = "reference: taylor_couette,";
+    assert!(
+        text.contains(inner) && text.contains(reference),
+        "the shipped annulus changed"
+    );
+    let square = "polygon(vertices: [(-0.0003, -0.0003), (0.0003, -0.0003), (0.0003, 0.0003), (-0.0003, 0.0003)], fluid_inside: false),\n            motion: (angular_velocity: constant(2.0)),";
+    let scene = Scene::load(
+        &text
+            .replace(inner, square)
+            .replace(reference, "reference: none,"),
+        "stirrer",
+        &[
+            "resolution.particles=1000".to_string(),
+            "material.sound_speed=0.02".to_string(),
+            "time.end=2.0".to_string(),
+        ],
+    )
+    .expect("valid scene");
+    let (s, out) = run(&scene, "stirrer");
+    assert_eq!(s.status, Status::Completed);
+    let _ = std::fs::remove_dir_all(out);
+    let (stirrer, container) = (
+        s.wall_loads[0].mean_last_tenth.torque,
+        s.wall_loads[1].mean_last_tenth.torque,
+    );
+    let mu_omega_area = RHO0 * NU * 2.0 * 0.0006 * 0.0006;
+    assert!(container > 4.0 * mu_omega_area, "container {container}");
+    let balance = (stirrer + container) / container;
+    eprintln!("stirrer {stirrer:.4e}, container {container:.4e}, balance {balance:+.4}");
+    assert!(balance.abs() < 0.02, "balance {balance}");
+}
