@@ -16,6 +16,7 @@
 use crate::scene::FieldError;
 use crate::scene::Scene;
 use serde_json::{Map, Value};
+use std::collections::HashSet;
 
 /// Applies every override in order; errors name the key and the reason.
 /// Where the overridden scene does not read back as a scene, the key
@@ -27,24 +28,55 @@ pub fn apply(scene: &Scene, overrides: &[String]) -> Result<Scene, FieldError> {
             format!("cannot apply overrides to a scene with non-finite values: {e}"),
         )
     })?;
-    let mut tree = base.clone();
-    for item in overrides {
-        set_one(&mut tree, item)?;
+    let tree = apply_all(&base, overrides, Reading::Variants)?;
+    let first = serde_json::from_value::<Scene>(tree);
+    let e = match first {
+        Ok(scene) => return Ok(scene),
+        Err(e) => e,
+    };
+    // A one-field struct reads like an enum variant; if taking it as one
+    // gives no scene, take a new key there as a new field instead.
+    if let Ok(tree) = apply_all(&base, overrides, Reading::Fields)
+        && let Ok(scene) = serde_json::from_value::<Scene>(tree)
+    {
+        return Ok(scene);
     }
-    serde_json::from_value::<Scene>(tree).map_err(|e| {
-        // Which override broke it: the first prefix of them that gives no
-        // scene (only reached on failure, so the replay costs nothing in
-        // a good run).
-        let mut tree = base;
-        let culprit = overrides
-            .iter()
-            .find(|item| {
-                set_one(&mut tree, item).is_ok()
-                    && serde_json::from_value::<Scene>(tree.clone()).is_err()
-            })
-            .map_or_else(|| overrides.join(", "), |item| key_of(item).to_string());
-        FieldError::new(culprit, format!("override gives an invalid scene: {e}"))
-    })
+    // Which override broke it: the first prefix of them that gives no
+    // scene (only reached on failure, so the replay costs nothing in a good
+    // run).
+    let culprit = (1..=overrides.len())
+        .find(|&n| {
+            apply_all(&base, &overrides[..n], Reading::Variants)
+                .is_ok_and(|tree| serde_json::from_value::<Scene>(tree).is_err())
+        })
+        .map_or_else(
+            || overrides.join(", "),
+            |n| key_of(&overrides[n - 1]).to_string(),
+        );
+    Err(FieldError::new(
+        culprit,
+        format!("override gives an invalid scene: {e}"),
+    ))
+}
+
+/// How a single-key object that lacks a path's next key is read: as an
+/// enum variant (the key names another variant to switch to) or as a struct
+/// with one field (the key is a field to add). An object an earlier
+/// override of the same call created is always a struct being filled.
+#[derive(Clone, Copy, PartialEq)]
+enum Reading {
+    Variants,
+    Fields,
+}
+
+/// Every override applied in order to a copy of `base`.
+fn apply_all(base: &Value, overrides: &[String], reading: Reading) -> Result<Value, FieldError> {
+    let mut tree = base.clone();
+    let mut created = HashSet::new();
+    for item in overrides {
+        set_one(&mut tree, item, reading, &mut created)?;
+    }
+    Ok(tree)
 }
 
 /// The key of an override `key=value`.
@@ -53,7 +85,12 @@ fn key_of(item: &str) -> &str {
 }
 
 /// Sets one override `key=value` in the scene's tree.
-fn set_one(tree: &mut Value, item: &str) -> Result<(), FieldError> {
+fn set_one(
+    tree: &mut Value,
+    item: &str,
+    reading: Reading,
+    created: &mut HashSet<String>,
+) -> Result<(), FieldError> {
     let (key, raw) = item
         .split_once('=')
         .ok_or_else(|| FieldError::new(item.to_string(), "an override must read key=value"))?;
@@ -63,7 +100,13 @@ fn set_one(tree: &mut Value, item: &str) -> Result<(), FieldError> {
     }
     let value = parse_value(raw.trim());
     let path: Vec<&str> = key.split('.').collect();
-    set(tree, &path, value).map_err(|m| FieldError::new(key.to_string(), m))
+    let mut at = Walk {
+        here: String::new(),
+        reading,
+        created,
+    };
+    at.set_in(tree, &path, value, false)
+        .map_err(|m| FieldError::new(key.to_string(), m))
 }
 
 /// JSON if it parses, with `(…)` read as `[…]`; otherwise a string.
@@ -80,70 +123,104 @@ fn parse_value(raw: &str) -> Value {
     Value::String(raw.to_string())
 }
 
-fn set(node: &mut Value, path: &[&str], value: Value) -> Result<(), String> {
-    set_in(node, path, value, false)
+/// Where a path has reached in the tree, and the objects this call's
+/// overrides created (by their dotted paths).
+struct Walk<'a> {
+    here: String,
+    reading: Reading,
+    created: &'a mut HashSet<String>,
 }
 
-/// Sets the value at `path`; `create` allows new keys (inside a variant
-/// that the path has just switched to).
-fn set_in(node: &mut Value, path: &[&str], value: Value, create: bool) -> Result<(), String> {
-    let Some((head, rest)) = path.split_first() else {
-        *node = value;
-        return Ok(());
-    };
-    match node {
-        Value::Array(items) if *head == "*" => {
-            if items.is_empty() {
-                return Err("`*` reaches into an empty list".into());
-            }
-            for item in items.iter_mut() {
-                set_in(item, rest, value.clone(), create)?;
-            }
-            Ok(())
+impl Walk<'_> {
+    /// `here` extended by `key` for the walk below it, restored after.
+    fn into<T>(&mut self, key: &str, f: impl FnOnce(&mut Self) -> T) -> T {
+        let len = self.here.len();
+        if !self.here.is_empty() {
+            self.here.push('.');
         }
-        Value::Array(items) => {
-            let idx: usize = head
-                .parse()
-                .map_err(|_| format!("`{head}` is not an index into a list"))?;
-            let len = items.len();
-            let item = items
-                .get_mut(idx)
-                .ok_or_else(|| format!("index {idx} is out of range (the list has {len})"))?;
-            set_in(item, rest, value, create)
-        }
-        Value::Object(map) => {
-            if let Some(child) = map.get_mut(*head) {
-                return set_in(child, rest, value, create);
+        self.here.push_str(key);
+        let out = f(self);
+        self.here.truncate(len);
+        out
+    }
+
+    /// Sets the value at `path`; `create` allows new keys (inside a variant
+    /// that the path has just switched to).
+    fn set_in(
+        &mut self,
+        node: &mut Value,
+        path: &[&str],
+        value: Value,
+        create: bool,
+    ) -> Result<(), String> {
+        let Some((head, rest)) = path.split_first() else {
+            *node = value;
+            return Ok(());
+        };
+        match node {
+            Value::Array(items) if *head == "*" => {
+                if items.is_empty() {
+                    return Err("`*` reaches into an empty list".into());
+                }
+                for (k, item) in items.iter_mut().enumerate() {
+                    self.into(&k.to_string(), |w| {
+                        w.set_in(item, rest, value.clone(), create)
+                    })?;
+                }
+                Ok(())
             }
-            if create {
-                let child = map.entry(head.to_string()).or_insert(Value::Null);
-                return set_in(child, rest, value, true);
+            Value::Array(items) => {
+                let idx: usize = head
+                    .parse()
+                    .map_err(|_| format!("`{head}` is not an index into a list"))?;
+                let len = items.len();
+                let item = items
+                    .get_mut(idx)
+                    .ok_or_else(|| format!("index {idx} is out of range (the list has {len})"))?;
+                self.into(head, |w| w.set_in(item, rest, value, create))
             }
-            // An enum variant (a single-key object): look inside it, or
-            // switch to the variant the path names.
-            if map.len() == 1 {
-                let inner = map.values_mut().next().expect("one entry");
+            Value::Object(map) => {
+                if let Some(child) = map.get_mut(*head) {
+                    return self.into(head, |w| w.set_in(child, rest, value, create));
+                }
+                let filling =
+                    create || self.reading == Reading::Fields || self.created.contains(&self.here);
+                if filling || map.len() != 1 {
+                    if !filling {
+                        let known: Vec<&str> = map.keys().map(|k| k.as_str()).collect();
+                        return Err(format!(
+                            "unknown key `{head}` (expected one of: {})",
+                            known.join(", ")
+                        ));
+                    }
+                    let child = map.entry(head.to_string()).or_insert(Value::Null);
+                    return self.into(head, |w| w.set_in(child, rest, value, true));
+                }
+                // An enum variant (a single-key object): look inside it, or
+                // switch to the variant the path names.
+                let (name, inner) = map.iter_mut().next().expect("one entry");
                 if let Value::Object(fields) = inner
                     && fields.contains_key(*head)
                 {
-                    return set_in(inner, path, value, false);
+                    let name = name.clone();
+                    return self.into(&name, |w| w.set_in(inner, path, value, false));
                 }
                 map.clear();
                 let child = map.entry(head.to_string()).or_insert(Value::Null);
-                return set_in(child, rest, value, true);
+                self.into(head, |w| w.set_in(child, rest, value, true))
             }
-            let known: Vec<&str> = map.keys().map(|k| k.as_str()).collect();
-            Err(format!(
-                "unknown key `{head}` (expected one of: {})",
-                known.join(", ")
-            ))
+            // A unit variant replaced by a variant with fields, or the
+            // body of a new variant or field (nothing yet), which later
+            // overrides fill key by key.
+            Value::String(_) | Value::Null => {
+                if node.is_null() {
+                    self.created.insert(self.here.clone());
+                }
+                *node = Value::Object(Map::new());
+                self.set_in(node, path, value, true)
+            }
+            _ => Err(format!("`{head}` reaches into a value that has no fields")),
         }
-        // A unit variant (or nothing yet) replaced by a variant with fields.
-        Value::String(_) | Value::Null => {
-            *node = Value::Object(Map::new());
-            set_in(node, path, value, true)
-        }
-        _ => Err(format!("`{head}` reaches into a value that has no fields")),
     }
 }
 
@@ -218,7 +295,7 @@ fn get_in(node: &Value, path: &[&str], found: &mut Vec<f64>) -> Result<(), Strin
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{DensityMode, Resolution, ViscositySpec};
+    use crate::scene::{DensityMode, Resolution, ShiftingSpec, ViscositySpec};
 
     fn over(s: &[&str]) -> Result<Scene, FieldError> {
         let o: Vec<String> = s.iter().map(|x| x.to_string()).collect();
@@ -245,6 +322,52 @@ mod tests {
         assert_eq!(s.probes.bins, Some(12));
         let s = over(&["fluid.0.max=[0.01, 0.01]"]).unwrap();
         assert_eq!(s.fluid[0].bounds().1, [0.01, 0.01]);
+    }
+
+    /// A variant switched to by one override is filled field by field by
+    /// the next ones (its body has one key after the first of them, which
+    /// must not read as a variant of its own), and switching again still
+    /// replaces it.
+    #[test]
+    fn a_new_variant_is_filled_one_field_at_a_time() {
+        let s = over(&[
+            "particle_shifting.fickian.coefficient=30",
+            "particle_shifting.fickian.max_shift=0.2",
+            "particle_shifting.fickian.taylor=true",
+        ])
+        .unwrap();
+        assert_eq!(
+            s.particle_shifting,
+            ShiftingSpec::Fickian {
+                coefficient: 30.0,
+                max_shift: 0.2,
+                taylor: true
+            }
+        );
+        let s = over(&[
+            "particle_shifting.fickian.coefficient=30",
+            "particle_shifting.background.pressure=0.5",
+            "particle_shifting.background.max_shift=0.1",
+        ])
+        .unwrap();
+        assert_eq!(
+            s.particle_shifting,
+            ShiftingSpec::Background {
+                pressure: 0.5,
+                max_shift: 0.1,
+                taylor: false,
+                stress: false
+            }
+        );
+        let e = over(&["particle_shifting.fickian.coefficient=30"]).unwrap_err();
+        assert_eq!(e.field, "particle_shifting.fickian.coefficient");
+        assert!(e.message.contains("max_shift"), "{}", e.message);
+        let e = over(&[
+            "particle_shifting.fickian.coefficient=30",
+            "particle_shifting.fickian.max_shfit=0.2",
+        ])
+        .unwrap_err();
+        assert!(e.message.contains("max_shfit"), "{}", e.message);
     }
 
     #[test]
