@@ -336,6 +336,25 @@ impl Shape {
         matches!(self, Shape::HalfPlane(_) | Shape::Box(_))
     }
 
+    /// The largest distance from `c` to a point of the surface: how far
+    /// the surface's farthest point moves per radian when it turns about
+    /// `c` (infinite for a plane, which has no farthest point).
+    pub fn reach(&self, c: DVec2) -> f64 {
+        let farthest = |v: &[DVec2]| v.iter().map(|p| (*p - c).length()).fold(0.0, f64::max);
+        match self {
+            Shape::HalfPlane(_) => f64::INFINITY,
+            Shape::Circle(k) => (k.center - c).length() + k.radius,
+            Shape::Box(b) => farthest(&[
+                b.min,
+                b.max,
+                DVec2::new(b.min.x, b.max.y),
+                DVec2::new(b.max.x, b.min.y),
+            ]),
+            Shape::Polygon(p) => farthest(p.vertices()),
+            Shape::Polyline(l) => farthest(l.vertices()),
+        }
+    }
+
     /// The smooth pieces of the surface: a box as its four sides (inward
     /// half-planes), a polygon or polyline as its edges (segments with the
     /// fluid on the left), a plane or circle as itself. Mirror images are
@@ -426,6 +445,31 @@ mod tests {
         assert!((p.distance - 1.0).abs() < 1e-15);
         assert!(close(p.normal, v(1.0, 0.0)));
         assert!(close(p.point, v(3.0, 1.0)));
+    }
+
+    #[test]
+    fn the_farthest_point_of_each_shape() {
+        let o = v(0.0, 0.0);
+        let c = Shape::Circle(Circle {
+            center: v(1.0, 0.0),
+            radius: 0.5,
+            fluid_inside: false,
+        });
+        assert!((c.reach(o) - 1.5).abs() < 1e-15);
+        assert!((c.reach(v(1.0, 0.0)) - 0.5).abs() < 1e-15);
+        let b = Shape::Box(BoxInterior {
+            min: v(-1.0, -2.0),
+            max: v(3.0, 1.0),
+        });
+        assert!((b.reach(o) - 13f64.sqrt()).abs() < 1e-15);
+        let sq = [v(-0.3, -0.3), v(0.3, -0.3), v(0.3, 0.3), v(-0.3, 0.3)];
+        let p = Shape::Polygon(Polygon::new(sq.to_vec(), false).unwrap());
+        assert!((p.reach(o) - 0.3 * 2f64.sqrt()).abs() < 1e-15);
+        assert!(
+            Shape::HalfPlane(HalfPlane::new(o, v(0.0, 1.0)))
+                .reach(o)
+                .is_infinite()
+        );
     }
 
     #[test]

@@ -99,6 +99,41 @@ fn cavity_reference(sim: &Simulation, o: &mut String) {
     );
 }
 
+/// How far (in lattice spacings) a turning wall may carry its surface past
+/// the liquid over a run without particle shifting before the run warns:
+/// beside a circle turning at 2 rad/s (radius 0.34 mm in a 1 mm container,
+/// 1,000 particles, `c = 0.02 m/s`) the particles already clump once the
+/// surface has moved about 4 spacings (nearest-neighbour distance down to
+/// 0.56 of a spacing), while the shipped Taylor–Couette case turns its
+/// circle by under one.
+pub const CLUMPING_SPACINGS: f64 = 4.0;
+
+/// A warning for a run whose walls turn their surface past the liquid by
+/// more than [`CLUMPING_SPACINGS`] with no particle shifting, naming the
+/// wall that turns farthest. The pressure noise of liquid sheared past a
+/// turning wall takes particles below the background pressure, where SPH's
+/// tensile instability pairs them up and opens voids; the kernel sums of
+/// that arrangement read the density high at an unchanged number of
+/// particles per area (a uniform rise of the mean density and pressure),
+/// and the walls' loads move with it (`docs/validation.md`, the turning
+/// square). Particle shifting keeps the arrangement even.
+pub fn clumping_warning(sim: &Simulation) -> Option<String> {
+    if sim.scene.particle_shifting != crate::scene::ShiftingSpec::None {
+        return None;
+    }
+    let dx = sim.derived.dx;
+    let (k, arc) = (0..sim.walls.len())
+        .map(|k| (k, sim.walls.turned_arc(k, sim.scene.time.end)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    (arc > CLUMPING_SPACINGS * dx).then(|| {
+        format!(
+            "walls[{k}] turns its surface {:.0} lattice spacings past the liquid by t = {} s with no particle shifting: the particles will clump (the tensile instability where the pressure falls below the background), which reads the density and pressure high and moves the walls' loads; set particle_shifting (fickian, with density: summation; docs/validation.md, the turning square)",
+            arc / dx,
+            sim.scene.time.end
+        )
+    })
+}
+
 /// What `sph check` prints: the scene's particles, spacing, smoothing
 /// length, viscosity, walls, density scheme, time-step limits (the binding
 /// one named), predicted steps, the reference's scales and the neighbour
@@ -226,5 +261,8 @@ pub fn describe(sim: &Simulation) -> String {
         );
     }
     let _ = writeln!(o, "neighbours   {}", s.neighbors.name());
+    if let Some(warning) = clumping_warning(sim) {
+        let _ = writeln!(o, "warning      {warning}");
+    }
     o
 }

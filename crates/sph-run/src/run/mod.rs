@@ -172,6 +172,9 @@ fn run_loop(
         resumed_at = resumed.as_ref().map(|_| sim.time),
         "starting"
     );
+    if let Some(warning) = crate::check::clumping_warning(&sim) {
+        tracing::warn!("{warning}");
+    }
     let mut observers = Observers::new(&sim, opts.progress);
     let mut checkpoints = Checkpoints::new(&sim, opts, run_id);
     match &resumed {

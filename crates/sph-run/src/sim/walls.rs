@@ -91,6 +91,25 @@ impl Walls {
         self.surfaces.len()
     }
 
+    /// How far wall `k`'s farthest point travels by turning over the run
+    /// to `t_end`: its reach from the centre of rotation times `∫ |ω| dt`
+    /// (trapezoidal over 512 intervals; exact for a constant or a ramp
+    /// that does not change sign). Zero for a wall that does not turn; a
+    /// turning plane (no farthest point) is not counted.
+    pub(crate) fn turned_arc(&self, k: usize, t_end: f64) -> f64 {
+        const N: usize = 512;
+        let m = &self.motions[k];
+        let dt = t_end / N as f64;
+        let omega = |i: usize| m.at(i as f64 * dt, dt).angular_velocity.abs();
+        let turned: f64 = (0..N).map(|i| 0.5 * (omega(i) + omega(i + 1)) * dt).sum();
+        let reach = self.surfaces[k].shape.reach(m.centre);
+        if turned == 0.0 || !reach.is_finite() {
+            0.0
+        } else {
+            turned * reach
+        }
+    }
+
     /// Whether every wall is at rest for the whole run.
     pub(crate) fn at_rest(&self) -> bool {
         self.at_rest

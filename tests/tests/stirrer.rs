@@ -1,0 +1,113 @@
+//! A square stirrer turning in a circular container keeps the liquid's
+//! volume once particle shifting keeps the particles from clumping.
+//!
+//! Without shifting, the pressure noise of the liquid sheared past the
+//! turning walls takes particles below the (zero) background pressure,
+//! where the tensile instability pairs them up and opens voids
+//! (nearest-neighbour distance 0.69 of a spacing on average at 3 s, in no
+//! preferred direction); the kernel sums of that arrangement read the
+//! density high with the number of particles per area unchanged, so the
+//! mean density and pressure climb uniformly, by about 1.2% at
+//! `c = 0.02 m/s` over 3 s (falling as about `1/c`), and particles slip to
+//! within a few hundredths of a spacing of the faces. Fickian shifting with
+//! the summation density keeps the arrangement even: the run checks the
+//! liquid's volume, the clearance at the faces and the torques' balance,
+//! and that a run without shifting is warned about.
+
+use sph_run::{Scene, Simulation, Status};
+use sph_tests::{columns, run};
+
+const HALF_SIDE: f64 = 3e-4;
+const OMEGA: f64 = 2.0;
+const END: f64 = 2.0;
+
+/// The shipped annulus with its inner circle replaced by a square of
+/// half-side 0.3 mm turning at 2 rad/s, 1,000 particles, `c = 0.02 m/s`.
+fn stirrer(extra: &[&str]) -> Scene {
+    let text = sph_run::cases::get("taylor_couette").unwrap();
+    let inner = "circle(center: (0.0, 0.0), radius: 0.0005, fluid_inside: false),\n            motion: (angular_velocity: constant(0.05)),";
+    let reference = "reference: taylor_couette,";
+    assert!(
+        text.contains(inner) && text.contains(reference),
+        "the shipped annulus changed"
+    );
+    let square = format!(
+        "polygon(vertices: [(-{h:?}, -{h:?}), ({h:?}, -{h:?}), ({h:?}, {h:?}), (-{h:?}, {h:?})], fluid_inside: false),\n            motion: (angular_velocity: constant({OMEGA:?})),",
+        h = HALF_SIDE
+    );
+    let mut over = vec![
+        "resolution.particles=1000".to_string(),
+        "material.sound_speed=0.02".to_string(),
+        format!("time.end={END}"),
+    ];
+    over.extend(extra.iter().map(|s| s.to_string()));
+    Scene::load(
+        &text
+            .replace(inner, &square)
+            .replace(reference, "reference: none,"),
+        "stirrer",
+        &over,
+    )
+    .expect("valid scene")
+}
+
+#[test]
+fn a_shifted_liquid_keeps_its_volume_beside_a_turning_square() {
+    let plain = Simulation::new(&stirrer(&[])).expect("builds");
+    let warning = sph_run::check::clumping_warning(&plain).expect("a warning");
+    assert!(
+        warning.contains("walls[0]") && warning.contains("particle_shifting"),
+        "{warning}"
+    );
+    let scene = stirrer(&[
+        "density=summation",
+        r#"particle_shifting={"fickian":{"coefficient":30,"max_shift":0.2}}"#,
+    ]);
+    let sim = Simulation::new(&scene).expect("builds");
+    assert!(sph_run::check::clumping_warning(&sim).is_none());
+    let (dx, n0) = (sim.derived.dx, sim.derived.particles);
+    let rho0 = scene.material.rho0;
+    let (s, out) = run(&scene, "stirrer-shifted");
+    assert_eq!(s.status, Status::Completed);
+    let c = columns(&out.join("particles.csv"), &["x", "y", "rho", "m"]);
+    let _ = std::fs::remove_dir_all(out);
+    assert_eq!(c[0].len(), n0, "no particle lost");
+
+    // The liquid's volume Σ m/ρ against its volume at rest, N m/ρ0.
+    // Measured: −0.26% at 1,000 particles (t = 2 s; −0.27% at 3 and 8 s;
+    // unshifted −1.2% at 3 s);
+    // the residual is the summation's reading of an isotropic but no
+    // longer lattice-like arrangement. A bound of 0.6% is half the
+    // unshifted figure.
+    let volume: f64 = (c[3].iter().zip(&c[2])).map(|(m, rho)| m / rho).sum();
+    let at_rest = c[3].iter().sum::<f64>() / rho0;
+    let change = volume / at_rest - 1.0;
+    eprintln!("volume change {change:+.4e}");
+    assert!(change.abs() < 6e-3, "volume {change}");
+
+    // Clearance at the faces, in the square's turned frame. Measured: at
+    // least 0.23 spacings (unshifted: a particle 0.035 spacings inside a
+    // face at 3 s); the liquid is filled half a spacing off.
+    let (sin, cos) = (-OMEGA * END).sin_cos();
+    let clearance = (c[0].iter().zip(&c[1]))
+        .map(|(&x, &y)| {
+            let (u, v) = (cos * x - sin * y, sin * x + cos * y);
+            u.abs().max(v.abs()) - HALF_SIDE
+        })
+        .fold(f64::INFINITY, f64::min);
+    eprintln!("least clearance {:.3} dx", clearance / dx);
+    assert!(clearance > 0.15 * dx, "clearance {}", clearance / dx);
+
+    // The stirrer's torque and its container's balance once the spin-up has
+    // decayed (viscous time about 0.5 s over the widest gap), up to the
+    // angular momentum the shift itself carries (it moves particles with
+    // their velocities): measured 2.4% at 2 s, 1.9% at 3 and 8 s (0.75–1.2%
+    // unshifted, `turning_torques.rs`).
+    let (stirrer, container) = (
+        s.wall_loads[0].mean_last_tenth.torque,
+        s.wall_loads[1].mean_last_tenth.torque,
+    );
+    let balance = (stirrer + container) / container;
+    eprintln!("stirrer {stirrer:.4e}, container {container:.4e}, balance {balance:+.4}");
+    assert!(container > 0.0 && balance.abs() < 0.03, "balance {balance}");
+}
