@@ -111,3 +111,40 @@ fn a_shifted_liquid_keeps_its_volume_beside_a_turning_square() {
     eprintln!("stirrer {stirrer:.4e}, container {container:.4e}, balance {balance:+.4}");
     assert!(container > 0.0 && balance.abs() < 0.03, "balance {balance}");
 }
+
+/// The shipped Taylor–Couette annulus with its inner circle turning 40
+/// times faster (2 rad/s, the sound speed raised to 0.4 m/s to keep the
+/// case's Mach number, 1,000 particles, t = 1 s): the surface slides about
+/// 20 spacings past the liquid instead of under one. Unshifted, the
+/// clumped liquid's velocity field is 4.9% (RMS of `ω1 R1`) from the exact
+/// `A r + B/r` (0.64% at the case's own speed); Fickian shifting under the
+/// continuity density brings it to 1.24%. (Under the summation density the
+/// circle's held wall particles read as a staircase the liquid slides
+/// over: 5.9% at the case's own speed unshifted, 38% shifted at 2 rad/s.)
+#[test]
+fn a_fast_turning_circle_keeps_its_couette_profile_with_shifting() {
+    let over = [
+        "resolution.particles=1000",
+        "walls.0.motion.angular_velocity.constant=2.0",
+        "material.sound_speed=0.4",
+    ];
+    let plain = sph_tests::case("taylor_couette", &over);
+    let sim = Simulation::new(&plain).expect("builds");
+    assert!(sph_run::check::clumping_warning(&sim).is_some());
+    let shift = r#"particle_shifting={"fickian":{"coefficient":30,"max_shift":0.2}}"#;
+    let shifted = sph_tests::case("taylor_couette", &[over[0], over[1], over[2], shift]);
+    let l2 = |scene: &Scene, tag: &str| {
+        let (s, out) = run(scene, tag);
+        let _ = std::fs::remove_dir_all(out);
+        assert_eq!(s.status, Status::Completed, "{tag}");
+        s.reference_errors.expect("a reference").l2
+    };
+    let (unshifted, shifted) = (l2(&plain, "tc-fast"), l2(&shifted, "tc-fast-shifted"));
+    eprintln!("velocity L2: unshifted {unshifted:.4e}, shifted {shifted:.4e}");
+    // Measured 4.90e-2 and 1.24e-2; the bound for the shifted run sits
+    // between its figure and the unshifted one's, and the unshifted must
+    // stay well above it (the test would pass vacuously if the fast turn
+    // did not disturb the liquid).
+    assert!(shifted < 2e-2, "shifted {shifted}");
+    assert!(unshifted > 2.0 * shifted, "unshifted {unshifted}");
+}

@@ -127,7 +127,7 @@ pub fn clumping_warning(sim: &Simulation) -> Option<String> {
         .max_by(|a, b| a.1.total_cmp(&b.1))?;
     (arc > CLUMPING_SPACINGS * dx).then(|| {
         format!(
-            "walls[{k}] turns its surface {:.0} lattice spacings past the liquid by t = {} s with no particle shifting: the particles will clump (the tensile instability where the pressure falls below the background), which reads the density and pressure high and moves the walls' loads; set particle_shifting (fickian, with density: summation; docs/validation.md, the turning square)",
+            "walls[{k}] turns its surface {:.0} lattice spacings past the liquid by t = {} s with no particle shifting: the particles will clump (the tensile instability where the pressure falls below the background), which reads the density and pressure high and moves the walls' loads; set particle_shifting (fickian; docs/validation.md, the turning square)",
             arc / dx,
             sim.scene.time.end
         )
