@@ -118,9 +118,9 @@ fn a_shifted_liquid_keeps_its_volume_beside_a_turning_square() {
 /// 20 spacings past the liquid instead of under one. Unshifted, the
 /// clumped liquid's velocity field is 4.9% (RMS of `ω1 R1`) from the exact
 /// `A r + B/r` (0.64% at the case's own speed); Fickian shifting under the
-/// continuity density brings it to 1.24%. (Under the summation density the
-/// circle's held wall particles read as a staircase the liquid slides
-/// over: 5.9% at the case's own speed unshifted, 38% shifted at 2 rad/s.)
+/// continuity density brings it to 1.24%. (Under the summation density
+/// the shifted run is 36% off, with radial velocities of a quarter of the
+/// wall's speed: not understood, `docs/validation.md`.)
 #[test]
 fn a_fast_turning_circle_keeps_its_couette_profile_with_shifting() {
     let over = [
@@ -147,4 +147,24 @@ fn a_fast_turning_circle_keeps_its_couette_profile_with_shifting() {
     // did not disturb the liquid).
     assert!(shifted < 2e-2, "shifted {shifted}");
     assert!(unshifted > 2.0 * shifted, "unshifted {unshifted}");
+}
+
+/// Under the summation density, which reads the wall particles' positions
+/// only, a circle turning about its centre turns its wall particles with
+/// it: the shipped annulus under summation at 1,000 particles is 0.54%
+/// (RMS of `ω1 R1`) from the exact profile, against 5.9% with the particles
+/// held in place (a staircase the liquid slides over) and 0.64% under the
+/// case's continuity density. The bound sits between the two figures.
+#[test]
+fn the_summation_density_turns_a_circles_wall_particles_with_it() {
+    let scene = sph_tests::case(
+        "taylor_couette",
+        &["resolution.particles=1000", "density=summation"],
+    );
+    let (s, out) = run(&scene, "tc-summation");
+    let _ = std::fs::remove_dir_all(out);
+    assert_eq!(s.status, Status::Completed);
+    let l2 = s.reference_errors.expect("a reference").l2;
+    eprintln!("velocity L2 under summation: {l2:.4e}");
+    assert!(l2 < 1e-2, "L2 {l2}");
 }

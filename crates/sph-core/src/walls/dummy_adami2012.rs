@@ -51,7 +51,11 @@
 //! itself (a plane sliding along itself, a circle turning about its
 //! centre) keeps its particles in place, each carrying the surface
 //! velocity, so the layer covers the wall at all times; any other wall
-//! carries its particles with it ([`DummyParticles::place`]).
+//! carries its particles with it ([`DummyParticles::place`]). Under the
+//! summation density, which reads the particles' positions and not their
+//! velocity, a circle turning about its centre turns its particles too
+//! ([`super::WallSetup::carry_turns`]): held, they are the staircase the
+//! lattice cuts from the circle, and the liquid slides over it.
 
 use super::{
     ImplicitStep, ModelMemory, Setting, TermInputs, ViscousSolve, WallModel, WallSetup, WallTerm,
@@ -129,6 +133,10 @@ pub struct DummyParticles {
     /// The least height above the surface the ghost velocity's
     /// extrapolation divides by: a quarter of the lattice spacing.
     pub lever_floor: f64,
+    /// Whether the particles of a circle turning about its centre turn
+    /// with it ([`super::WallSetup::carry_turns`]) rather than stay at
+    /// `x0`.
+    pub carry_turns: bool,
     /// `1/ν` of the laminar viscosity whose wall balance the ghost
     /// velocities carry (zero: the linear extrapolation alone;
     /// [`DummyModel::with_laminar_viscosity`]).
@@ -167,6 +175,7 @@ impl DummyParticles {
             depth: vec![f64::NAN; n],
             normal: vec![DVec2::ZERO; n],
             lever_floor: 0.25 * volume.sqrt(),
+            carry_turns: false,
             inv_nu: 0.0,
             volume,
             m: vec![rho0 * volume; n],
@@ -203,10 +212,18 @@ impl DummyParticles {
     /// ([`BoundarySurface::motion_is_tangential`]) stay at `x0`.
     pub fn place(&mut self, walls: &[BoundarySurface], domain: &Domain) {
         let motions: Vec<_> = walls.iter().map(|w| w.motion()).collect();
-        let fixed: Vec<bool> = walls.iter().map(|w| w.motion_is_tangential()).collect();
+        let turned: Vec<bool> = (walls.iter())
+            .map(|w| self.carry_turns && w.turn_is_invisible())
+            .collect();
+        let fixed: Vec<bool> = (walls.iter().zip(&turned))
+            .map(|(w, &t)| w.motion_is_tangential() && !t)
+            .collect();
         for b in 0..self.x.len() {
             let w = self.wall[b] as usize;
-            let x = if fixed[w] {
+            let x = if turned[w] {
+                let s = &walls[w];
+                DVec2::from_angle(s.angle).rotate(self.x0[b] - s.centre) + s.centre + s.offset
+            } else if fixed[w] {
                 self.x0[b]
             } else {
                 walls[w].to_world(self.x0[b])
@@ -326,6 +343,7 @@ impl DummyModel {
         let mut points = wall_lattice(s.walls, origin, spacing, lo, hi, support, band);
         points.retain(|p| s.behind[p.1]);
         let mut particles = DummyParticles::new(&points, spacing.x * spacing.y, s.eos);
+        particles.carry_turns = s.carry_turns;
         particles.place(s.walls, domain);
         Self {
             particles,

@@ -400,6 +400,14 @@ pub struct WallSetup<'a> {
     /// itself, or carry a velocity that changes, so that they are placed
     /// again as the walls move.
     pub follow: bool,
+    /// Whether the wall particles of a surface that turns onto itself (a
+    /// circle turning about its centre) turn with it, rather than stand in
+    /// place carrying its velocity. The summation density reads their
+    /// positions only, so held particles are a staircase the liquid slides
+    /// over; the continuity equation reads their velocity, so held
+    /// particles that carry the surface's speed look to it like a smooth
+    /// turning wall.
+    pub carry_turns: bool,
     /// The kernel and smoothing length `h` (m).
     pub kernel: KernelKind,
     /// Smoothing length (m).

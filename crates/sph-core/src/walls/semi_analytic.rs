@@ -1128,6 +1128,7 @@ mod tests {
                 walls,
                 behind: &behind,
                 follow: false,
+                carry_turns: false,
                 kernel: KernelKind::CubicSpline,
                 h,
                 lattice: (DVec2::ZERO, DVec2::splat(h / 1.3)),

@@ -234,12 +234,16 @@ fn check_wall_lattice(domain: &Domain, support: f64, spacing: DVec2) -> Result<(
 /// particles behind those `behind` says.
 fn wall_model(scene: &Scene, walls: &Walls, behind: &[bool], s: WallSetup<'_>) -> AnyWallModel {
     // The wall particles change with time where they move with a wall that
-    // does not map onto itself, or carry a velocity that changes (a belt's
-    // stay put with a fixed velocity, set once).
+    // does not map onto itself, turn with a circle (`carry_turns`), or
+    // carry a velocity that changes (a belt's stay put with a fixed
+    // velocity, set once).
     let follow = (walls.motions().iter())
         .zip(walls.surfaces())
         .zip(behind)
-        .any(|((m, w), &b)| b && (!m.is_steady() || !w.motion_is_tangential()));
+        .any(|((m, w), &b)| {
+            let turns_with = s.carry_turns && w.turn_is_invisible() && w.angular_velocity != 0.0;
+            b && (!m.is_steady() || !w.motion_is_tangential() || turns_with)
+        });
     scene.wall_model.build(&WallSetup { follow, ..s })
 }
 
@@ -316,6 +320,7 @@ impl Simulation {
             walls: walls.surfaces(),
             behind: &served,
             follow: false,
+            carry_turns: scene.density == DensityMode::Summation,
             kernel: scene.kernel,
             h,
             lattice: (lattice_origin, spacing),
