@@ -21,34 +21,9 @@ const HALF_SIDE: f64 = 3e-4;
 const OMEGA: f64 = 2.0;
 const END: f64 = 2.0;
 
-/// The shipped annulus with its inner circle replaced by a square of
-/// half-side 0.3 mm turning at 2 rad/s, 1,000 particles, `c = 0.02 m/s`.
+/// The turning square to `END` with further overrides.
 fn stirrer(extra: &[&str]) -> Scene {
-    let text = sph_run::cases::get("taylor_couette").unwrap();
-    let inner = "circle(center: (0.0, 0.0), radius: 0.0005, fluid_inside: false),\n            motion: (angular_velocity: constant(0.05)),";
-    let reference = "reference: taylor_couette,";
-    assert!(
-        text.contains(inner) && text.contains(reference),
-        "the shipped annulus changed"
-    );
-    let square = format!(
-        "polygon(vertices: [(-{h:?}, -{h:?}), ({h:?}, -{h:?}), ({h:?}, {h:?}), (-{h:?}, {h:?})], fluid_inside: false),\n            motion: (angular_velocity: constant({OMEGA:?})),",
-        h = HALF_SIDE
-    );
-    let mut over = vec![
-        "resolution.particles=1000".to_string(),
-        "material.sound_speed=0.02".to_string(),
-        format!("time.end={END}"),
-    ];
-    over.extend(extra.iter().map(|s| s.to_string()));
-    Scene::load(
-        &text
-            .replace(inner, &square)
-            .replace(reference, "reference: none,"),
-        "stirrer",
-        &over,
-    )
-    .expect("valid scene")
+    sph_tests::square_stirrer(END, extra)
 }
 
 #[test]

@@ -132,26 +132,7 @@ fn a_turning_wall_s_torque_converges() {
 /// `2 μ ω A` (a third of the torque here), they would differ by a third.
 #[test]
 fn a_turning_square_and_its_container_balance_their_torques() {
-    let text = sph_run::cases::get("taylor_couette").unwrap();
-    let inner = "circle(center: (0.0, 0.0), radius: 0.0005, fluid_inside: false),\n            motion: (angular_velocity: constant(0.05)),";
-    let reference = "reference: taylor_couette,";
-    assert!(
-        text.contains(inner) && text.contains(reference),
-        "the shipped annulus changed"
-    );
-    let square = "polygon(vertices: [(-0.0003, -0.0003), (0.0003, -0.0003), (0.0003, 0.0003), (-0.0003, 0.0003)], fluid_inside: false),\n            motion: (angular_velocity: constant(2.0)),";
-    let scene = Scene::load(
-        &text
-            .replace(inner, square)
-            .replace(reference, "reference: none,"),
-        "stirrer",
-        &[
-            "resolution.particles=1000".to_string(),
-            "material.sound_speed=0.02".to_string(),
-            "time.end=2.0".to_string(),
-        ],
-    )
-    .expect("valid scene");
+    let scene = sph_tests::square_stirrer(2.0, &[]);
     let (s, out) = run(&scene, "stirrer");
     assert_eq!(s.status, Status::Completed);
     let _ = std::fs::remove_dir_all(out);
