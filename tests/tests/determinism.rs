@@ -53,46 +53,63 @@ fn strategies_and_threads_agree_bit_for_bit() {
         ("couette", "semi_analytic", "verlet"),
         ("poiseuille_implicit", "semi_analytic", "heun"),
     ] {
-        let base = case(
-            name,
-            &[
-                "resolution.particles=400",
-                "neighbor_skin=0",
-                &format!("wall_model={wall}"),
-                &format!("integrator={integrator}"),
-            ],
+        agree(name, wall, integrator, &[]);
+    }
+}
+
+/// The laminar term normalised by each particle's tensor, measured with
+/// the walls' stand-ins: explicit beside moving wall particles, and in the
+/// implicit solve under both models that fill their walls.
+#[test]
+fn the_particle_normalisation_agrees_bit_for_bit() {
+    let per_particle = ["viscosity.laminar.normalisation=particle"];
+    agree("couette", "dummy", "verlet", &per_particle);
+    agree("poiseuille_implicit", "mirror", "verlet", &per_particle);
+    agree("poiseuille_implicit", "dummy", "heun", &per_particle);
+}
+
+/// 300 steps of case `name` at 400 particles with a zero skin under wall
+/// model `wall` and `integrator` (and the overrides `extra`) end in the
+/// same state on every neighbour strategy and on 1, 2 and 3 threads.
+fn agree(name: &str, wall: &str, integrator: &str, extra: &[&str]) {
+    let mut o = vec![
+        "resolution.particles=400".to_string(),
+        "neighbor_skin=0".to_string(),
+        format!("wall_model={wall}"),
+        format!("integrator={integrator}"),
+    ];
+    o.extend(extra.iter().map(|e| e.to_string()));
+    let o: Vec<&str> = o.iter().map(String::as_str).collect();
+    let mut base = case(name, &o);
+    if name == "tube" {
+        base.body_force = [2000.0, 0.0];
+    } else if name == "poiseuille_implicit" {
+        // The implicit solve (faer, sequential) and model 3's fixed
+        // point, with a new symbolic factorisation every step.
+        base.timestep.cfl = 0.02;
+    } else {
+        // A fast lid, so the wall particles cross lattice cells.
+        base.walls[1].velocity = [0.002, 0.0];
+    }
+    let reference = state(&base, 300);
+    for strategy in ["bvh", "brute"] {
+        let mut s = base.clone();
+        s.neighbors = strategy.parse().unwrap();
+        assert!(
+            state(&s, 300) == reference,
+            "{name}/{wall}/{integrator}: {strategy} differs from grid"
         );
-        let mut base = base;
-        if name == "tube" {
-            base.body_force = [2000.0, 0.0];
-        } else if name == "poiseuille_implicit" {
-            // The implicit solve (faer, sequential) and model 3's fixed
-            // point, with a new symbolic factorisation every step.
-            base.timestep.cfl = 0.02;
-        } else {
-            // A fast lid, so the wall particles cross lattice cells.
-            base.walls[1].velocity = [0.002, 0.0];
-        }
-        let reference = state(&base, 300);
-        for strategy in ["bvh", "brute"] {
-            let mut s = base.clone();
-            s.neighbors = strategy.parse().unwrap();
-            assert!(
-                state(&s, 300) == reference,
-                "{name}/{wall}/{integrator}: {strategy} differs from grid"
-            );
-        }
-        for threads in [1, 2, 3] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            let got = pool.install(|| state(&base, 300));
-            assert!(
-                got == reference,
-                "{name}/{wall}/{integrator}: {threads} threads differ"
-            );
-        }
+    }
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let got = pool.install(|| state(&base, 300));
+        assert!(
+            got == reference,
+            "{name}/{wall}/{integrator}: {threads} threads differ"
+        );
     }
 }
 

@@ -66,6 +66,24 @@ fn resumed_implicit_solve_under_wall_particles_is_bit_identical() {
     whole_and_resumed_agree(&scene, 0.15, "implicit-dummy");
 }
 
+#[test]
+fn resumed_particle_normalisation_is_bit_identical() {
+    // The laminar tensors are measured anew at every evaluation, so the
+    // checkpoint need not carry them; the implicit solve keeps its own copy
+    // for the wall particles' constant.
+    let scene = case(
+        "poiseuille_implicit",
+        &[
+            "resolution.particles=300",
+            "time.end=0.4",
+            "wall_model=dummy",
+            "viscosity.laminar.normalisation=particle",
+            "probes.error_times=[0.2]",
+        ],
+    );
+    whole_and_resumed_agree(&scene, 0.15, "implicit-dummy-tensors");
+}
+
 /// Runs `scene` whole and stopped at `stop_at` then resumed, and checks
 /// that both end with the same files.
 fn whole_and_resumed_agree(scene: &sph_run::Scene, stop_at: f64, tag: &str) {

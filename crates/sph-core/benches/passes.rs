@@ -53,6 +53,7 @@ fn bench(c: &mut Criterion) {
                         pr2: &pr2,
                         c: &p.c,
                         m: &p.m,
+                        lap: [&[], &[], &[]],
                     },
                     DVec2::X,
                     &mut a,

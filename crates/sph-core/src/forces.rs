@@ -95,13 +95,14 @@ pub fn pair_momentum<N: Num, V: PairViscosity, J: Neighbour<N>>(
         inv_rho_i: own.inv_rho,
         c_i: own.c,
         h: g.h,
+        lap_i: own.lap,
         j,
     });
     (qx - q * g.rx, qy - q * g.ry)
 }
 
 /// Particle `i`'s own fields that its pair terms read: `ρ_i`, `1/ρ_i`,
-/// `c_i`.
+/// `c_i`, `B_i`.
 #[derive(Debug, Clone, Copy)]
 pub struct OwnFields {
     /// `ρ_i`.
@@ -110,6 +111,9 @@ pub struct OwnFields {
     pub inv_rho: f64,
     /// `c_i`.
     pub c: f64,
+    /// `B_i`, the laminar operator's normalisation tensor (zero where the
+    /// fields carry none).
+    pub lap: [f64; 3],
 }
 
 impl OwnFields {
@@ -120,6 +124,11 @@ impl OwnFields {
             rho: f.rho[i],
             inv_rho: f.inv_rho[i],
             c: f.c[i],
+            lap: if f.lap[0].is_empty() {
+                [0.0; 3]
+            } else {
+                f.lap.map(|b| b[i])
+            },
         }
     }
 }
@@ -212,6 +221,11 @@ impl<'a, K: Kernel, V: PairViscosity, const DENSITY: bool> Rates<'a, K, V, DENSI
                 f.m.len()
             ] == [n; 6],
             "fields of unequal length"
+        );
+        let tensors = f.lap.map(|b| b.len());
+        assert!(
+            tensors == [n; 3] || (tensors == [0; 3] && !viscosity.reads_tensors()),
+            "the laminar tensors are not of the fields' length"
         );
         Self {
             kernel,
@@ -458,6 +472,7 @@ mod tests {
             pr2: &pr2,
             c: &c,
             m: &m,
+            lap: [&[], &[], &[]],
         };
         let i = 0;
         let own = OwnFields::of(&f, i);
@@ -482,6 +497,7 @@ mod tests {
                     rho: rho[jk],
                     inv_rho: inv_rho[jk],
                     c: c[jk],
+                    lap: [0.0; 3],
                 };
                 let (bx, by) =
                     pair_momentum(visc, &g1, (dv.x, dv.y), pr2[i] + pr2[jk], m[jk], &own, held);
@@ -502,6 +518,7 @@ mod tests {
         let lam = Laminar {
             nu: 1e-6,
             norm: 1.03,
+            per_particle: false,
         };
         one_pair_is_its_lane(&CubicSpline::new(h), &art);
         one_pair_is_its_lane(&CubicSpline::new(h), &lam);

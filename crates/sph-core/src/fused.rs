@@ -841,6 +841,7 @@ mod row_pair_tests {
                     pr2: &pr2,
                     c: &c,
                     m: &m,
+                    lap: [&[], &[], &[]],
                 };
                 $check(
                     &Summation::new(&kernel, image, &x, &m),

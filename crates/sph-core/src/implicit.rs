@@ -34,7 +34,7 @@
 
 use crate::forces::Fields;
 use crate::forces::PairGeometry;
-use crate::viscosity::morris_coefficient;
+use crate::viscosity::{held_tensor_factor, morris_coefficient};
 use crate::walls::{ViscousSolve, WallTerm};
 use crate::{Kernel, par};
 use faer::Side;
@@ -107,6 +107,9 @@ pub struct ImplicitViscosity {
     a_vals: Vec<f64>,
     /// The walls' constant term `c`.
     c: Vec<DVec2>,
+    /// The laminar tensors `B` the operator was assembled with (empty under
+    /// the lattice constant), for [`Self::refresh_wall_constant`].
+    tensors: [Vec<f64>; 3],
     symbolic: Option<SymbolicLlt<u32>>,
     factor: Option<Llt<u32, f64>>,
     /// Symbolic factorisations computed so far (one per pattern).
@@ -168,6 +171,10 @@ impl ImplicitViscosity {
         f: &Fields<'_>,
         nu: f64,
     ) {
+        for (held, b) in self.tensors.iter_mut().zip(f.lap) {
+            held.clear();
+            held.extend_from_slice(b);
+        }
         let (col_ptr, row_idx, diag) = (&self.col_ptr, &self.row_idx, &self.diag);
         // Each row's slice of the values, written by that row alone.
         let mut rows: Vec<(&mut [f64], &mut DVec2)> = Vec::with_capacity(diag.len());
@@ -189,7 +196,8 @@ impl ImplicitViscosity {
                 let j = j as usize;
                 let r = domain.min_image(xi - f.x[j]);
                 let fij = PairGeometry::new(kernel, r.x, r.y).f;
-                let kij = morris_coefficient(f.m[j], nu, f.inv_rho[i], f.inv_rho[j], fij);
+                let kij = morris_coefficient(f.m[j], nu, f.inv_rho[i], f.inv_rho[j], fij)
+                    * held_tensor_factor(f.lap, i, Some(j), r);
                 sum += kij;
                 // The pattern is the list with the diagonal slotted in.
                 vals[if k < d { k } else { k + 1 }] -= kij;
@@ -209,6 +217,8 @@ impl ImplicitViscosity {
     /// assembled), for a wall model whose stand-ins' velocities changed
     /// while the operator did not.
     pub fn refresh_wall_constant<W: WallTerm>(&mut self, wall: &W, f: &Fields<'_>, nu: f64) {
+        let [xx, xy, yy] = &self.tensors;
+        let f = &f.with_tensors([xx, xy, yy]);
         par::for_each_mut(&mut self.c, |i, c| {
             *c = wall.laminar_row(i, f, nu, &mut |_, _| {}).1;
         });

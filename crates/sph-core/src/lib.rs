@@ -63,6 +63,7 @@ pub mod fused;
 pub mod implicit;
 pub mod integrate;
 pub mod kernel;
+pub mod laminar_tensors;
 pub mod lanes;
 pub mod nonfinite;
 mod par;

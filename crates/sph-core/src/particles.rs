@@ -252,6 +252,11 @@ pub struct Fields<'a> {
     pub c: &'a [f64],
     /// Masses.
     pub m: &'a [f64],
+    /// The laminar operator's normalisation tensors `B_i` (`[xx, xy, yy]`,
+    /// `crate::laminar_tensors::LaminarTensors`), each of the fields' length
+    /// where the term is normalised particle by particle; empty where the
+    /// lattice constant normalises it.
+    pub lap: [&'a [f64]; 3],
 }
 
 impl<'a> Fields<'a> {
@@ -267,6 +272,13 @@ impl<'a> Fields<'a> {
             pr2: &p.pr2,
             c: &p.c,
             m: &p.m,
+            lap: [&[], &[], &[]],
         }
+    }
+
+    /// These fields with the laminar operator's tensors `lap`
+    /// (`crate::laminar_tensors::LaminarTensors::slices`).
+    pub fn with_tensors(self, lap: [&'a [f64]; 3]) -> Self {
+        Self { lap, ..self }
     }
 }

@@ -92,6 +92,7 @@ fn check<K: Kernel, V: PairViscosity>(kernel: K, visc: V, what: &str) {
         pr2: &s.pr2,
         c: &s.c,
         m: &s.m,
+        lap: [&[], &[], &[]],
     };
     let bits = |a: f64| a.to_bits();
     for i in 0..s.x.len() {

@@ -128,6 +128,7 @@ impl State {
             pr2: &self.pr2,
             c: &self.c,
             m: &self.m,
+            lap: [&[], &[], &[]],
         }
     }
 }

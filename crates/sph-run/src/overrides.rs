@@ -315,7 +315,13 @@ mod tests {
         assert_eq!(s.time.end, 2.0);
         assert_eq!(s.density, DensityMode::Summation);
         let s = over(&["viscosity.laminar.nu=1e-6", "resolution.spacing=1e-4"]).unwrap();
-        assert_eq!(s.viscosity, ViscositySpec::Laminar { nu: 1e-6 });
+        assert_eq!(
+            s.viscosity,
+            ViscositySpec::Laminar {
+                nu: 1e-6,
+                normalisation: Default::default()
+            }
+        );
         assert_eq!(s.resolution, Resolution::Spacing(1e-4));
         let s = over(&["body_force=(1e-4, 0)", "probes.bins=12"]).unwrap();
         assert_eq!(s.body_force, [1e-4, 0.0]);

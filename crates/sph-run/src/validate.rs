@@ -230,6 +230,16 @@ fn material_and_physics(s: &Scene) -> Check {
     }
     non_negative("material.background_pressure", m.background_pressure)?;
     s.viscosity.check()?;
+    let filled = matches!(s.wall_model, WallModelKind::Mirror | WallModelKind::Dummy);
+    if s.viscosity.per_particle() && !s.walls.is_empty() && !filled {
+        return fail(
+            "viscosity.normalisation",
+            format!(
+                "normalisation particle measures each particle's neighbourhood with the walls' stand-ins, and wall_model {} puts none behind the walls: choose wall_model mirror or dummy, or normalisation lattice",
+                s.wall_model.name()
+            ),
+        );
+    }
     if let Some(sph_core::shifting::Shifting { law, max_shift, .. }) = s.particle_shifting.law() {
         match law {
             sph_core::shifting::Law::Fickian { coefficient } => {

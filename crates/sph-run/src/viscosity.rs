@@ -43,7 +43,28 @@ pub enum ViscositySpec {
     Laminar {
         /// Kinematic viscosity (m²/s).
         nu: f64,
+        /// How the operator is normalised: by its sum on the initial
+        /// lattice (`lattice`, the default) or by each particle's own
+        /// tensor (`particle`), which holds where rows slide past each
+        /// other.
+        #[serde(default)]
+        normalisation: LaminarNormalisation,
     },
+}
+
+/// How the laminar operator is normalised (`docs/model.md` §4).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LaminarNormalisation {
+    /// By its sum `K` on the initial lattice: exact while the rows stay in
+    /// register (`sph_core::viscosity::laminar_lattice_sum`).
+    #[default]
+    Lattice,
+    /// By each particle's tensor `B_i`, measured every evaluation from its
+    /// neighbours and the walls' stand-ins: exact on any sheared lattice
+    /// (`sph_core::laminar_tensors::LaminarTensors`). Needs every wall to be
+    /// filled by its model's stand-ins (mirror or dummy walls).
+    Particle,
 }
 
 /// The viscous term a run uses, resolved on its lattice.
@@ -96,7 +117,7 @@ impl ViscositySpec {
                 positive("viscosity.nu", nu)?;
                 non_negative("viscosity.beta", beta)
             }
-            ViscositySpec::Laminar { nu } => positive("viscosity.nu", nu),
+            ViscositySpec::Laminar { nu, .. } => positive("viscosity.nu", nu),
         }
     }
 
@@ -105,7 +126,9 @@ impl ViscositySpec {
     pub fn fixed_nu(&self) -> Option<f64> {
         match *self {
             ViscositySpec::Artificial { .. } => None,
-            ViscositySpec::ArtificialForNu { nu, .. } | ViscositySpec::Laminar { nu } => Some(nu),
+            ViscositySpec::ArtificialForNu { nu, .. } | ViscositySpec::Laminar { nu, .. } => {
+                Some(nu)
+            }
         }
     }
 
@@ -113,9 +136,20 @@ impl ViscositySpec {
     /// wall balance; an implicit scheme solves it).
     pub fn laminar_nu(&self) -> Option<f64> {
         match *self {
-            ViscositySpec::Laminar { nu } => Some(nu),
+            ViscositySpec::Laminar { nu, .. } => Some(nu),
             ViscositySpec::Artificial { .. } | ViscositySpec::ArtificialForNu { .. } => None,
         }
+    }
+
+    /// Whether the laminar term is normalised by each particle's tensor.
+    pub fn per_particle(&self) -> bool {
+        matches!(
+            self,
+            ViscositySpec::Laminar {
+                normalisation: LaminarNormalisation::Particle,
+                ..
+            }
+        )
     }
 
     /// The artificial term's quadratic coefficient `β` (0 without one).
@@ -155,10 +189,14 @@ impl ViscositySpec {
                 }),
                 nu,
             ),
-            ViscositySpec::Laminar { nu } => (
-                Viscous::Laminar(Laminar {
-                    nu,
-                    norm: 1.0 / laminar_sum,
+            ViscositySpec::Laminar { nu, normalisation } => (
+                Viscous::Laminar(match normalisation {
+                    LaminarNormalisation::Lattice => Laminar {
+                        nu,
+                        norm: 1.0 / laminar_sum,
+                        per_particle: false,
+                    },
+                    LaminarNormalisation::Particle => Laminar::per_particle(nu),
                 }),
                 nu,
             ),
@@ -199,8 +237,13 @@ impl Viscous {
                 a.alpha, a.beta
             ),
             Viscous::Laminar(l) => format!(
-                "laminar (Morris), nu = {:.4e} m²/s, {}",
+                "laminar (Morris), nu = {:.4e} m²/s, {}{}",
                 l.nu,
+                if l.per_particle {
+                    "normalised by each particle's tensor, "
+                } else {
+                    ""
+                },
                 match scheme {
                     ViscousScheme::Explicit => "explicit",
                     ViscousScheme::BackwardEuler =>

@@ -219,7 +219,10 @@ pub fn plan(cfg: &SweepConfig) -> Result<Vec<RunSpec>, String> {
                             ViscositySpec::ArtificialForNu { nu: nu_ref, beta }
                         }
                         ViscModel::Laminar | ViscModel::LaminarBe | ViscModel::LaminarCn => {
-                            ViscositySpec::Laminar { nu: nu_ref }
+                            ViscositySpec::Laminar {
+                                nu: nu_ref,
+                                normalisation: Default::default(),
+                            }
                         }
                     };
                     s.viscous_scheme = match visc {

@@ -26,18 +26,34 @@ use serde::{Deserialize, Serialize};
 /// for all pairs, so the term stays antisymmetric in `i ↔ j` and conserves
 /// linear momentum; like Morris's term it acts along `v_ij`, not `r_ij`, so
 /// it does not conserve angular momentum.
+///
+/// `K` holds while the rows stay in register: where they slide past each
+/// other (any shear) each row samples the kernel at other offsets and the
+/// operator's second moment drifts from `K` (by up to 1.6% for the cubic
+/// spline at `h = 1.3 dx`). With `per_particle` the constant gives way to
+/// each particle's own tensor `B_i` ([`crate::laminar_tensors::LaminarTensors`]), the pair
+/// carrying `r̂·½(B_i + B_j) r̂`: still antisymmetric in `i ↔ j`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Laminar {
     /// Kinematic viscosity `ν` (m²/s).
     pub nu: f64,
-    /// The lattice normalisation `1/K` (1: Morris's operator unnormalised).
+    /// The lattice normalisation `1/K` (1: Morris's operator unnormalised,
+    /// and under `per_particle`, whose tensors hold the normalisation).
     pub norm: f64,
+    /// Whether each pair is normalised by the particles' tensors `B`
+    /// rather than by the lattice constant.
+    #[serde(default)]
+    pub per_particle: bool,
 }
 
 impl Laminar {
     /// Morris's operator without lattice normalisation (`1/K = 1`).
     pub fn new(nu: f64) -> Self {
-        Self { nu, norm: 1.0 }
+        Self {
+            nu,
+            norm: 1.0,
+            per_particle: false,
+        }
     }
 
     /// The operator normalised on a rectangular lattice of spacings
@@ -46,6 +62,17 @@ impl Laminar {
         Self {
             nu,
             norm: 1.0 / laminar_lattice_sum(kernel, spacing),
+            per_particle: false,
+        }
+    }
+
+    /// The operator normalised particle by particle
+    /// ([`crate::laminar_tensors::LaminarTensors`]).
+    pub fn per_particle(nu: f64) -> Self {
+        Self {
+            nu,
+            norm: 1.0,
+            per_particle: true,
         }
     }
 
@@ -60,7 +87,15 @@ impl PairViscosity for Laminar {
     #[inline(always)]
     fn accel<N: Num, J: Neighbour<N>>(&self, p: &Pair<N, J>) -> (N, N) {
         let k = morris_coefficient(p.m_j, self.coefficient(), p.inv_rho_i, p.j.inv_rho(), p.f);
+        let k = if self.per_particle {
+            k * tensor_factor(p.lap_i, p.j.lap(), p.rx, p.ry, p.r2)
+        } else {
+            k
+        };
         (k * p.vx, k * p.vy)
+    }
+    fn reads_tensors(&self) -> bool {
+        self.per_particle
     }
 }
 
@@ -83,4 +118,33 @@ pub fn morris_coefficient<N: Num>(m_j: N, nu_op: f64, inv_rho_i: f64, inv_rho_j:
 pub fn laminar_lattice_sum<K: Kernel>(kernel: &K, spacing: DVec2) -> f64 {
     let v = spacing.x * spacing.y;
     -0.5 * v * lattice_sum(kernel, spacing, |_, r| kernel.dw_dr(r) * r)
+}
+
+/// The pair factor `φ_ij = r̂·½(B_i + B_j) r̂` of the laminar term
+/// normalised particle by particle, for one pair or four (`N`): `lap_i`
+/// and `lap_j` the two tensors (`xx`, `xy`, `yy`), `r = (rx, ry)` the
+/// separation, `r2 = |r|²`. Zero at `r = 0`, where Morris's term carries
+/// nothing.
+#[inline(always)]
+pub fn tensor_factor<N: Num>(lap_i: [f64; 3], lap_j: [N; 3], rx: N, ry: N, r2: N) -> N {
+    let bxx = rx.lit(lap_i[0]) + lap_j[0];
+    let bxy = rx.lit(lap_i[1]) + lap_j[1];
+    let byy = rx.lit(lap_i[2]) + lap_j[2];
+    let q = (bxx * rx + (bxy + bxy) * ry) * rx + byy * ry * ry;
+    q * rx.lit(0.5) / r2.max(rx.lit(f64::MIN_POSITIVE))
+}
+
+/// [`tensor_factor`] for the pair of particle `i` and neighbour `j`
+/// (`None`: a wall's stand-in, which takes `B_i`) at separation `r`, from
+/// the tensors' arrays `lap` (`crate::particles::Fields::lap`); 1 where
+/// the arrays are empty (the lattice constant is then in the pair's
+/// coefficient).
+#[inline]
+pub fn held_tensor_factor(lap: [&[f64]; 3], i: usize, j: Option<usize>, r: DVec2) -> f64 {
+    if lap[0].is_empty() {
+        return 1.0;
+    }
+    let bi = lap.map(|b| b[i]);
+    let bj = j.map_or(bi, |j| lap.map(|b| b[j]));
+    tensor_factor(bi, bj, r.x, r.y, r.length_squared())
 }

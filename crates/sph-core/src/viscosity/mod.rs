@@ -13,7 +13,9 @@ mod laminar_morris1997;
 pub use artificial_monaghan1992::{
     Artificial, alpha_for_nu, artificial_effective_nu, artificial_lattice_constant,
 };
-pub use laminar_morris1997::{Laminar, laminar_lattice_sum, morris_coefficient};
+pub use laminar_morris1997::{
+    Laminar, held_tensor_factor, laminar_lattice_sum, morris_coefficient, tensor_factor,
+};
 
 use crate::Kernel;
 use crate::lanes::{Lanes, Num};
@@ -52,6 +54,10 @@ pub struct Pair<N, J> {
     pub c_i: f64,
     /// Smoothing length `h`.
     pub h: f64,
+    /// Particle `i`'s normalisation tensor `B_i` of the laminar operator
+    /// (`xx`, `xy`, `yy`; [`crate::laminar_tensors::LaminarTensors`]), zero where the lattice
+    /// constant normalises it.
+    pub lap_i: [f64; 3],
     /// Neighbour `j`'s own fields.
     pub j: J,
 }
@@ -66,6 +72,9 @@ pub trait Neighbour<N> {
     fn inv_rho(&self) -> N;
     /// `c_j`.
     fn c(&self) -> N;
+    /// `B_j`, the laminar operator's normalisation tensor (`xx`, `xy`,
+    /// `yy`), read only by a term normalised particle by particle.
+    fn lap(&self) -> [N; 3];
 }
 
 /// A neighbour's fields, held.
@@ -77,6 +86,8 @@ pub struct Values<N> {
     pub inv_rho: N,
     /// `c_j`.
     pub c: N,
+    /// `B_j` (a wall's stand-in takes the particle's own `B_i`).
+    pub lap: [N; 3],
 }
 
 impl<N: Copy> Neighbour<N> for Values<N> {
@@ -91,6 +102,10 @@ impl<N: Copy> Neighbour<N> for Values<N> {
     #[inline(always)]
     fn c(&self) -> N {
         self.c
+    }
+    #[inline(always)]
+    fn lap(&self) -> [N; 3] {
+        self.lap
     }
 }
 
@@ -121,6 +136,15 @@ impl<L: Lanes> Neighbour<L> for Gathered<'_, L> {
         // SAFETY: as for `rho`.
         unsafe { L::gather(self.isa, self.fields.c, self.j) }
     }
+    #[inline(always)]
+    fn lap(&self) -> [L; 3] {
+        // SAFETY: as for `rho`; a term that reads `B` runs only on fields
+        // whose tensors are of the fields' length (checked where the sums
+        // are built, `forces::Rates::new`).
+        self.fields
+            .lap
+            .map(|b| unsafe { L::gather(self.isa, b, self.j) })
+    }
 }
 
 /// A viscous contribution of neighbour `j` to `dv_i/dt`.
@@ -128,6 +152,12 @@ pub trait PairViscosity: Copy + Send + Sync + std::fmt::Debug {
     /// Whether the term acts at all (a wall model adds its own shear only
     /// where the fluid's pair term carries one).
     const ACTS: bool = true;
+
+    /// Whether the term reads the particles' normalisation tensors `B`
+    /// ([`crate::laminar_tensors::LaminarTensors`], [`Neighbour::lap`]).
+    fn reads_tensors(&self) -> bool {
+        false
+    }
 
     /// The contribution (m/s²), `(x, y)` components, for one pair or four:
     /// one formula, so a wall model's stand-in and a fluid neighbour in the
@@ -178,5 +208,8 @@ impl<A: PairViscosity, B: PairViscosity> PairViscosity for (A, B) {
     fn accel<N: Num, J: Neighbour<N>>(&self, p: &Pair<N, J>) -> (N, N) {
         let (a, b) = (self.0.accel(p), self.1.accel(p));
         (a.0 + b.0, a.1 + b.1)
+    }
+    fn reads_tensors(&self) -> bool {
+        self.0.reads_tensors() || self.1.reads_tensors()
     }
 }

@@ -65,7 +65,7 @@ use crate::eos::{Eos, EquationOfState};
 use crate::forces::Fields;
 use crate::forces::{OwnFields, PairGeometry, pair_momentum};
 use crate::particles::Particles;
-use crate::viscosity::{PairViscosity, Values, morris_coefficient};
+use crate::viscosity::{PairViscosity, Values, held_tensor_factor, morris_coefficient};
 use crate::{Kernel, par};
 use glam::DVec2;
 use sph_boundary::{BoundarySurface, Surface, wall_lattice};
@@ -789,6 +789,7 @@ impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
                     rho: s.rho,
                     inv_rho: s.inv_rho,
                     c: s.c,
+                    lap: own.lap,
                 },
             );
             ax += tx;
@@ -815,7 +816,8 @@ impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
             let s = d.state[b];
             let rij = self.domain.min_image(xi - d.x[b]);
             let g = PairGeometry::new(self.kernel, rij.x, rij.y);
-            let k = morris_coefficient(d.m[b], nu, f.inv_rho[i], s.inv_rho, g.f);
+            let k = morris_coefficient(d.m[b], nu, f.inv_rho[i], s.inv_rho, g.f)
+                * held_tensor_factor(f.lap, i, None, rij);
             diag += k;
             c -= k * s.v_ghost;
         }

@@ -56,7 +56,7 @@ use super::{Setting, TermInputs, WallModel, WallTerm};
 use crate::eos::{Eos, EquationOfState};
 use crate::forces::Fields;
 use crate::forces::{OwnFields, PairGeometry, pair_momentum};
-use crate::viscosity::{PairViscosity, Values, morris_coefficient};
+use crate::viscosity::{PairViscosity, Values, held_tensor_factor, morris_coefficient};
 use crate::{Kernel, par};
 use glam::DVec2;
 use sph_boundary::{BoundarySurface, RigidMotion, Shape};
@@ -637,6 +637,7 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
                     rho: rho_g,
                     inv_rho: inv_rho_g,
                     c: c_g,
+                    lap: own.lap,
                 },
             );
             ax += tx;
@@ -663,7 +664,8 @@ impl<K: Kernel, V: PairViscosity> WallTerm for MirrorGhosts<'_, K, V> {
                 1.0 / self.eos.density(p)
             };
             // K (v_i − (s v_j + o)), Morris's coefficient K.
-            let k = morris_coefficient(f.m[g.j()], nu, f.inv_rho[i], inv_rho_g, fij);
+            let k = morris_coefficient(f.m[g.j()], nu, f.inv_rho[i], inv_rho_g, fij)
+                * held_tensor_factor(f.lap, i, None, g.r);
             diag += k;
             off(g.j(), -g.sign * k);
             c -= k * g.offset;

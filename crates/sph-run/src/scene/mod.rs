@@ -10,7 +10,7 @@ mod parts;
 mod walls;
 
 pub use crate::fields::FieldError;
-pub use crate::viscosity::ViscositySpec;
+pub use crate::viscosity::{LaminarNormalisation, ViscositySpec};
 use glam::DVec2;
 pub use parts::*;
 use serde::{Deserialize, Serialize};

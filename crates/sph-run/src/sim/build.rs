@@ -19,6 +19,7 @@ use crate::scene::*;
 use crate::viscosity::Resolution;
 use glam::DVec2;
 use sph_boundary::{BoundarySurface, Contact, ContactSpec, Shape};
+use sph_core::laminar_tensors::LaminarTensors;
 use sph_core::walls::{AnyWallModel, WallSetup};
 use sph_core::{Domain, Eos, EquationOfState, Particles};
 
@@ -262,6 +263,8 @@ fn stages(scene: &Scene, d: &Derived, eos: &Eos, contact_period: Option<f64>) ->
         },
         implicit: (scene.viscous_scheme.theta())
             .map(|theta| ImplicitStage::new(theta, nu_implicit)),
+        tensors: (scene.viscosity.per_particle())
+            .then(|| LaminarTensors::new(1.0 / d.laminar_lattice_sum)),
         density: DensityScheme {
             mode: scene.density,
             one_pass,

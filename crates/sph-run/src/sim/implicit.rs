@@ -6,6 +6,7 @@ use super::report::ImplicitCounts;
 use glam::DVec2;
 use sph_core::forces::Fields;
 use sph_core::implicit::{ImplicitError, ImplicitViscosity};
+use sph_core::laminar_tensors::LaminarTensors;
 use sph_core::walls::{AnyWallModel, ImplicitStep, Setting, TermInputs, WallModel as _};
 use sph_core::{Kernel, PairViscosity, Particles, with_wall_model};
 
@@ -62,7 +63,7 @@ impl ImplicitStage {
         (kernel, visc): (&K, &V),
         model: &mut AnyWallModel,
         setting: Setting<'_>,
-        p: &mut Particles,
+        (p, tensors): (&mut Particles, Option<&LaminarTensors>),
         dt: f64,
         build: u64,
     ) -> Result<(), ImplicitError> {
@@ -74,7 +75,10 @@ impl ImplicitStage {
             self.pattern_of_build = build;
         }
         {
-            let f = Fields::of(p, &p.v);
+            let mut f = Fields::of(p, &p.v);
+            if let Some(t) = tensors {
+                f = f.with_tensors(t.slices());
+            }
             with_wall_model!(&*model, |wm| {
                 let term = &wm.term(TermInputs {
                     kernel,

@@ -279,7 +279,7 @@ impl Simulation {
         captured: bool,
     ) -> Vec<WallLoad> {
         let p = &self.particles;
-        let f = Fields::of(p, &p.v_eval);
+        let f = Fields::of(p, &p.v_eval).with_tensors(self.stages.tensors());
         let reach = self.derived.support;
         // Each wall's particles within reach, with their closest points on
         // it, from the copy nearest it when they were taken: the one a

@@ -55,6 +55,7 @@ use implicit::ImplicitStage;
 use passes::DensityScheme;
 use shift::ShiftStage;
 use sph_boundary::Surface;
+use sph_core::laminar_tensors::LaminarTensors;
 use sph_core::walls::AnyWallModel;
 use sph_core::{Domain, Eos, EquationOfState, NeighborList, Particles, TimeStepLimits};
 use std::sync::Arc;
@@ -107,6 +108,9 @@ struct Stages {
     diffusion: Option<DiffusionStage>,
     /// The implicit viscous solve (implicit schemes only).
     implicit: Option<ImplicitStage>,
+    /// The laminar operator's per-particle tensors, where the scene
+    /// normalises it so.
+    tensors: Option<LaminarTensors>,
     /// How the density is taken.
     density: DensityScheme,
     /// Body force per unit mass.
@@ -118,6 +122,16 @@ struct Stages {
 /// The wall model's term for the liquid at positions `$x`, masses `$m`,
 /// with a kernel and viscous term, bound to `$t` for `$e`: each model its
 /// own monomorphised code.
+impl Stages {
+    /// The laminar tensors' arrays for the pair passes (empty under the
+    /// lattice constant).
+    fn tensors(&self) -> [&[f64]; 3] {
+        self.tensors
+            .as_ref()
+            .map_or([&[], &[], &[]], LaminarTensors::slices)
+    }
+}
+
 macro_rules! with_wall_term {
     ($model:expr, $setting:expr, $kernel:expr, $visc:expr, $x:expr, $m:expr, |$t:ident| $e:expr) => {{
         let s: sph_core::walls::Setting<'_> = $setting;

@@ -108,7 +108,7 @@ pub(crate) fn density<K: Kernel, V: PairViscosity>(
 pub(crate) fn forces<K: Kernel, V: PairViscosity>(
     inputs: PairInputs<'_, K, V>,
     scheme: DensityScheme,
-    p: &mut Particles,
+    (p, tensors): (&mut Particles, [&[f64]; 3]),
     (contact, wall_out): (&[DVec2], Option<&mut [DVec2]>),
     (half, density_dev): (f64, f64),
 ) -> (ForceMaxima, f64) {
@@ -136,6 +136,7 @@ pub(crate) fn forces<K: Kernel, V: PairViscosity>(
         pr2,
         c,
         m,
+        lap: tensors,
     };
     let kick = fused::KickOut {
         a,

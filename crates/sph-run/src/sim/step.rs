@@ -124,7 +124,9 @@ impl Passes for Simulation {
             lap(&mut self.phases.contact, &mut t0);
         }
         // 10. Forces (13) with the body force and the contact, and the
-        //     closing kick.
+        //     closing kick; first, where the laminar term is normalised
+        //     particle by particle, each particle's tensor.
+        self.measure_tensors(kernel);
         let inputs = PairInputs {
             kernel,
             viscosity: visc,
@@ -140,7 +142,7 @@ impl Passes for Simulation {
         let (fm, density_dev) = passes::forces(
             inputs,
             scheme,
-            &mut self.particles,
+            (&mut self.particles, self.stages.tensors()),
             (touch, wall_out),
             (half, dm.density_dev),
         );
@@ -152,11 +154,12 @@ impl Passes for Simulation {
         if let Some(stage) = self.stages.implicit.as_mut() {
             let builds = self.lists.builds;
             let s = setting!(self);
+            let tensors = self.stages.tensors.as_ref();
             stage.close(
                 (kernel, visc),
                 &mut self.model,
                 s,
-                &mut self.particles,
+                (&mut self.particles, tensors),
                 2.0 * half,
                 builds,
             )?;
@@ -250,6 +253,21 @@ impl Simulation {
             stage.measure(kernel, t, s, p)
         });
         stage.apply(kernel, s, &mut self.particles, dt, filled);
+    }
+
+    /// Each particle's normalisation tensor of the laminar operator, at the
+    /// evaluation's positions and densities, with the wall model's
+    /// stand-ins (where the scene normalises the term so).
+    fn measure_tensors<K: Kernel>(&mut self, kernel: &K) {
+        let Some(tensors) = self.stages.tensors.as_mut() else {
+            return;
+        };
+        let p = &self.particles;
+        let (list, domain) = (&self.lists.list, &self.domain);
+        let ws = setting!(self);
+        with_wall_term!(&self.model, ws, kernel, &NoViscosity, &p.x, &p.m, |t| {
+            tensors.measure(kernel, (list, domain), (&p.x, &p.m, &p.rho_eval), t)
+        });
     }
 
     /// The walls move over the step `dt` and the wall model is told; the
