@@ -10,12 +10,12 @@
 use sph_run::Status;
 use sph_tests::{case, run};
 
-/// Steady Poiseuille L2 (of the peak, t = 1 s) at ~300 and ~1000
-/// particles, and the observed order between them.
-fn poiseuille_pair(extra: &[&str], tag: &str) -> (f64, f64, f64) {
-    let mut errors = Vec::new();
-    let mut dx = Vec::new();
-    for n in [300, 1000] {
+/// Poiseuille L2 (of the peak) at ~300 and ~1000 particles: near steady
+/// (t = 1 s) at each, the transient at t = 0.1 s at each, and the
+/// transient's observed order between them.
+fn poiseuille_pair(extra: &[&str], tag: &str) -> ([f64; 2], [f64; 2], f64) {
+    let (mut steady, mut transient, mut dx) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+    for (k, n) in [300, 1000].into_iter().enumerate() {
         let count = format!("resolution.particles={n}");
         let mut o = vec!["wall_model=semi_analytic", count.as_str()];
         o.extend_from_slice(extra);
@@ -23,43 +23,108 @@ fn poiseuille_pair(extra: &[&str], tag: &str) -> (f64, f64, f64) {
         let (s, out) = run(&scene, &format!("semi-{tag}-{n}"));
         assert_eq!(s.particles_outside, 0, "{tag} at {n}");
         // No stand-ins, yet the renormalised density stays at ρ0 (measured
-        // 2.3e-5 at most).
+        // 2.4e-5 at most).
         assert!(
             s.max_density_deviation < 1e-4,
             "{tag} at {n}: {}",
             s.max_density_deviation
         );
-        errors.push(s.reference_errors.expect("a reference").l2);
-        dx.push(s.derived.dx);
+        steady[k] = s.reference_errors.expect("a reference").l2;
+        transient[k] = s.reference_errors_at[0].l2;
+        dx[k] = s.derived.dx;
         let _ = std::fs::remove_dir_all(out);
     }
-    let order = (errors[0] / errors[1]).ln() / (dx[0] / dx[1]).ln();
-    (errors[0], errors[1], order)
+    let order = (transient[0] / transient[1]).ln() / (dx[0] / dx[1]).ln();
+    (steady, transient, order)
 }
 
 #[test]
 fn poiseuille_converges_at_second_order_under_every_kernel() {
-    // Measured (L2 at 289 / 1024 particles, order):
-    //   cubic 1.3    2.42e-3 / 7.81e-4, 1.79
-    //   Wendland 1.4 2.08e-3 / 5.20e-4, 2.19
-    //   quintic 1.2  2.68e-3 / 7.68e-4, 1.98
-    for (kernel, ratio, at_1000) in [
-        ("cubic_spline", "1.3", 1.1e-3),
-        ("wendland_c2", "1.4", 8e-4),
-        ("quintic_spline", "1.2", 1.1e-3),
-    ] {
-        let k = format!("kernel={kernel}");
+    // Measured (L2 near steady at 289 / 1024 particles; at t = 0.1 s at
+    // 289 / 1024, order):
+    //   cubic 1.3    4.1e-5 / 4.3e-5; 1.26e-3 / 3.56e-4, 2.00
+    //   Wendland 1.4 5.7e-5 / 9.0e-5; 1.30e-3 / 3.66e-4, 2.00
+    //   quintic 1.2  4.4e-6 / 5.5e-6; 1.59e-3 / 4.49e-4, 2.00
+    // Near steady the error is the sliding rows' residue that the mirror
+    // and dummy models leave too (5e-5, `docs/validation.md`), not the
+    // wall's: the bound 1.5e-4 is 1.7 times the largest. A wall slip would
+    // show as a steady offset of the profile several times larger (the
+    // tangential hydrostatic continuation's drag was 2.4e-3 at 289).
+    for kernel in ["cubic_spline:1.3", "wendland_c2:1.4", "quintic_spline:1.2"] {
+        let (name, ratio) = kernel.split_once(':').expect("kernel:ratio");
+        let k = format!("kernel={name}");
         let r = format!("h_over_dx={ratio}");
-        let (e300, e1000, order) = poiseuille_pair(&[&k, &r], kernel);
+        let (steady, transient, order) = poiseuille_pair(&[&k, &r], name);
+        for e in steady {
+            assert!(e < 1.5e-4, "{name}: steady L2 {steady:?}");
+        }
         assert!(
-            e1000 < at_1000,
-            "{kernel}: L2 {e1000} at 1000 (300: {e300})"
-        );
-        assert!(
-            order > 1.6,
-            "{kernel}: observed order {order} ({e300} → {e1000})"
+            order > 1.8,
+            "{name}: observed order {order} at t = 0.1 s ({transient:?})"
         );
     }
+}
+
+/// A channel driven hard enough that its rows slide some two hundred
+/// spacings past each other (Re = U L/ν = 5, Mach 0.05, to t = 2 s, 400
+/// particles): the first row stays a row.
+#[test]
+fn sheared_rows_stay_in_order_beside_the_surfaces() {
+    // Measured: density deviation 2.5e-3 (dummy walls 2.7e-3), L2 5.8e-3
+    // (dummy 3.8e-3). With the wall's continuity term taken as the exact
+    // `ρ (v − v_w)·∇γ_s` the first row broke up: 3.4e-2 and 5.2e-2.
+    let scene = case(
+        "poiseuille",
+        &[
+            "wall_model=semi_analytic",
+            "resolution.particles=400",
+            "time.end=2",
+            "body_force=[0.04,0]",
+            "material.sound_speed=0.1",
+        ],
+    );
+    let (s, out) = run(&scene, "semi-sheared-rows");
+    assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
+    assert!(
+        s.max_density_deviation < 1e-2,
+        "density deviation {}",
+        s.max_density_deviation
+    );
+    let e = s.reference_errors.expect("a reference").l2;
+    assert!(e < 1.5e-2, "L2 {e}");
+    let _ = std::fs::remove_dir_all(out);
+}
+
+/// The square array of cylinders (continuity density, a disc's exact
+/// share from its table): the run completes, the density stays near ρ0,
+/// and the drag against Sangani & Acrivos approaches the table with the
+/// resolution.
+#[test]
+fn the_cylinder_array_runs_and_its_drag_approaches_the_table() {
+    // Measured: drag +5.0% at 400 particles, +3.4% at 1,000 (dummy walls
+    // -2.1% at 400); density deviation 4.7e-4 and 8.8e-4. Before the
+    // continuity term completed the fluid's sum the density drifted beside
+    // the circle until the watchdog stopped the run.
+    let mut errors = Vec::new();
+    for n in [400, 1000] {
+        let count = format!("resolution.particles={n}");
+        let scene = case(
+            "cylinder_array",
+            &["wall_model=semi_analytic", count.as_str()],
+        );
+        let (s, out) = run(&scene, &format!("semi-array-{n}"));
+        assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
+        assert!(
+            s.max_density_deviation < 2e-3,
+            "{n}: density deviation {}",
+            s.max_density_deviation
+        );
+        let d = s.array_drag.expect("the array's drag");
+        errors.push(d.relative_error);
+        let _ = std::fs::remove_dir_all(out);
+    }
+    assert!(errors.iter().all(|e| e.abs() < 0.08), "{errors:?}");
+    assert!(errors[1].abs() < errors[0].abs(), "{errors:?}");
 }
 
 #[test]
@@ -106,17 +171,27 @@ fn couette_is_exact_to_round_off_and_its_transient_converges() {
 
 #[test]
 fn the_implicit_viscous_rows_carry_the_wall_s_shear() {
-    // Crank–Nicolson with the wall's shear in its rows: measured steady L2
-    // 2.38e-3 at 289 particles (the explicit step: 2.42e-3).
-    let scene = case(
-        "poiseuille_implicit",
-        &["wall_model=semi_analytic", "resolution.particles=300"],
+    // Crank–Nicolson with the wall's shear in its rows. At the case's
+    // step the error at t = 0.5 s is the scheme's in time, shared by every
+    // wall model (measured at 289 particles: 4.12e-3 here, 4.10e-3 under
+    // mirror walls, 4.13e-3 under dummy walls); the wall's rows must not
+    // add to it: within 2% of the mirror model's.
+    let run_with = |wall: &str| {
+        let model = format!("wall_model={wall}");
+        let scene = case(
+            "poiseuille_implicit",
+            &[model.as_str(), "resolution.particles=300"],
+        );
+        let (s, out) = run(&scene, &format!("semi-implicit-{wall}"));
+        assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
+        let _ = std::fs::remove_dir_all(out);
+        s.reference_errors.expect("a reference").l2
+    };
+    let (semi, mirror) = (run_with("semi_analytic"), run_with("mirror"));
+    assert!(
+        (semi - mirror).abs() < 0.02 * mirror,
+        "semi-analytic {semi}, mirror {mirror}"
     );
-    let (s, out) = run(&scene, "semi-implicit");
-    assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
-    let e = s.reference_errors.expect("a reference");
-    assert!(e.l2 < 4e-3, "L2 {}", e.l2);
-    let _ = std::fs::remove_dir_all(out);
 }
 
 #[test]

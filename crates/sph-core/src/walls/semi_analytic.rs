@@ -10,20 +10,30 @@
 //! from an exact table for discs, recomputed from the walls' pose at every
 //! evaluation (no `γ` equation is integrated in time).
 //!
-//! - **Density.** Summation: `ρ_i = Σ_j m_j W_ij / γ_i`. Continuity: the
-//!   time derivative of that, `dρ_i/dt = (Σ_j m_j v_ij·∇W_ij + ρ_i (v_i −
-//!   v_w)·∇γ_s,i) / γ_i` (the particle's share changes as it moves
-//!   relative to the wall).
+//! - **Density.** Summation: `ρ_i = Σ_j m_j W_ij / γ_i`. Continuity:
+//!   `dρ_i/dt = (Σ_j m_j v_ij·∇W_ij − (v_i − v_w)·G_w,i) / γ_i`, where
+//!   `G_w,i` is the walls' part of `Σ_j m_j ∇_i W_ij` (its normal part
+//!   beside walls of one direction, all of it at a corner): the wall
+//!   completes the fluid's sum as a neighbourhood moving with the wall
+//!   would, so that a particle's own motion toward the wall changes its
+//!   density only through its neighbours, as in the bulk. (The exact
+//!   `ρ_i (v_i − v_w)·∇γ_s,i` in its place differs from the lattice sum by
+//!   5% at the first row, and that difference makes a particle that
+//!   approaches the wall lighter and draws it further in: sheared rows
+//!   then fall out of order.)
 //! - **Pressure.** The fluid's own sums beside a wall differ from the
 //!   exact integrals over the liquid's side by several per cent on a
 //!   coarse lattice, so the wall completes them rather than adding the
 //!   exact solid integral: for a uniform pressure it returns what (13)
 //!   lacks, `p_i Σ_j m_j (1/ρ_i² + 1/ρ_j²) ∇_i W_ij`, and for the
-//!   hydrostatic continuation `p(y) = p_i + ρ_i (g − a_w)·(y − x_i)`
-//!   `−(g − a_w)·(K I + Σ_j V_j F_ij r_ji ⊗ r_ji)`, the first-moment
-//!   deficit against the bulk lattice's `K I` (only the normal parts
-//!   beside walls of one direction). Each
-//!   wall takes the share of its `|∇γ_s|`.
+//!   linear continuation `p(y) = p_i + ρ_i G·(y − x_i)`
+//!   `−G·(K I + Σ_j V_j F_ij r_ji ⊗ r_ji)`, the first-moment deficit
+//!   against the bulk lattice's `K I` (only the normal parts beside walls
+//!   of one direction, with the solid's own `K γ_s` along the wall). `G`
+//!   is `g − a_w` along the normal (the hydrostatic balance) and the
+//!   liquid's measured `∇p/ρ` along a wall of one direction (a channel
+//!   driven along its axis has a uniform pressure along its walls), `g −
+//!   a_w` at a corner. Each wall takes the share of its `|∇γ_s|`.
 //! - **Viscosity.** The laminar pair term (Morris et al. 1997) completed
 //!   the same way: the velocity continues through each face as the
 //!   parabola through the wall's velocity and the particle's, with the
@@ -46,7 +56,7 @@ use crate::viscosity::PairViscosity;
 use crate::{Kernel, par};
 use glam::DVec2;
 use sph_boundary::{BoundarySurface, Shape, Surface};
-use sph_neighbors::Domain;
+use sph_neighbors::{Domain, NeighborList};
 
 /// The share of the liquid below which `γ_i` is held (a particle pushed
 /// past a corner): the renormalised sums stay finite while the contact
@@ -600,9 +610,35 @@ impl SemiAnalyticModel {
     }
 }
 
-/// A near particle's pressure completion: the walls' share of the uniform
-/// part's deficit and of the hydrostatic tensor's (`xx, xy, yy`).
-type Completion = (DVec2, [f64; 3]);
+/// A near particle's pressure completion.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Completion {
+    /// The walls' share of the uniform part's deficit `Q`.
+    uniform: DVec2,
+    /// The walls' share of the first-moment tensor's deficit (`xx, xy,
+    /// yy`).
+    tensor: [f64; 3],
+    /// The walls' one normal (into the liquid); `None` at a corner.
+    normal: Option<DVec2>,
+    /// `∇p/ρ` at the particle from the fluid alone, renormalised by its
+    /// moment: the pressure's gradient along a wall of one direction.
+    gradient: DVec2,
+}
+
+impl Completion {
+    /// The gradient `∇p/ρ` the pressure's continuation through the walls
+    /// carries, `forcing = g − a_w` the wall's: along the normal the
+    /// hydrostatic balance with the forcing, along a wall of one direction
+    /// the liquid's own measured gradient (in a channel driven along its
+    /// axis the pressure is uniform along the wall, however strong the
+    /// force), at a corner the forcing's.
+    fn continued(&self, forcing: DVec2) -> DVec2 {
+        match self.normal {
+            Some(n) => forcing.dot(n) * n + (self.gradient - self.gradient.dot(n) * n),
+            None => forcing,
+        }
+    }
+}
 
 /// The part of the pressure sums' deficits that the walls owe a particle
 /// with shares `row`: the uniform part `Q = Σ_j m_j (1/ρ_i² + 1/ρ_j²)
@@ -613,13 +649,7 @@ type Completion = (DVec2, [f64; 3]);
 /// the tensor is then the solid's own, `K γ_s`, times `shallow` (below one
 /// where the continuation would reach the liquid's free surface). Beside
 /// walls of two directions (a corner) the whole deficit is.
-fn complete_pressure(
-    row: &[WallShare],
-    q: DVec2,
-    t: [f64; 3],
-    k: f64,
-    shallow: f64,
-) -> (DVec2, [f64; 3]) {
+fn complete_pressure(row: &[WallShare], q: DVec2, t: [f64; 3], k: f64, shallow: f64) -> Completion {
     let mut normal: Option<DVec2> = None;
     let mut corner = row.iter().any(|s| s.corner && s.solid > 0.0);
     let mut solid = 0.0;
@@ -637,23 +667,36 @@ fn complete_pressure(
         }
     }
     match normal {
-        None => (DVec2::ZERO, [0.0; 3]),
-        Some(_) if corner => (q, t),
+        None => Completion::default(),
+        Some(_) if corner => Completion {
+            uniform: q,
+            tensor: t,
+            ..Completion::default()
+        },
         Some(n) => {
             let tn = DVec2::new(t[0] * n.x + t[1] * n.y, t[1] * n.x + t[2] * n.y);
             let nn = n.dot(tn);
             let tt = k * solid.max(0.0) * shallow;
             let u = n.perp();
-            (
-                q.dot(n) * n,
-                [
+            Completion {
+                uniform: q.dot(n) * n,
+                tensor: [
                     nn * n.x * n.x + tt * u.x * u.x,
                     nn * n.x * n.y + tt * u.x * u.y,
                     nn * n.y * n.y + tt * u.y * u.y,
                 ],
-            )
+                // `∇γ_s` points into the solid.
+                normal: Some(-n),
+                gradient: DVec2::ZERO,
+            }
         }
     }
+}
+
+/// The part of a deficit vector `q` that the walls of `row` owe: its
+/// normal part beside walls of one direction, all of it at a corner.
+fn wall_part(row: &[WallShare], q: DVec2) -> DVec2 {
+    complete_pressure(row, q, [0.0; 3], 0.0, 0.0).uniform
 }
 
 /// The turn that takes a surface's own frame to the world's.
@@ -679,7 +722,7 @@ fn local(s: &BoundarySurface, p: DVec2) -> (DVec2, DVec2) {
 }
 
 impl WallModel for SemiAnalyticModel {
-    type Term<'a, K: Kernel + 'a, V: PairViscosity + 'a> = SemiAnalytic<'a>;
+    type Term<'a, K: Kernel + 'a, V: PairViscosity + 'a> = SemiAnalytic<'a, K>;
 
     fn prepare(
         &mut self,
@@ -769,7 +812,7 @@ impl WallModel for SemiAnalyticModel {
         let surfaces = std::mem::take(&mut self.surfaces);
         let mut rows: Vec<(&mut [WallShare], [f64; 5], Completion)> = if nw > 0 {
             (shares.chunks_mut(nw))
-                .map(|c| (c, [0.0; 5], (DVec2::ZERO, [0.0; 3])))
+                .map(|c| (c, [0.0; 5], Completion::default()))
                 .collect()
         } else {
             Vec::new()
@@ -832,7 +875,10 @@ impl WallModel for SemiAnalyticModel {
                 1.0
             };
             *m_out = m;
-            *p_out = complete_pressure(row, q, deficit, k_lattice, shallow);
+            *p_out = Completion {
+                gradient: grad_p * inv_i,
+                ..complete_pressure(row, q, deficit, k_lattice, shallow)
+            };
         });
         self.moments.clear();
         self.pressure.clear();
@@ -859,11 +905,16 @@ impl WallModel for SemiAnalyticModel {
 
     fn term<'a, K: Kernel, V: PairViscosity>(
         &'a self,
-        _inputs: super::TermInputs<'a, K, V>,
-    ) -> SemiAnalytic<'a> {
+        inputs: super::TermInputs<'a, K, V>,
+    ) -> SemiAnalytic<'a, K> {
         SemiAnalytic {
             model: self,
             nu: if V::ACTS { self.nu } else { None },
+            kernel: inputs.kernel,
+            list: inputs.list,
+            domain: inputs.domain,
+            x: inputs.x,
+            m: inputs.m,
         }
     }
 
@@ -878,15 +929,49 @@ impl WallModel for SemiAnalyticModel {
 
 /// Model 4's term: the renormalised density and the wall's pressure and
 /// shear from the prepared shares.
-#[derive(Debug, Clone, Copy)]
-pub struct SemiAnalytic<'a> {
+#[derive(Debug)]
+pub struct SemiAnalytic<'a, K> {
     model: &'a SemiAnalyticModel,
     /// `ν` of the explicit wall shear (`None` when the force pass carries
     /// no viscosity: an implicit scheme's solve holds it).
     nu: Option<f64>,
+    kernel: &'a K,
+    list: &'a NeighborList,
+    domain: &'a Domain,
+    /// The fluid's positions and masses.
+    x: &'a [DVec2],
+    m: &'a [f64],
 }
 
-impl SemiAnalytic<'_> {
+impl<K> Clone for SemiAnalytic<'_, K> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<K> Copy for SemiAnalytic<'_, K> {}
+
+impl<K: Kernel> SemiAnalytic<'_, K> {
+    /// `Σ_j m_j ∇_i W_ij` over the fluid: what the continuity sum (10)
+    /// carries of the particle's own velocity, and what a full
+    /// neighbourhood would cancel.
+    fn mass_gradient(&self, i: usize) -> DVec2 {
+        let xi = self.x[i];
+        let mut g = DVec2::ZERO;
+        for &j in self.list.neighbors(i) {
+            let j = j as usize;
+            let r = self.domain.min_image(self.x[j] - xi);
+            let len = r.length();
+            if len >= self.kernel.support() || len == 0.0 {
+                continue;
+            }
+            // ∇_i W_ij = −F r_ji.
+            g -= (self.m[j] * self.kernel.dw_dr(len) / len) * r;
+        }
+        g
+    }
+}
+
+impl<K> SemiAnalytic<'_, K> {
     /// The wall shear of `s` on a particle moving at `v` whose fluid
     /// moments are `m` (the completion in [`WallShare`]'s docs), as the
     /// diagonal coefficient of `v` and the constant.
@@ -921,7 +1006,7 @@ impl SemiAnalytic<'_> {
     }
 }
 
-impl WallTerm for SemiAnalytic<'_> {
+impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
     #[inline]
     fn density(&self, _: usize) -> f64 {
         0.0
@@ -938,13 +1023,25 @@ impl WallTerm for SemiAnalytic<'_> {
     }
 
     #[inline]
-    fn continuity_rate(&self, i: usize, fluid: f64, v: &[DVec2], rho_i: f64) -> f64 {
+    fn continuity_rate(&self, i: usize, fluid: f64, v: &[DVec2], _rho_i: f64) -> f64 {
         let shares = self.model.shares_of(i);
         if shares.is_empty() {
             return fluid;
         }
-        let wall: f64 = shares.iter().map(|s| (v[i] - s.velocity).dot(s.grad)).sum();
-        (fluid + rho_i * wall) / self.model.gamma_of(i)
+        // The walls complete the fluid's sum: a neighbourhood moving with
+        // the wall's velocity would give `(v_i − v_w)·Σ_j m_j ∇_i W_ij`
+        // over a full support, zero; its part owed by the walls (normal to
+        // a wall of one direction, whole at a corner) is shared as the
+        // pressure's is.
+        let owed = wall_part(shares, self.mass_gradient(i));
+        let total: f64 = shares.iter().map(|s| s.grad.length()).sum();
+        if total == 0.0 {
+            return fluid / self.model.gamma_of(i);
+        }
+        let wall: f64 = (shares.iter())
+            .map(|s| (s.grad.length() / total) * (v[i] - s.velocity).dot(owed))
+            .sum();
+        (fluid - wall) / self.model.gamma_of(i)
     }
 
     #[inline]
@@ -958,7 +1055,8 @@ impl WallTerm for SemiAnalytic<'_> {
         };
         // p_i = P_i ρ_i².
         let p_i = f.pr2[i] * f.rho[i] * f.rho[i];
-        let (q, t) = self.model.pressure[k];
+        let c = &self.model.pressure[k];
+        let (q, t) = (c.uniform, c.tensor);
         let total: f64 = shares.iter().map(|s| s.grad.length()).sum();
         let vi = f.v[i];
         let moments = self.nu.map(|nu| (nu, &self.model.moments[k]));
@@ -968,7 +1066,7 @@ impl WallTerm for SemiAnalytic<'_> {
                 continue;
             }
             if total > 0.0 {
-                let g = s.forcing;
+                let g = c.continued(s.forcing);
                 let hydro = DVec2::new(g.x * t[0] + g.y * t[1], g.x * t[1] + g.y * t[2]);
                 a += (s.grad.length() / total) * (p_i * q - hydro);
             }
