@@ -10,17 +10,19 @@
 //! from an exact table for discs, recomputed from the walls' pose at every
 //! evaluation (no `γ` equation is integrated in time).
 //!
-//! - **Density.** Summation: `ρ_i = Σ_j m_j W_ij / γ_i`. Continuity:
-//!   `dρ_i/dt = (Σ_j m_j v_ij·∇W_ij − (v_i − v_w)·G_w,i) / γ_i`, where
-//!   `G_w,i` is the walls' part of `Σ_j m_j ∇_i W_ij` (its normal part
-//!   beside walls of one direction, all of it at a corner): the wall
-//!   completes the fluid's sum as a neighbourhood moving with the wall
-//!   would, so that a particle's own motion toward the wall changes its
-//!   density only through its neighbours, as in the bulk. (The exact
-//!   `ρ_i (v_i − v_w)·∇γ_s,i` in its place differs from the lattice sum by
-//!   5% at the first row, and that difference makes a particle that
-//!   approaches the wall lighter and draws it further in: sheared rows
-//!   then fall out of order.)
+//! - **Density.** Summation: `ρ_i = Σ_j m_j W_ij / γ_i`. Continuity: the
+//!   fluid's sum completed as stand-ins behind the wall would complete it
+//!   under the no-slip continuation of the velocity, `v(ζ) = v_w − (ζ/d)
+//!   (v_i − v_w)` at depth `ζ`: `dρ_i/dt = Σ_j m_j v_ij·∇W_ij − (1/d)
+//!   (n·D n) n·(v_i − v_w)`, `D = ρ_i K I + Σ_j m_j F_ij r_ji ⊗ r_ji` the
+//!   fluid's second-moment deficit (its tangential part too where a free
+//!   surface also cuts the support). A particle approaching the wall
+//!   compresses, as beside wall particles. (The exact `ρ_i (v_i −
+//!   v_w)·∇γ_s,i / γ_i` in its place differs from the lattice sum by 5% at
+//!   the first row, so that an approaching particle grew lighter and was
+//!   drawn further in; with `D`'s tangential part everywhere, the flow
+//!   along the wall pumps the first row's density through the sliding
+//!   rows' disorder.)
 //! - **Pressure.** The fluid's own sums beside a wall differ from the
 //!   exact integrals over the liquid's side by several per cent on a
 //!   coarse lattice, so the wall completes them rather than adding the
@@ -261,6 +263,8 @@ pub struct WallShare {
     pub bend2: [DVec2; 3],
     /// Whether faces of two directions are within reach (a corner).
     pub corner: bool,
+    /// The distance from the particle to the wall.
+    pub distance: f64,
 }
 
 /// Model 4's state: the kernel's integrals, the walls' solids, and each
@@ -470,6 +474,7 @@ impl SemiAnalyticModel {
             grad: turn.rotate(grad),
             velocity: motion.velocity_at(nearest.point),
             forcing: g - motion.acceleration_at(nearest.point),
+            distance: nearest.distance,
             ..WallShare::default()
         })
     }
@@ -691,12 +696,6 @@ fn complete_pressure(row: &[WallShare], q: DVec2, t: [f64; 3], k: f64, shallow: 
             }
         }
     }
-}
-
-/// The part of a deficit vector `q` that the walls of `row` owe: its
-/// normal part beside walls of one direction, all of it at a corner.
-fn wall_part(row: &[WallShare], q: DVec2) -> DVec2 {
-    complete_pressure(row, q, [0.0; 3], 0.0, 0.0).uniform
 }
 
 /// The turn that takes a surface's own frame to the world's.
@@ -951,12 +950,11 @@ impl<K> Clone for SemiAnalytic<'_, K> {
 impl<K> Copy for SemiAnalytic<'_, K> {}
 
 impl<K: Kernel> SemiAnalytic<'_, K> {
-    /// `Σ_j m_j ∇_i W_ij` over the fluid: what the continuity sum (10)
-    /// carries of the particle's own velocity, and what a full
-    /// neighbourhood would cancel.
-    fn mass_gradient(&self, i: usize) -> DVec2 {
+    /// The fluid's `Σ_j m_j F_ij r_ji ⊗ r_ji` (`xx, xy, yy`) and its
+    /// kernel sum `Σ_j m_j W_ij` (the particle's own term included).
+    fn mass_moments(&self, i: usize) -> ([f64; 3], f64) {
         let xi = self.x[i];
-        let mut g = DVec2::ZERO;
+        let (mut t, mut sum) = ([0.0; 3], self.m[i] * self.kernel.w(0.0));
         for &j in self.list.neighbors(i) {
             let j = j as usize;
             let r = self.domain.min_image(self.x[j] - xi);
@@ -964,10 +962,13 @@ impl<K: Kernel> SemiAnalytic<'_, K> {
             if len >= self.kernel.support() || len == 0.0 {
                 continue;
             }
-            // ∇_i W_ij = −F r_ji.
-            g -= (self.m[j] * self.kernel.dw_dr(len) / len) * r;
+            let c = self.m[j] * self.kernel.dw_dr(len) / len;
+            t[0] += c * r.x * r.x;
+            t[1] += c * r.x * r.y;
+            t[2] += c * r.y * r.y;
+            sum += self.m[j] * self.kernel.w(len);
         }
-        g
+        (t, sum)
     }
 }
 
@@ -1023,25 +1024,51 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
     }
 
     #[inline]
-    fn continuity_rate(&self, i: usize, fluid: f64, v: &[DVec2], _rho_i: f64) -> f64 {
+    fn continuity_rate(&self, i: usize, fluid: f64, v: &[DVec2], rho_i: f64) -> f64 {
         let shares = self.model.shares_of(i);
         if shares.is_empty() {
             return fluid;
         }
-        // The walls complete the fluid's sum: a neighbourhood moving with
-        // the wall's velocity would give `(v_i − v_w)·Σ_j m_j ∇_i W_ij`
-        // over a full support, zero; its part owed by the walls (normal to
-        // a wall of one direction, whole at a corner) is shared as the
-        // pressure's is.
-        let owed = wall_part(shares, self.mass_gradient(i));
-        let total: f64 = shares.iter().map(|s| s.grad.length()).sum();
-        if total == 0.0 {
-            return fluid / self.model.gamma_of(i);
+        // The walls complete the fluid's sum as stand-ins behind them would
+        // with the no-slip continuation of the velocity, `v(ζ) = v_w − (ζ/d)
+        // (v_i − v_w)` at depth `ζ` behind a wall `d` from the particle:
+        // their sum `Σ m (v_i − v(ζ))·∇_i W` is `−(1/d) (D n)·(v_i − v_w)`,
+        // `D = ρ_i K I + Σ_j m_j F_ij r_ji ⊗ r_ji` the fluid's deficit of
+        // the second moment against a full lattice and `n` the wall's
+        // normal into the liquid. Only `D`'s normal part is the walls' (its
+        // tangential part couples the flow along a wall to the density
+        // through the sliding rows' disorder); where a void also cuts the
+        // support (a free surface beside the wall: the kernel sum more
+        // than 5% below `γ_i`) the tangential part returns with the void.
+        let (t, sum) = self.mass_moments(i);
+        let k = self.model.lattice_sum * rho_i;
+        let d = [k + t[0], t[1], k + t[2]];
+        let void = self.model.gamma_of(i) - sum / rho_i;
+        let blend = ((void - 0.05) / 0.1).clamp(0.0, 1.0);
+        let unit = |s: &WallShare| {
+            let len = s.grad.length();
+            (len > 0.0).then(|| -s.grad / len)
+        };
+        let mut wall = 0.0;
+        for s in shares {
+            let Some(n) = unit(s) else {
+                continue;
+            };
+            // Walls that share a normal (the two sides of a narrow gap)
+            // share the deficit in proportion to their solids.
+            let overlap: f64 = (shares.iter())
+                .filter_map(|m| unit(m).map(|u| m.solid * n.dot(u).powi(2)))
+                .sum();
+            if overlap <= 0.0 {
+                continue;
+            }
+            let lever = s.distance.max(self.model.lever_floor);
+            let dn = DVec2::new(d[0] * n.x + d[1] * n.y, d[1] * n.x + d[2] * n.y);
+            let normal = dn.dot(n) * n;
+            let owed = normal + blend * (dn - normal);
+            wall -= (s.solid / overlap) / lever * owed.dot(v[i] - s.velocity);
         }
-        let wall: f64 = (shares.iter())
-            .map(|s| (s.grad.length() / total) * (v[i] - s.velocity).dot(owed))
-            .sum();
-        (fluid - wall) / self.model.gamma_of(i)
+        fluid + wall
     }
 
     #[inline]
