@@ -103,7 +103,8 @@ fn an_inertial_channel_keeps_its_rows() {
     // (dummy walls 2.7e-3, 1.36e-2, 0.0482). With the whole deficit
     // vector in the continuity's completion (its tangential part too) the
     // first row's zig-zag grew from round-off and the watchdog stopped the
-    // run at t = 0.34 s.
+    // run at t = 0.34 s. Run on, it still grows: the watchdog at 0.74 s
+    // (dummy walls run to 1.5 s), so this bounds the delay, not a cure.
     let scene = case(
         "poiseuille",
         &[
