@@ -65,6 +65,36 @@ fn poiseuille_converges_at_second_order_under_every_kernel() {
     }
 }
 
+/// The Poiseuille channel at 400 particles driven by `force` (m/s²) with
+/// sound speed `c` (m/s) to `end` (s): completed, its largest density
+/// deviation and its L2 at the end.
+fn driven_channel(force: &str, c: &str, end: &str, tag: &str) -> (f64, f64) {
+    let (force, c, end) = (
+        format!("body_force=[{force},0]"),
+        format!("material.sound_speed={c}"),
+        format!("time.end={end}"),
+    );
+    let scene = case(
+        "poiseuille",
+        &[
+            "wall_model=semi_analytic",
+            "resolution.particles=400",
+            end.as_str(),
+            force.as_str(),
+            c.as_str(),
+        ],
+    );
+    let (s, out) = run(&scene, tag);
+    assert!(
+        matches!(s.status, Status::Completed),
+        "{tag}: {:?}",
+        s.status
+    );
+    let e = s.reference_errors.expect("a reference").l2;
+    let _ = std::fs::remove_dir_all(out);
+    (s.max_density_deviation, e)
+}
+
 /// A channel driven hard enough that its rows slide some two hundred
 /// spacings past each other (Re = U L/ν = 5, Mach 0.05, to t = 2 s, 400
 /// particles): the first row stays a row.
@@ -73,26 +103,9 @@ fn sheared_rows_stay_in_order_beside_the_surfaces() {
     // Measured: density deviation 2.6e-3 (dummy walls 2.7e-3), L2 3.0e-3
     // (dummy 3.8e-3). With the wall's continuity term taken as the exact
     // `ρ (v − v_w)·∇γ_s` the first row broke up: 3.4e-2 and 5.2e-2.
-    let scene = case(
-        "poiseuille",
-        &[
-            "wall_model=semi_analytic",
-            "resolution.particles=400",
-            "time.end=2",
-            "body_force=[0.04,0]",
-            "material.sound_speed=0.1",
-        ],
-    );
-    let (s, out) = run(&scene, "semi-sheared-rows");
-    assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
-    assert!(
-        s.max_density_deviation < 1e-2,
-        "density deviation {}",
-        s.max_density_deviation
-    );
-    let e = s.reference_errors.expect("a reference").l2;
-    assert!(e < 1.5e-2, "L2 {e}");
-    let _ = std::fs::remove_dir_all(out);
+    let (density, l2) = driven_channel("0.04", "0.1", "2", "semi-sheared-rows");
+    assert!(density < 1e-2, "density deviation {density}");
+    assert!(l2 < 1.5e-2, "L2 {l2}");
 }
 
 /// The same channel driven ten times harder (Re = 50, Mach 0.05, to
@@ -105,26 +118,9 @@ fn an_inertial_channel_keeps_its_rows() {
     // first row's zig-zag grew from round-off and the watchdog stopped the
     // run at t = 0.34 s. Run on, it still grows: the watchdog at 0.74 s
     // (dummy walls run to 1.5 s), so this bounds the delay, not a cure.
-    let scene = case(
-        "poiseuille",
-        &[
-            "wall_model=semi_analytic",
-            "resolution.particles=400",
-            "time.end=0.5",
-            "body_force=[0.4,0]",
-            "material.sound_speed=1",
-        ],
-    );
-    let (s, out) = run(&scene, "semi-inertial-rows");
-    assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
-    assert!(
-        s.max_density_deviation < 1e-2,
-        "density deviation {}",
-        s.max_density_deviation
-    );
-    let e = s.reference_errors.expect("a reference").l2;
-    assert!(e < 2.5e-2, "L2 {e}");
-    let _ = std::fs::remove_dir_all(out);
+    let (density, l2) = driven_channel("0.4", "1", "0.5", "semi-inertial-rows");
+    assert!(density < 1e-2, "density deviation {density}");
+    assert!(l2 < 2.5e-2, "L2 {l2}");
 }
 
 /// The hydrostatic tank (a box, a free surface, continuity, artificial
