@@ -76,7 +76,7 @@ pub mod walls;
 
 pub use eos::{Eos, EquationOfState, Linear, Tait};
 pub use kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2};
-pub use particles::Particles;
+pub use particles::{Particles, Zone};
 pub use timestep::{Limit, TimeStepLimits, TimeStepRule};
 pub use viscosity::{Artificial, Laminar, NoViscosity, PairViscosity};
 

@@ -36,8 +36,48 @@ pub struct Particles {
     pub pr2: Vec<f64>,
     /// Masses `m_i` (kg per unit depth).
     pub m: Vec<f64>,
-    /// Stable identifiers (the index at creation), kept through reorderings.
+    /// Stable identifiers, kept through reorderings: the index at creation
+    /// for the particles a run starts with, the next unused number for each
+    /// particle an inlet creates.
     pub id: Vec<u32>,
+    /// Which zone each particle belongs to: the liquid, or the buffer band
+    /// of an inlet or an outlet (whose state the open boundary sets).
+    pub zone: Vec<Zone>,
+}
+
+/// Where a particle belongs: the liquid whose equations are integrated, or
+/// one of the buffer bands beyond an open boundary, whose particles lend
+/// the liquid beside the boundary a full kernel support while their state
+/// is prescribed or extrapolated.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Zone {
+    /// A liquid particle.
+    #[default]
+    Fluid = 0,
+    /// A particle of an inlet's band: it moves at the inflow velocity and
+    /// becomes liquid once it crosses into the domain.
+    Inlet = 1,
+    /// A particle of an outlet's band: it has left the domain, carries an
+    /// extrapolated or held state, and is removed at the band's far side.
+    Outlet = 2,
+}
+
+impl Zone {
+    /// The zone's code (its `repr(u8)`), for files.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The zone of a code written by [`Self::code`].
+    pub fn from_code(c: u8) -> Option<Self> {
+        match c {
+            0 => Some(Zone::Fluid),
+            1 => Some(Zone::Inlet),
+            2 => Some(Zone::Outlet),
+            _ => None,
+        }
+    }
 }
 
 /// One particle's fields, for [`Particles::permute`].
@@ -46,6 +86,7 @@ struct Record {
     vectors: [DVec2; 4],
     scalars: [f64; 7],
     id: u32,
+    zone: Zone,
 }
 
 impl Particles {
@@ -65,6 +106,7 @@ impl Particles {
             pr2: vec![0.0; n],
             m: vec![mass; n],
             id: (0..n as u32).collect(),
+            zone: vec![Zone::Fluid; n],
         }
     }
 
@@ -103,17 +145,16 @@ impl Particles {
         }
     }
 
-    /// One of the particles' fields in id order (`out[id] = field[i]`):
-    /// what compares runs particle by particle, since reordering
-    /// ([`Self::permute`]) moves particles between slots. Panics unless the
-    /// ids are `0..len` and `field` has one entry per particle.
+    /// One of the particles' fields in ascending id order: what compares
+    /// runs particle by particle, since reordering ([`Self::permute`])
+    /// moves particles between slots. With the ids `0..len` (a run without
+    /// inlets) `out[id] = field[i]`. Panics unless `field` has one entry
+    /// per particle.
     pub fn in_id_order<T: Copy + Default>(&self, field: &[T]) -> Vec<T> {
         assert_eq!(field.len(), self.len(), "one entry per particle");
-        let mut out = vec![T::default(); field.len()];
-        for (i, &id) in self.id.iter().enumerate() {
-            out[id as usize] = field[i];
-        }
-        out
+        let mut order: Vec<u32> = (0..self.len() as u32).collect();
+        order.sort_unstable_by_key(|&i| self.id[i as usize]);
+        order.iter().map(|&i| field[i as usize]).collect()
     }
 
     /// Every field of particle `i`.
@@ -131,6 +172,7 @@ impl Particles {
                 self.m[i],
             ],
             id: self.id[i],
+            zone: self.zone[i],
         }
     }
 
@@ -148,6 +190,66 @@ impl Particles {
             self.m[i],
         ] = r.scalars;
         self.id[i] = r.id;
+        self.zone[i] = r.zone;
+    }
+
+    /// Keeps the particles `keep` accepts (given each one's index), in
+    /// their order; the others are removed from every array.
+    pub fn retain(&mut self, mut keep: impl FnMut(usize) -> bool) {
+        let mut k = 0;
+        for i in 0..self.len() {
+            if keep(i) {
+                if k != i {
+                    let r = self.get(i);
+                    self.set(k, r);
+                }
+                k += 1;
+            }
+        }
+        self.truncate(k);
+    }
+
+    /// Shortens every array to `n` particles.
+    fn truncate(&mut self, n: usize) {
+        self.x.truncate(n);
+        self.v.truncate(n);
+        self.v_eval.truncate(n);
+        self.a.truncate(n);
+        self.rho.truncate(n);
+        self.drho.truncate(n);
+        self.rho_eval.truncate(n);
+        self.c.truncate(n);
+        self.inv_rho.truncate(n);
+        self.pr2.truncate(n);
+        self.m.truncate(n);
+        self.id.truncate(n);
+        self.zone.truncate(n);
+    }
+
+    /// Appends a copy of particle `i` at `x` with velocity `v`, identifier
+    /// `id` and zone `zone` (its density, mass and equation-of-state fields
+    /// copied, its rates zero); returns its index.
+    pub fn spawn_from(&mut self, i: usize, x: DVec2, v: DVec2, id: u32, zone: Zone) -> usize {
+        let mut r = self.get(i);
+        r.vectors = [x, v, v, DVec2::ZERO];
+        r.scalars[1] = 0.0;
+        r.id = id;
+        r.zone = zone;
+        self.x.push(x);
+        self.v.push(v);
+        self.v_eval.push(v);
+        self.a.push(DVec2::ZERO);
+        let [rho, drho, rho_eval, c, inv_rho, pr2, m] = r.scalars;
+        self.rho.push(rho);
+        self.drho.push(drho);
+        self.rho_eval.push(rho_eval);
+        self.c.push(c);
+        self.inv_rho.push(inv_rho);
+        self.pr2.push(pr2);
+        self.m.push(m);
+        self.id.push(id);
+        self.zone.push(zone);
+        self.len() - 1
     }
 
     /// Number of particles.
@@ -189,6 +291,7 @@ impl Particles {
                 + self.m.capacity())
                 * size_of::<f64>()
             + self.id.capacity() * size_of::<u32>()
+            + self.zone.capacity()
     }
 }
 

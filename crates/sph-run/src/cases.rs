@@ -5,6 +5,10 @@ pub const CASES: &[(&str, &str)] = &[
     ("tube", include_str!("../../../cases/tube.ron")),
     ("poiseuille", include_str!("../../../cases/poiseuille.ron")),
     (
+        "channel_inflow",
+        include_str!("../../../cases/channel_inflow.ron"),
+    ),
+    (
         "poiseuille_implicit",
         include_str!("../../../cases/poiseuille_implicit.ron"),
     ),

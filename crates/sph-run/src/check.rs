@@ -108,6 +108,55 @@ fn cavity_reference(sim: &Simulation, o: &mut String) {
 /// circle by under one.
 pub const CLUMPING_SPACINGS: f64 = 4.0;
 
+/// Each open boundary's band and, for an inlet, its mass flux at the
+/// run's end (`ρ0 ∫ u ds` by the midpoint rule over 256 intervals) with
+/// the particles it creates per second and over the run.
+fn open_boundaries(sim: &Simulation, o: &mut String) {
+    use std::fmt::Write;
+    let Some((openings, _)) = sim.openings() else {
+        return;
+    };
+    let (rho0, end) = (sim.scene.material.rho0, sim.scene.time.end);
+    let mass = sim.derived.mass;
+    let banded = (sim.particles.zone.iter()).filter(|&&z| z != sph_core::Zone::Fluid);
+    let _ = writeln!(o, "bands        {} particles at the start", banded.count());
+    for (k, op) in openings.iter().enumerate() {
+        let band = format!("band {} spacings ({:.3e} m)", op.layers, op.band);
+        match &op.kind {
+            crate::open::OpeningKind::Inlet { .. } => {
+                const N: usize = 256;
+                let ds = op.length() / N as f64;
+                let flux: f64 = (0..N)
+                    .map(|j| {
+                        let mut x = glam::DVec2::ZERO;
+                        x[op.axis] = op.at;
+                        x[1 - op.axis] = op.span[0] + (j as f64 + 0.5) * ds;
+                        rho0 * op.inflow(x, end).length() * ds
+                    })
+                    .sum();
+                let _ = writeln!(
+                    o,
+                    "open {k}       {} inlet, {band}: mass flux {flux:.4e} kg/s per metre of depth at t = {end:.3e} s, {:.4e} particles/s (about {:.0} over the run at that rate)",
+                    op.side.name(),
+                    flux / mass,
+                    flux / mass * end
+                );
+            }
+            crate::open::OpeningKind::Outlet { pressure, velocity } => {
+                let _ = writeln!(
+                    o,
+                    "open {k}       {} outlet, {band}: pressure {pressure:.4e} Pa, velocity {}",
+                    op.side.name(),
+                    match velocity {
+                        crate::scene::OutletVelocity::Extrapolated => "extrapolated",
+                        crate::scene::OutletVelocity::Held => "held",
+                    }
+                );
+            }
+        }
+    }
+}
+
 /// A warning for a run whose walls turn their surface past the liquid by
 /// more than [`CLUMPING_SPACINGS`] with no particle shifting, naming the
 /// wall that turns farthest. The pressure noise of liquid sheared past a
@@ -260,6 +309,7 @@ pub fn describe(sim: &Simulation) -> String {
             w.k_s, w.omega, w.zeta, w.friction, w.contact_radius, w.dt_limit
         );
     }
+    open_boundaries(sim, &mut o);
     let _ = writeln!(o, "neighbours   {}", s.neighbors.name());
     if let Some(warning) = clumping_warning(sim) {
         let _ = writeln!(o, "warning      {warning}");

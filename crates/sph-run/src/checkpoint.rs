@@ -26,7 +26,7 @@ const MAGIC: &[u8; 8] = b"SPHCKPT:";
 
 /// The layout version of the serialised state; a file of another version is
 /// refused by name.
-pub const FORMAT: u32 = 7;
+pub const FORMAT: u32 = 8;
 
 /// The checkpoint's file.
 pub const FILE: &str = "checkpoint.bin";
@@ -61,6 +61,8 @@ struct Arrays<'a> {
     pr2: Cow<'a, [f64]>,
     m: Cow<'a, [f64]>,
     id: Cow<'a, [u32]>,
+    /// Each particle's zone ([`sph_core::Zone::code`]).
+    zone: Vec<u8>,
 }
 
 /// Everything a checkpoint holds.
@@ -90,6 +92,9 @@ struct Checkpoint<'a> {
     particles: Arrays<'a>,
     /// What the wall model keeps between steps.
     wall_model: sph_core::walls::ModelMemory,
+    /// The open boundaries' next particle id and the mass through each
+    /// side.
+    open: Option<crate::sim::OpenMemory>,
 }
 
 /// Writes the checkpoint of `sim` and the loop's state `run`.
@@ -127,8 +132,10 @@ pub fn save(sim: &Simulation, run: &LoopState, out: &Writer) -> Result<(), Write
             pr2: Cow::Borrowed(&p.pr2),
             m: Cow::Borrowed(&p.m),
             id: Cow::Borrowed(&p.id),
+            zone: p.zone.iter().map(|z| z.code()).collect(),
         },
         wall_model: sim.model.memory(),
+        open: sim.open_memory(),
     };
     let mut bytes = MAGIC.to_vec();
     bytes = postcard::to_extend(&c, bytes)
@@ -231,8 +238,14 @@ pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), 
         .validate("<checkpoint>")
         .map_err(|e| ResumeError::Format(e.to_string()))?;
     let mut sim = Simulation::new(&scene)?;
-    let n = sim.particles.len();
     let a = h.particles;
+    // Open boundaries change the count as the run goes: the arrays must
+    // then agree with each other, and otherwise with the scene.
+    let n = if scene.open_boundaries.is_empty() {
+        sim.particles.len()
+    } else {
+        a.x.len()
+    };
     let lengths = [
         a.x.len(),
         a.v.len(),
@@ -242,7 +255,8 @@ pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), 
     ]
     .into_iter()
     .chain([a.rho.len(), a.drho.len(), a.rho_eval.len(), a.c.len()])
-    .chain([a.inv_rho.len(), a.pr2.len(), a.m.len(), a.id.len()]);
+    .chain([a.inv_rho.len(), a.pr2.len(), a.m.len(), a.id.len()])
+    .chain([a.zone.len()]);
     let walls_match = h.walls.len() == sim.walls.len();
     if lengths.into_iter().any(|l| l != n) || !walls_match {
         return Err(ResumeError::Format(
@@ -262,6 +276,15 @@ pub fn load(dir: &Path, check: &ResumeCheck) -> Result<(Simulation, LoopState), 
     p.pr2 = a.pr2.into_owned();
     p.m = a.m.into_owned();
     p.id = a.id.into_owned();
+    p.zone = (a.zone.iter())
+        .map(|&c| sph_core::Zone::from_code(c))
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| ResumeError::Format("damaged: a particle's zone is unknown".into()))?;
+    if !sim.restore_open(h.open) {
+        return Err(ResumeError::Format(
+            "the open boundaries' memory does not match the scene's open boundaries".into(),
+        ));
+    }
     sim.time = h.time;
     sim.steps = h.steps;
     sim.walls.restore(&h.walls);

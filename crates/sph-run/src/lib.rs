@@ -49,6 +49,7 @@ pub mod hash;
 pub mod initial;
 pub mod load;
 pub mod motion;
+pub mod open;
 pub mod outdir;
 pub mod output;
 pub mod overrides;

@@ -93,12 +93,13 @@ pub fn timeseries_csv(samples: &[Sample]) -> String {
     s
 }
 
-/// `particles.csv`: `id,x,y,vx,vy,rho,p,m`, one row per fluid particle.
+/// `particles.csv`: `id,x,y,vx,vy,rho,p,m`, one row per liquid particle
+/// (the buffer bands of open boundaries left out), in storage order.
 pub fn particles_csv(sim: &Simulation) -> String {
     let p = &sim.particles;
     let mut s = String::with_capacity(p.len() * 120);
     s.push_str("id,x,y,vx,vy,rho,p,m\n");
-    for i in 0..p.len() {
+    for i in (0..p.len()).filter(|&i| p.zone[i] == sph_core::Zone::Fluid) {
         let _ = writeln!(
             s,
             "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",

@@ -441,6 +441,52 @@ pub fn across(scene: &Scene) -> (f64, f64) {
     }
 }
 
+/// Reference `developed_channel` needs an inlet on `x_min`, an outlet on
+/// `x_max`, plane walls along the domain's y edges and a section inside
+/// the domain.
+fn developed_channel(scene: &Scene) -> Result<(), FieldError> {
+    use crate::scene::{OpenFlow, Side};
+    let has = |side: Side, inlet: bool| {
+        (scene.open_boundaries.iter())
+            .any(|o| o.side == side && matches!(o.flow, OpenFlow::Inlet { .. }) == inlet)
+    };
+    if !(has(Side::XMin, true) && has(Side::XMax, false)) {
+        return refuse(
+            "reference",
+            "developed_channel needs an inlet on x_min and an outlet on x_max (open_boundaries)",
+        );
+    }
+    let d = &scene.domain;
+    let plane_at = |y: f64, ny: f64| {
+        scene.walls.iter().any(|w| match w.shape.to_shape() {
+            sph_boundary::Shape::HalfPlane(p) => {
+                p.normal.x == 0.0
+                    && p.normal.y * ny > 0.0
+                    && (p.point.y - y).abs() < 1e-9 * (d.max[1] - d.min[1])
+            }
+            _ => false,
+        })
+    };
+    if !(plane_at(d.min[1], 1.0) && plane_at(d.max[1], -1.0)) {
+        return refuse(
+            "reference",
+            "developed_channel needs plane walls along the domain's lower and upper edges, the liquid between them",
+        );
+    }
+    if let Some(x) = scene.probes.station
+        && !(x > d.min[0] && x < d.max[0])
+    {
+        return refuse(
+            "probes.station",
+            format!(
+                "{x} m lies outside the channel [{}, {}] m",
+                d.min[0], d.max[0]
+            ),
+        );
+    }
+    Ok(())
+}
+
 fn refuse<T>(field: &str, message: impl Into<String>) -> Result<T, FieldError> {
     Err(FieldError::new(field, message))
 }
@@ -465,6 +511,7 @@ impl Analytic {
             Reference::CylinderArray => Ok(Some(Analytic::CylinderArray(array_cell(scene, nu)?))),
             Reference::LidDrivenCavity => Ok(Some(Analytic::LidCavity(lid_cavity(scene, nu)?))),
             Reference::Hydrostatic => hydrostatic(scene),
+            Reference::DevelopedChannel => developed_channel(scene).map(|()| None),
         }
     }
 

@@ -155,6 +155,9 @@ pub fn validate(s: &Scene) -> Check {
     material_and_physics(s)?;
     walls_and_time(s)?;
     probes_and_output(s)?;
+    let dx = crate::fill::nominal_spacing(s);
+    let support = s.h_over_dx * dx * s.kernel.support_factor();
+    crate::open::resolve(s, [dx, dx], support)?;
     // The reference must fit the scene's own walls and force.
     crate::reference::Analytic::of(s, 1.0)?;
     geometry(s)?;
@@ -328,7 +331,8 @@ fn walls_and_time(s: &Scene) -> Check {
         }
     }
     for (axis, name) in ["x", "y"].iter().enumerate() {
-        if !d.periodic[axis] && !s.walls.iter().any(|w| bounds_axis(w, axis)) {
+        let opened = s.open_boundaries.iter().any(|o| o.side.axis() == axis);
+        if !d.periodic[axis] && !opened && !s.walls.iter().any(|w| bounds_axis(w, axis)) {
             return fail(
                 "walls",
                 format!(

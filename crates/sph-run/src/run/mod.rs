@@ -12,6 +12,7 @@ mod summary;
 pub use crate::probes::{ReferenceErrors, WallSample};
 pub use observers::cylinder_array::ArrayDrag;
 pub use observers::errors::reference_errors;
+pub use observers::open_flow::{DevelopedChannel, OpenFlux};
 pub use observers::outputs;
 pub use observers::taylor_green::Decay;
 pub use observers::wall_forces::WallLoadSummary;

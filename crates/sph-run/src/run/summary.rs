@@ -135,6 +135,13 @@ pub struct Summary {
     /// Acrivos (reference `cylinder_array`).
     #[serde(default)]
     pub array_drag: Option<ArrayDrag>,
+    /// Each open boundary's mass passed and mean flux (`open_boundaries`).
+    #[serde(default)]
+    pub open_boundaries: Vec<super::OpenFlux>,
+    /// The profile at a section of an open channel against the developed
+    /// parabola (reference `developed_channel`).
+    #[serde(default)]
+    pub developed_channel: Option<super::DevelopedChannel>,
     /// The lid-driven cavity's averaged centrelines against Ghia et al.
     /// (reference `lid_driven_cavity`).
     #[serde(default)]
@@ -225,6 +232,8 @@ impl Summary {
             reference_errors_at: Vec::new(),
             decay: None,
             array_drag: None,
+            open_boundaries: Vec::new(),
+            developed_channel: None,
             cavity: None,
             implicit: sim.implicit_counts(),
             max_density_deviation: sim.watchdog.max_density_deviation,

@@ -6,12 +6,14 @@
 //! validates, and the error of a bad scene names the file, the line and
 //! column (syntax) or the field (values) and what is wrong.
 
+mod open;
 mod parts;
 mod walls;
 
 pub use crate::fields::FieldError;
 pub use crate::viscosity::{LaminarNormalisation, ViscositySpec};
 use glam::DVec2;
+pub use open::*;
 pub use parts::*;
 use serde::{Deserialize, Serialize};
 use sph_boundary::{BoxInterior, Circle, HalfPlane, Polygon, Polyline, Shape};
@@ -83,6 +85,8 @@ pub struct Scene {
     pub body_force: [f64; 2],
     /// Boundary surfaces.
     pub walls: Vec<WallSpec>,
+    /// Inlets and outlets on the domain's open sides (`scene::open`).
+    pub open_boundaries: Vec<OpenBoundarySpec>,
     /// How the walls act on the fluid beside them (the same surfaces for
     /// every model).
     pub wall_model: WallModelKind,
@@ -146,6 +150,7 @@ impl Default for Scene {
             h_over_dx: 1.3,
             body_force: [9.81, 0.0],
             walls: Vec::new(),
+            open_boundaries: Vec::new(),
             wall_model: WallModelKind::Penalty,
             neighbors: Strategy::Grid,
             neighbor_skin: 0.05,

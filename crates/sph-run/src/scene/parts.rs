@@ -321,6 +321,10 @@ pub struct ProbeSpec {
     pub reference_speed: Option<f64>,
     /// Length `L` (m) of the force coefficients (a cylinder's diameter).
     pub reference_length: Option<f64>,
+    /// The section (m along x) at which reference `developed_channel`
+    /// compares the profile; by default four fifths of the way from the
+    /// inlet to the outlet.
+    pub station: Option<f64>,
 }
 
 /// The run watchdog: after every step, the run stops with a diagnosis at
@@ -411,6 +415,13 @@ pub enum Reference {
     /// their tabulated points (the summary's `cavity`, `cavity.csv`,
     /// `cavity.svg`).
     LidDrivenCavity,
+    /// Fully developed plane Poiseuille flow in an open channel: an inlet
+    /// on `x_min` and an outlet on `x_max`, plane walls along the domain's
+    /// y edges. At the section `probes.station` the profile, averaged over
+    /// the run's last quarter, is compared with the parabola whose mean is
+    /// the inlets' mass flux over the section's density and height
+    /// (`summary.developed_channel`).
+    DevelopedChannel,
 }
 
 impl Default for DomainSpec {
@@ -451,6 +462,7 @@ impl Default for ProbeSpec {
         Self {
             bins: None,
             slab: 1.0,
+            station: None,
             centre_band: 0.1,
             sample_interval: None,
             error_times: Vec::new(),

@@ -3,6 +3,7 @@
 //! walls with their contact laws and motions, the quantities the summary
 //! reports, the particles' initial state, the wall model, the stages.
 
+use super::buffers::BufferStage;
 use super::diffusion::DiffusionStage;
 use super::implicit::ImplicitStage;
 use super::lists::{ListPolicy, NeighborLists};
@@ -271,7 +272,85 @@ fn stages(scene: &Scene, d: &Derived, eos: &Eos, contact_period: Option<f64>) ->
         },
         body,
         contact_period,
+        buffers: None,
     }
+}
+
+/// The buffer bands of the open boundaries, on the liquid's lattice
+/// continued through each side: lattice sites beyond the side within the
+/// band, along the side's whole length, on the fluid side of every wall
+/// by the fill's clearance. An inlet's start at its inflow velocity of
+/// time 0, an outlet's at rest; both at the density of their imposed
+/// pressure (the reference density where the inlet's is extrapolated).
+fn fill_bands(
+    scene: &Scene,
+    filled: &Fill,
+    openings: &[crate::open::Opening],
+    p: &mut Particles,
+    eos: &Eos,
+) {
+    use crate::open::OpeningKind;
+    let (o, sp) = (dvec(filled.origin[0]), dvec(filled.spacing[0]));
+    let mass = scene.material.rho0 * sp.x * sp.y;
+    let walls: Vec<Shape> = scene.walls.iter().map(|w| w.shape.to_shape()).collect();
+    let clearance = crate::fill::clearance(scene, sp.x.min(sp.y));
+    if p.is_empty() {
+        return;
+    }
+    for opening in openings {
+        let (a, b) = (opening.axis, 1 - opening.axis);
+        // Sites `o[a] + k sp[a]` with depth in [−band, 0).
+        let beyond = opening.at - opening.inward * opening.band;
+        let (lo, hi) = (beyond.min(opening.at), beyond.max(opening.at));
+        let k0 = ((lo - o[a]) / sp[a] - 1e-9).ceil() as i64;
+        let k1 = ((hi - o[a]) / sp[a] + 1e-9).floor() as i64;
+        let j0 = ((opening.span[0] - o[b]) / sp[b] - 1e-9).ceil() as i64;
+        let j1 = ((opening.span[1] - o[b]) / sp[b] + 1e-9).floor() as i64;
+        let (zone, pressure) = match &opening.kind {
+            OpeningKind::Inlet { pressure, .. } => (sph_core::Zone::Inlet, *pressure),
+            OpeningKind::Outlet { pressure, .. } => (sph_core::Zone::Outlet, Some(*pressure)),
+        };
+        let rho = pressure.map_or(eos.rho0(), |pr| eos.density(pr));
+        for k in k0..=k1 {
+            for j in j0..=j1 {
+                let mut x = DVec2::ZERO;
+                x[a] = o[a] + k as f64 * sp[a];
+                x[b] = o[b] + j as f64 * sp[b];
+                let d = opening.depth(x);
+                if !(d < 0.0 && d >= -opening.band) {
+                    continue;
+                }
+                if walls.iter().any(|w| {
+                    use sph_boundary::Surface;
+                    w.signed_distance(x) < clearance
+                }) {
+                    continue;
+                }
+                let v = opening.inflow(x, 0.0);
+                let id = p.len() as u32;
+                let i = p.spawn_from(0, x, v, id, zone);
+                p.m[i] = mass;
+                p.rho[i] = rho;
+                p.rho_eval[i] = rho;
+            }
+        }
+    }
+}
+
+/// The domain widened beyond each opening by its band and a support, so
+/// that the band's particles, and those an outlet is about to remove,
+/// stay inside it.
+fn widened(d: Domain, openings: &[crate::open::Opening], support: f64) -> Domain {
+    let (mut min, mut max) = (d.min, d.max);
+    for o in openings {
+        let reach = o.band + support;
+        if o.inward > 0.0 {
+            min[o.axis] -= reach;
+        } else {
+            max[o.axis] += reach;
+        }
+    }
+    Domain::new(min, max, d.periodic)
 }
 
 impl Simulation {
@@ -305,7 +384,21 @@ impl Simulation {
             scene.domain.periodic,
         );
         let reference = Analytic::resolved(&scene, visc.nu);
-        let particles = initial_particles(&scene, &filled, (mass, &eos), reference)?;
+        let mut particles = initial_particles(&scene, &filled, (mass, &eos), reference)?;
+        let openings = crate::open::resolve(&scene, filled.spacing[0], derived.support)
+            .map_err(scene_error)?;
+        let (domain, buffers) = if openings.is_empty() {
+            (domain, None)
+        } else {
+            let first = particles.len() as u32;
+            fill_bands(&scene, &filled, &openings, &mut particles, &eos);
+            let domain = widened(domain, &openings, derived.support);
+            let band = first..particles.len() as u32;
+            (
+                domain,
+                Some(BufferStage::new(openings, band, derived.support)),
+            )
+        };
         if scene.wall_model != WallModelKind::Penalty
             && !walls.is_empty()
             && eos.background() != 0.0
@@ -337,7 +430,8 @@ impl Simulation {
             laminar_sum: visc.laminar_sum,
         };
         let model = wall_model(&scene, &walls, &served, setup);
-        let stages = stages(&scene, &derived, &eos, contact_period);
+        let mut stages = stages(&scene, &derived, &eos, contact_period);
+        stages.buffers = buffers;
         let policy = ListPolicy {
             support: derived.support,
             skin: scene.neighbor_skin,

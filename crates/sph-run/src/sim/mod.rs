@@ -14,6 +14,7 @@
 //! | particle shifting | `shift` | the law, the concentration, the shifts |
 //! | density diffusion | `diffusion` | the coefficients, the rates |
 //! | the implicit viscous solve | `implicit` | the factor and its pattern |
+//! | the open boundaries | `buffers` | the openings, the next particle id, the mass through each side |
 //! | the watchdog | `watchdog` | the bounds, the maxima over the run |
 //! | the wall loads | `loads` | the loads of the last evaluation, their integrals, the particles near each wall |
 //!
@@ -22,6 +23,7 @@
 //! whole step is compiled for the scene's pair, and a step makes one
 //! dynamic call.
 
+mod buffers;
 mod build;
 mod contact;
 mod diffusion;
@@ -100,6 +102,15 @@ pub struct Simulation {
     plan: Arc<dyn Plan<Simulation>>,
 }
 
+/// What the open boundaries keep between steps.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub(crate) struct OpenMemory {
+    /// The identifier of the next particle an inlet creates.
+    next_id: u32,
+    /// The mass through each opening so far.
+    crossed: Vec<f64>,
+}
+
 /// The stages a scene may leave out, and the constants of the step.
 struct Stages {
     /// Particle shifting, if the scene asks for it.
@@ -117,6 +128,8 @@ struct Stages {
     body: DVec2,
     /// The shortest contact period of the walls (the contact's step limit).
     contact_period: Option<f64>,
+    /// The open boundaries' buffer bands, if the scene has any.
+    buffers: Option<buffers::BufferStage>,
 }
 
 /// The wall model's term for the liquid at positions `$x`, masses `$m`,
@@ -251,6 +264,34 @@ impl Simulation {
                 past_wall || out
             })
             .count()
+    }
+
+    /// What the open boundaries keep between steps, for a checkpoint.
+    pub(crate) fn open_memory(&self) -> Option<OpenMemory> {
+        self.stages.buffers.as_ref().map(|b| OpenMemory {
+            next_id: b.next_id,
+            crossed: b.crossed.clone(),
+        })
+    }
+
+    /// Restores [`Self::open_memory`]; false when it does not fit the
+    /// scene's open boundaries.
+    pub(crate) fn restore_open(&mut self, m: Option<OpenMemory>) -> bool {
+        match (self.stages.buffers.as_mut(), m) {
+            (None, None) => true,
+            (Some(b), Some(m)) if m.crossed.len() == b.crossed.len() => {
+                b.next_id = m.next_id;
+                b.crossed = m.crossed;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The open boundaries, with the mass each has passed so far (kg per
+    /// unit depth: into the domain at an inlet, out of it at an outlet).
+    pub fn openings(&self) -> Option<(&[crate::open::Opening], &[f64])> {
+        (self.stages.buffers.as_ref()).map(|b| (b.openings.as_slice(), b.crossed.as_slice()))
     }
 
     /// Builds the neighbour list of the current positions (the wall

@@ -64,6 +64,12 @@ impl Passes for Simulation {
         //    have closed half the skin.
         let moved = self.move_walls(dt, moved);
         self.lists.drifted(moved);
+        //    The open boundaries take in and let out particles.
+        if let Some(b) = self.stages.buffers.as_mut()
+            && b.exchange(&mut self.particles, self.time + dt)
+        {
+            self.lists.stale = true;
+        }
         lap(&mut self.phases.integration, &mut t0);
         // 6.–12. List, contact, density, forces, the closing kick and the
         //    walls' loads.
@@ -112,10 +118,20 @@ impl Passes for Simulation {
             setting: setting!(self),
         };
         let scheme = self.stages.density;
-        let dm = passes::density(inputs, scheme, &mut self.particles, half);
+        let mut dm = passes::density(inputs, scheme, &mut self.particles, half);
         lap(&mut self.phases.density, &mut t0);
         if !dm.finite {
             return Err(self.moment().first_non_finite(&self.particles));
+        }
+        //    The open boundaries' bands take their prescribed or
+        //    extrapolated states.
+        if let Some(b) = self.stages.buffers.as_mut() {
+            let t = self.time + 2.0 * half;
+            b.impose(kernel, &mut self.particles, &self.eos, &self.domain, t);
+            // The maxima over the bands' states as imposed (a band's far
+            // rows have half a support, and their sums are not their
+            // density).
+            (dm.c_max, dm.density_dev) = b.maxima(&self.particles, &self.eos);
         }
         // 9. The wall model's work between the passes (model 3's
         //    extrapolation of pressure and velocity).
@@ -167,6 +183,9 @@ impl Passes for Simulation {
                 return Err(self.moment().first_non_finite(&self.particles));
             }
             lap(&mut self.phases.forces, &mut t0);
+        }
+        if let Some(b) = self.stages.buffers.as_ref() {
+            b.settle(&mut self.particles);
         }
         self.extremes = Extremes {
             v_max: fm.v_max,
@@ -252,7 +271,22 @@ impl Simulation {
         let filled = with_wall_term!(&self.model, ws, kernel, &NoViscosity, &p.x, &p.m, |t| {
             stage.measure(kernel, t, s, p)
         });
+        let held = self
+            .stages
+            .buffers
+            .is_some()
+            .then(|| self.particles.x.clone());
         stage.apply(kernel, s, &mut self.particles, dt, filled);
+        // The bands keep their arrangement, and the liquid within a support
+        // of an open side is not shifted (`BufferStage::unshifted`).
+        if let (Some(x), Some(b)) = (held, self.stages.buffers.as_ref()) {
+            let p = &mut self.particles;
+            for (i, &xi) in x.iter().enumerate() {
+                if b.unshifted(p.zone[i], xi) {
+                    p.x[i] = xi;
+                }
+            }
+        }
     }
 
     /// Each particle's normalisation tensor of the laminar operator, at the

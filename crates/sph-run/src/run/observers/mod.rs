@@ -18,6 +18,7 @@
 pub(crate) mod cavity;
 pub(crate) mod cylinder_array;
 pub(crate) mod errors;
+pub(crate) mod open_flow;
 pub(crate) mod particles;
 pub(crate) mod profile;
 pub(crate) mod progress;
@@ -151,6 +152,9 @@ impl Observers {
         }
         if let Some(Analytic::LidCavity(c)) = reference {
             rest.push(Box::new(cavity::Cavity::new(sim, c)));
+        }
+        if let Some(o) = open_flow::OpenBoundaries::new(sim) {
+            rest.push(Box::new(o));
         }
         if progress {
             rest.push(Box::new(progress::Progress::new(sim)));

@@ -1,0 +1,225 @@
+//! Inlets and outlets (`open_boundaries`): a plug flow passes through an
+//! open channel unchanged, the developing channel carries its inflow to
+//! the outlet and reaches the developed parabola, the result does not
+//! depend on the thread count or the neighbour strategy, a resumed run is
+//! bit-identical, and bad open boundaries are refused by field.
+
+use sph_run::{RunOptions, Scene, Simulation, Status};
+use sph_tests::{case, run, temp_dir};
+
+/// The shipped open channel with the walls taken away and y periodic: a
+/// plug flow at the inflow speed, an exact solution an open boundary must
+/// pass unchanged. Under continuity density: under summation with the
+/// inlet's extrapolated pressure the column beside the inlet empties and
+/// the run stops at t ≈ 0.4–0.6 s (`docs/validation.md`).
+fn plug(overrides: &[&str]) -> Scene {
+    let mut s = case("channel_inflow", overrides);
+    s.density = sph_run::scene::DensityMode::Continuity;
+    s.walls.clear();
+    s.domain.periodic = [false, true];
+    s.reference = sph_run::scene::Reference::None;
+    s
+}
+
+#[test]
+fn plug_flow_passes_through_unchanged() {
+    let scene = plug(&["resolution.particles=400", "time.end=0.8"]);
+    let sim = Simulation::new(&scene).unwrap();
+    let fluid0 = (sim.particles.zone.iter())
+        .filter(|&&z| z == sph_core::Zone::Fluid)
+        .count();
+    let rows = sim.derived.rows;
+    let (s, out) = run(&scene, "open-plug");
+    assert_eq!(s.status, Status::Completed);
+    // Mass: every column the inlet lets in, the outlet lets out, in step.
+    let [inlet, outlet] = [&s.open_boundaries[0], &s.open_boundaries[1]];
+    assert_eq!(
+        (inlet.kind.as_str(), outlet.kind.as_str()),
+        ("inlet", "outlet")
+    );
+    let rel = (outlet.flux / inlet.flux - 1.0).abs();
+    assert!(rel < 1e-3, "flux out/in − 1 = {rel:e}");
+    let q = scene.material.rho0 * 0.01 * 0.001;
+    assert!(
+        (inlet.flux / q - 1.0).abs() < 1e-3,
+        "inflow {} vs {q}",
+        inlet.flux
+    );
+    let cols = sph_tests::columns(&out.join("particles.csv"), &["vx", "vy"]);
+    let n = cols[0].len();
+    assert!(
+        n.abs_diff(fluid0) <= rows,
+        "{n} liquid particles at the end, {fluid0} at the start ({rows} per column)"
+    );
+    // Uniform in y: no transverse velocity but what round-off seeds. At
+    // zero background pressure the ringing's tensile phases let it grow:
+    // 8e-5 U at 378 particles after 0.8 s (1e-12 U at 1,000 after 1 s); a
+    // band out of register with the liquid's rows would give percents.
+    let vy = cols[1].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(vy < 1e-3 * 0.01, "transverse velocity {vy:e} m/s");
+    // The velocity inlet and pressure outlet both reflect sound, so the
+    // ramp's standing wave (about 1% of U) rings on; its mean over the
+    // second half is the inflow speed.
+    let series = sph_tests::columns(&out.join("timeseries.csv"), &["t", "u_centre"]);
+    let half: Vec<f64> = (series[0].iter().zip(&series[1]))
+        .filter(|(t, _)| **t >= 0.4)
+        .map(|(_, u)| *u)
+        .collect();
+    let mean = half.iter().sum::<f64>() / half.len() as f64;
+    assert!(
+        (mean / 0.01 - 1.0).abs() < 5e-3,
+        "mean centre velocity {mean:e} m/s"
+    );
+    let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
+fn the_developing_channel_reaches_the_parabola_and_balances_its_fluxes() {
+    let scene = case("channel_inflow", &["time.end=1.5"]);
+    let (s, out) = run(&scene, "open-channel");
+    assert_eq!(s.status, Status::Completed);
+    let [inlet, outlet] = [&s.open_boundaries[0], &s.open_boundaries[1]];
+    // Steady: what comes in over the second half goes out (the transient
+    // of the ramp is over after a flow-through time of 1 s).
+    let rel = (outlet.flux / inlet.flux - 1.0).abs();
+    assert!(rel < 1e-2, "flux out/in − 1 = {rel:e}");
+    // At 8 L the profile is the parabola of the inflow's flux: 2.3% at
+    // 1,000 particles (ten rows across, particle noise included) and 1.8%
+    // at 3,000 (`docs/validation.md`); a profile still flat from the
+    // uniform inlet would be 12% off.
+    let d = s.developed_channel.expect("developed_channel");
+    assert!(d.l2 < 0.03, "L2 {}", d.l2);
+    assert!(
+        (d.measured_mean_velocity / d.mean_velocity - 1.0).abs() < 0.02,
+        "mean velocity {} against the flux's {}",
+        d.measured_mean_velocity,
+        d.mean_velocity
+    );
+    let _ = std::fs::remove_dir_all(out);
+}
+
+fn digest(scene: &Scene) -> (String, usize) {
+    let mut sim = Simulation::new(scene).unwrap();
+    while sim.time < scene.time.end {
+        sim.step(scene.time.end).unwrap();
+    }
+    (sim.state_digest(), sim.particles.len())
+}
+
+#[test]
+fn open_boundaries_agree_on_every_strategy_and_thread_count() {
+    // Long enough for columns to enter and leave, and for a reorder.
+    let base = case(
+        "channel_inflow",
+        &[
+            "resolution.particles=300",
+            "time.end=0.15",
+            "reorder_every=50",
+        ],
+    );
+    let reference = digest(&base);
+    for strategy in ["bvh", "brute"] {
+        let mut s = base.clone();
+        s.neighbors = strategy.parse().unwrap();
+        assert!(digest(&s) == reference, "{strategy} differs from grid");
+    }
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        assert!(
+            pool.install(|| digest(&base)) == reference,
+            "{threads} threads differ"
+        );
+    }
+}
+
+#[test]
+fn a_resumed_open_channel_is_bit_identical() {
+    let scene = case(
+        "channel_inflow",
+        &["resolution.particles=300", "time.end=0.2"],
+    );
+    let opts = |out: &std::path::Path| RunOptions {
+        out: out.to_path_buf(),
+        progress: false,
+        ..Default::default()
+    };
+    let whole = temp_dir("open-whole");
+    let a = sph_run::run(&scene, &opts(&whole)).unwrap();
+    let piece = temp_dir("open-piece");
+    let mut o = opts(&piece);
+    o.stop_at = Some(0.0917);
+    let first = sph_run::run(&scene, &o).unwrap();
+    assert_eq!(first.status, Status::Interrupted);
+    let b = sph_run::resume(&opts(&piece)).unwrap();
+    assert_eq!(a.steps, b.steps);
+    assert_eq!(a.state_digest, b.state_digest);
+    assert_eq!(a.open_boundaries, b.open_boundaries);
+    for f in ["particles.csv", "timeseries.csv"] {
+        let x = std::fs::read(whole.join(f)).unwrap();
+        let y = std::fs::read(piece.join(f)).unwrap();
+        assert!(x == y, "{f} differs after resuming");
+    }
+    let _ = std::fs::remove_dir_all(whole);
+    let _ = std::fs::remove_dir_all(piece);
+}
+
+/// The shipped case's text with `from` replaced by `to`, loaded: the
+/// field the error names.
+fn refused(from: &str, to: &str) -> String {
+    let text = sph_run::cases::get("channel_inflow").unwrap();
+    assert!(text.contains(from), "{from}");
+    let text = text.replace(from, to);
+    match Scene::load(&text, "channel_inflow.ron", &[]) {
+        Ok(_) => panic!("accepted {to}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_open_boundaries_are_refused_by_field() {
+    let e = refused("periodic: (false, false)", "periodic: (true, false)");
+    assert!(
+        e.contains("open_boundaries[0].side") && e.contains("periodic"),
+        "{e}"
+    );
+    let e = refused(
+        "inlet(velocity: uniform(0.01), ramp: 0.1)),",
+        "inlet(velocity: uniform(0.01), ramp: 0.1), layers: 1),",
+    );
+    assert!(
+        e.contains("open_boundaries[0].layers") && e.contains("support"),
+        "{e}"
+    );
+    let e = refused(
+        "        OpenBoundarySpec(side: x_max, flow: outlet(pressure: 0.0)),\n",
+        "",
+    );
+    assert!(
+        e.contains("open_boundaries[0]") && e.contains("needs an outlet"),
+        "{e}"
+    );
+    let e = refused("uniform(0.01)", "expression(speed: \"0.01 - 4*t\")");
+    assert!(
+        e.contains("open_boundaries[0].flow.velocity") && e.contains("negative"),
+        "{e}"
+    );
+    let e = refused("uniform(0.01)", "uniform(-0.01)");
+    assert!(e.contains("open_boundaries[0].flow.velocity"), "{e}");
+    // A wall across the inlet's band.
+    let e = refused(
+        "    walls: [\n",
+        "    walls: [\n        WallSpec(shape: plane(point: (-0.0001, 0.0), normal: (1.0, 0.0))),\n",
+    );
+    assert!(
+        e.contains("open_boundaries[0].side") && e.contains("walls[0]"),
+        "{e}"
+    );
+    let e = refused("side: x_max", "side: x_min");
+    assert!(
+        e.contains("open_boundaries[1].side") && e.contains("already"),
+        "{e}"
+    );
+}
