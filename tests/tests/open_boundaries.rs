@@ -9,12 +9,9 @@ use sph_tests::{case, run, temp_dir};
 
 /// The shipped open channel with the walls taken away and y periodic: a
 /// plug flow at the inflow speed, an exact solution an open boundary must
-/// pass unchanged. Under continuity density: under summation with the
-/// inlet's extrapolated pressure the column beside the inlet empties and
-/// the run stops at t ≈ 0.4–0.6 s (`docs/validation.md`).
+/// pass unchanged.
 fn plug(overrides: &[&str]) -> Scene {
     let mut s = case("channel_inflow", overrides);
-    s.density = sph_run::scene::DensityMode::Continuity;
     s.walls.clear();
     s.domain.periodic = [false, true];
     s.reference = sph_run::scene::Reference::None;
@@ -23,14 +20,20 @@ fn plug(overrides: &[&str]) -> Scene {
 
 #[test]
 fn plug_flow_passes_through_unchanged() {
-    let scene = plug(&["resolution.particles=400", "time.end=0.8"]);
-    let sim = Simulation::new(&scene).unwrap();
+    for density in ["continuity", "summation"] {
+        let scene = plug(&[&format!("density={density}"), "time.end=0.8"]);
+        plug_flow(&scene, density);
+    }
+}
+
+fn plug_flow(scene: &Scene, density: &str) {
+    let sim = Simulation::new(scene).unwrap();
     let fluid0 = (sim.particles.zone.iter())
         .filter(|&&z| z == sph_core::Zone::Fluid)
         .count();
     let rows = sim.derived.rows;
-    let (s, out) = run(&scene, "open-plug");
-    assert_eq!(s.status, Status::Completed);
+    let (s, out) = run(scene, &format!("open-plug-{density}"));
+    assert_eq!(s.status, Status::Completed, "{density}");
     // Mass: every column the inlet lets in, the outlet lets out, in step.
     let [inlet, outlet] = [&s.open_boundaries[0], &s.open_boundaries[1]];
     assert_eq!(
@@ -38,28 +41,27 @@ fn plug_flow_passes_through_unchanged() {
         ("inlet", "outlet")
     );
     let rel = (outlet.flux / inlet.flux - 1.0).abs();
-    assert!(rel < 1e-3, "flux out/in − 1 = {rel:e}");
+    assert!(rel < 1e-3, "{density}: flux out/in − 1 = {rel:e}");
     let q = scene.material.rho0 * 0.01 * 0.001;
-    assert!(
-        (inlet.flux / q - 1.0).abs() < 1e-3,
-        "inflow {} vs {q}",
-        inlet.flux
-    );
+    let rel = (inlet.flux / q - 1.0).abs();
+    assert!(rel < 1e-3, "{density}: inflow {} vs {q}", inlet.flux);
     let cols = sph_tests::columns(&out.join("particles.csv"), &["vx", "vy"]);
     let n = cols[0].len();
     assert!(
         n.abs_diff(fluid0) <= rows,
-        "{n} liquid particles at the end, {fluid0} at the start ({rows} per column)"
+        "{density}: {n} liquid particles at the end, {fluid0} at the start ({rows} per column)"
     );
-    // Uniform in y: no transverse velocity but what round-off seeds. At
-    // zero background pressure the ringing's tensile phases let it grow:
-    // 8e-5 U at 378 particles after 0.8 s (1e-12 U at 1,000 after 1 s); a
-    // band out of register with the liquid's rows would give percents.
+    // Uniform in y: no transverse velocity beyond round-off (measured
+    // 1e-14 U).
     let vy = cols[1].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    assert!(vy < 1e-3 * 0.01, "transverse velocity {vy:e} m/s");
+    assert!(
+        vy < 1e-9 * 0.01,
+        "{density}: transverse velocity {vy:e} m/s"
+    );
     // The velocity inlet and pressure outlet both reflect sound, so the
-    // ramp's standing wave (about 1% of U) rings on; its mean over the
-    // second half is the inflow speed.
+    // ramp's standing wave (±1.6% of U under continuity, ±2.3% under
+    // summation) rings on; its mean over the second half is the inflow
+    // speed (measured within 0.03%).
     let series = sph_tests::columns(&out.join("timeseries.csv"), &["t", "u_centre"]);
     let half: Vec<f64> = (series[0].iter().zip(&series[1]))
         .filter(|(t, _)| **t >= 0.4)
@@ -68,7 +70,7 @@ fn plug_flow_passes_through_unchanged() {
     let mean = half.iter().sum::<f64>() / half.len() as f64;
     assert!(
         (mean / 0.01 - 1.0).abs() < 5e-3,
-        "mean centre velocity {mean:e} m/s"
+        "{density}: mean centre velocity {mean:e} m/s"
     );
     let _ = std::fs::remove_dir_all(out);
 }

@@ -71,11 +71,13 @@ impl BufferStage {
     /// liquid, each replaced by a new inlet particle one band behind;
     /// liquid that crossed an outlet's side joins its band, band particles
     /// that came back become liquid, and those past the band's far side
-    /// are removed. Returns whether the particle count changed (the
-    /// neighbour list must then be rebuilt).
+    /// are removed. Returns whether any particle was created or removed
+    /// (the neighbour list must then be rebuilt: a step that creates as
+    /// many as it removes keeps the count, not the slots).
     pub fn exchange(&mut self, p: &mut Particles, t: f64) -> bool {
         let n0 = p.len();
         let mut remove = false;
+        let mut created = false;
         for i in 0..n0 {
             let x = p.x[i];
             match p.zone[i] {
@@ -90,6 +92,7 @@ impl BufferStage {
                         let behind = x - o.normal() * o.band;
                         let v = o.inflow(behind, t);
                         p.spawn_from(i, behind, v, self.next_id, Zone::Inlet);
+                        created = true;
                         self.next_id = self.next_id.wrapping_add(1);
                     }
                 }
@@ -126,7 +129,7 @@ impl BufferStage {
                 .collect();
             p.retain(|i| !gone[i]);
         }
-        p.len() != n0
+        created || remove
     }
 
     /// After the density pass, for the evaluation at time `t`: each band
