@@ -75,6 +75,55 @@ fn plug_flow(scene: &Scene, density: &str) {
     let _ = std::fs::remove_dir_all(out);
 }
 
+/// The ramp's standing wave over the last quarter of a plug flow through
+/// an outlet that reflects or not: the largest `|u_centre/ū − 1|`.
+fn ringing(waves: sph_run::scene::OutletWaves, density: &str) -> f64 {
+    let mut scene = plug(&[&format!("density={density}"), "time.end=0.8"]);
+    let sph_run::scene::OpenFlow::Outlet { waves: w, .. } = &mut scene.open_boundaries[1].flow
+    else {
+        panic!("the channel's second opening is its outlet");
+    };
+    *w = waves;
+    let (s, out) = run(&scene, &format!("open-ringing-{waves:?}-{density}"));
+    assert_eq!(s.status, Status::Completed, "{waves:?}");
+    let series = sph_tests::columns(&out.join("timeseries.csv"), &["t", "u_centre"]);
+    let tail: Vec<f64> = (series[0].iter().zip(&series[1]))
+        .filter(|(t, _)| **t >= 0.6)
+        .map(|(_, u)| *u)
+        .collect();
+    let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+    assert!(
+        (mean / 0.01 - 1.0).abs() < 5e-3,
+        "{waves:?}: mean centre velocity {mean:e} m/s"
+    );
+    let _ = std::fs::remove_dir_all(out);
+    tail.iter()
+        .fold(0.0f64, |m, u| m.max((u / mean - 1.0).abs()))
+}
+
+#[test]
+fn a_non_reflecting_outlet_lets_the_start_up_wave_out() {
+    use sph_run::scene::OutletWaves;
+    // A velocity inlet and a pressure outlet make the channel a pipe closed
+    // at one end and open at the other: the ramp's wave rings on (measured
+    // ±1.2% of U over t = 0.6–0.8 s under continuity density, ±1.7% under
+    // summation). The non-reflecting outlet takes a plane wave out whole,
+    // so the ringing is gone by then (measured below 5e-5 under both: what
+    // is left is the part of the start-up slower than the relaxation time).
+    for density in ["continuity", "summation"] {
+        let reflecting = ringing(OutletWaves::Reflecting, density);
+        let absorbing = ringing(OutletWaves::NonReflecting, density);
+        assert!(
+            reflecting > 5e-3,
+            "{density}: reflecting outlet: ringing {reflecting:e}"
+        );
+        assert!(
+            absorbing < 1e-3,
+            "{density}: non-reflecting outlet: ringing {absorbing:e} (reflecting {reflecting:e})"
+        );
+    }
+}
+
 #[test]
 fn the_developing_channel_reaches_the_parabola_and_balances_its_fluxes() {
     let scene = case("channel_inflow", &["time.end=1.5"]);
@@ -219,9 +268,94 @@ fn bad_open_boundaries_are_refused_by_field() {
         e.contains("open_boundaries[0].side") && e.contains("walls[0]"),
         "{e}"
     );
+    let e = refused(
+        "outlet(pressure: 0.0)",
+        "outlet(pressure: 0.0, relaxation: Some(1.0))",
+    );
+    assert!(
+        e.contains("open_boundaries[1].flow.relaxation") && e.contains("non_reflecting"),
+        "{e}"
+    );
+    let e = refused(
+        "outlet(pressure: 0.0)",
+        "outlet(pressure: 0.0, waves: non_reflecting, relaxation: Some(-1.0))",
+    );
+    assert!(e.contains("open_boundaries[1].flow.relaxation"), "{e}");
     let e = refused("side: x_max", "side: x_min");
     assert!(
         e.contains("open_boundaries[1].side") && e.contains("already"),
         "{e}"
     );
+}
+
+/// The benchmark case's text with `from` replaced by `to`, loaded: the
+/// field the error names.
+fn refused_cylinder(from: &str, to: &str) -> String {
+    let text = sph_run::cases::get("schafer_turek_2d1").unwrap();
+    assert!(text.contains(from), "{from}");
+    let text = text.replace(from, to);
+    match Scene::load(&text, "schafer_turek_2d1.ron", &[]) {
+        Ok(_) => panic!("accepted {to}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn a_cylinder_channel_that_is_not_one_is_refused_by_field() {
+    let circle =
+        "        WallSpec(shape: circle(center: (0.2, 0.2), radius: 0.05, fluid_inside: false)),\n";
+    let e = refused_cylinder(circle, "");
+    assert!(
+        e.contains("reference") && e.contains("exactly one circle"),
+        "{e}"
+    );
+    let e = refused_cylinder(
+        "fluid_inside: false)),",
+        "fluid_inside: false), motion: (angular_velocity: constant(1.0))),",
+    );
+    assert!(
+        e.contains("walls[2].motion") && e.contains("at rest"),
+        "{e}"
+    );
+    let e = refused_cylinder("center: (0.2, 0.2)", "center: (0.2, 0.39)");
+    assert!(e.contains("walls[2].shape") && e.contains("inside"), "{e}");
+}
+
+#[test]
+fn the_coarse_confined_cylinder_reads_its_benchmark() {
+    // Case 2D-1 at D/5 (about 2,300 particles, 6 s): measured C_D +17%,
+    // Δp +18%, L_a 0.040 m (the benchmark's 0.085), outflux/influx −0.1%
+    // (at D/10: C_D +0.9–2.2%; docs/validation.md). What the coarse level
+    // must show: it is read as the benchmark, the drag is the benchmark's
+    // to within the coarse level's error, the flow separates behind the
+    // cylinder, and the channel passes its inflow.
+    let scene = case("schafer_turek_2d1", &["resolution.spacing=0.02"]);
+    let (s, out) = run(&scene, "open-cylinder");
+    assert_eq!(s.status, Status::Completed);
+    let c = s.cylinder_channel.as_ref().expect("the cylinder's result");
+    let b = c.benchmark.as_ref().expect("the scene is case 2D-1");
+    assert_eq!(b.case, "2D-1");
+    assert!((c.reynolds / 20.0 - 1.0).abs() < 1e-4, "Re {}", c.reynolds);
+    assert!(
+        b.drag_error.abs() < 0.25,
+        "C_D {} against {}",
+        c.drag_coefficient,
+        b.drag_coefficient
+    );
+    assert!(
+        c.pressure_difference > 0.0 && b.pressure_difference_error.abs() < 0.4,
+        "Δp {} against {}",
+        c.pressure_difference,
+        b.pressure_difference
+    );
+    assert!(
+        c.recirculation_length > 0.0 && c.recirculation_length < 2.0 * b.recirculation_length,
+        "L_a {}",
+        c.recirculation_length
+    );
+    let [inlet, outlet] = [&s.open_boundaries[0], &s.open_boundaries[1]];
+    let rel = (outlet.flux / inlet.flux - 1.0).abs();
+    assert!(rel < 0.01, "flux out/in − 1 = {rel:e}");
+    assert!(out.join("cylinder.svg").exists());
+    let _ = std::fs::remove_dir_all(out);
 }

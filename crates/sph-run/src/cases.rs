@@ -44,6 +44,10 @@ pub const CASES: &[(&str, &str)] = &[
         include_str!("../../../cases/cylinder_array.ron"),
     ),
     ("cavity", include_str!("../../../cases/cavity.ron")),
+    (
+        "schafer_turek_2d1",
+        include_str!("../../../cases/schafer_turek_2d1.ron"),
+    ),
 ];
 
 /// The default scene: the paper's tube.

@@ -142,14 +142,22 @@ fn open_boundaries(sim: &Simulation, o: &mut String) {
                     flux / mass * end
                 );
             }
-            crate::open::OpeningKind::Outlet { pressure, velocity } => {
+            crate::open::OpeningKind::Outlet {
+                pressure,
+                velocity,
+                absorbing,
+            } => {
                 let _ = writeln!(
                     o,
-                    "open {k}       {} outlet, {band}: pressure {pressure:.4e} Pa, velocity {}",
+                    "open {k}       {} outlet, {band}: pressure {pressure:.4e} Pa, velocity {}, {}",
                     op.side.name(),
                     match velocity {
                         crate::scene::OutletVelocity::Extrapolated => "extrapolated",
                         crate::scene::OutletVelocity::Held => "held",
+                    },
+                    match absorbing {
+                        None => "reflecting".to_string(),
+                        Some(tau) => format!("non-reflecting (relaxation {tau:.3e} s)"),
                     }
                 );
             }

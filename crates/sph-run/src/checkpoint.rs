@@ -26,7 +26,7 @@ const MAGIC: &[u8; 8] = b"SPHCKPT:";
 
 /// The layout version of the serialised state; a file of another version is
 /// refused by name.
-pub const FORMAT: u32 = 8;
+pub const FORMAT: u32 = 9;
 
 /// The checkpoint's file.
 pub const FILE: &str = "checkpoint.bin";

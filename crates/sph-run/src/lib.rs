@@ -41,6 +41,7 @@ pub mod cases;
 pub mod cavity;
 pub mod check;
 pub mod checkpoint;
+pub mod cylinder_channel;
 pub mod expr;
 pub mod fields;
 pub mod fill;

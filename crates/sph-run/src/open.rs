@@ -5,7 +5,9 @@
 
 use crate::expr::Expr;
 use crate::fields::{Check, FieldError, fail, finite, positive};
-use crate::scene::{InflowProfile, OpenBoundarySpec, OpenFlow, OutletVelocity, Scene, Side};
+use crate::scene::{
+    InflowProfile, OpenBoundarySpec, OpenFlow, OutletVelocity, OutletWaves, Scene, Side,
+};
 use glam::DVec2;
 use sph_boundary::Surface;
 
@@ -52,6 +54,9 @@ pub enum OpeningKind {
         pressure: f64,
         /// Extrapolated or held velocity.
         velocity: OutletVelocity,
+        /// Under a non-reflecting outlet, the relaxation time of the mean
+        /// outflow (s); `None` for a reflecting one.
+        absorbing: Option<f64>,
     },
 }
 
@@ -187,7 +192,7 @@ pub fn resolve(s: &Scene, spacing: [f64; 2], support: f64) -> Result<Vec<Opening
         } else {
             d.max[axis]
         };
-        let kind = kind_of(&f, o)?;
+        let kind = kind_of(&f, o, d.max[axis] - d.min[axis], s.material.sound_speed)?;
         let opening = Opening {
             side: o.side,
             axis,
@@ -215,7 +220,15 @@ pub fn resolve(s: &Scene, spacing: [f64; 2], support: f64) -> Result<Vec<Opening
     Ok(out)
 }
 
-fn kind_of(f: &str, o: &OpenBoundarySpec) -> Result<OpeningKind, FieldError> {
+/// What opening `o` (`f` its field) imposes; `across` is the domain's
+/// extent across its side and `sound_speed` the liquid's `c0`, which set a
+/// non-reflecting outlet's default relaxation time.
+fn kind_of(
+    f: &str,
+    o: &OpenBoundarySpec,
+    across: f64,
+    sound_speed: f64,
+) -> Result<OpeningKind, FieldError> {
     Ok(match &o.flow {
         OpenFlow::Inlet {
             velocity,
@@ -249,11 +262,31 @@ fn kind_of(f: &str, o: &OpenBoundarySpec) -> Result<OpeningKind, FieldError> {
                 pressure: *pressure,
             }
         }
-        OpenFlow::Outlet { pressure, velocity } => {
+        OpenFlow::Outlet {
+            pressure,
+            velocity,
+            waves,
+            relaxation,
+        } => {
             finite(&format!("{f}.flow.pressure"), *pressure)?;
+            let absorbing = match (waves, relaxation) {
+                (OutletWaves::Reflecting, Some(_)) => {
+                    return Err(FieldError::new(
+                        format!("{f}.flow.relaxation"),
+                        "a relaxation time belongs to a non-reflecting outlet: set waves: non_reflecting, or leave it out",
+                    ));
+                }
+                (OutletWaves::Reflecting, None) => None,
+                (OutletWaves::NonReflecting, Some(tau)) => {
+                    positive(&format!("{f}.flow.relaxation"), *tau)?;
+                    Some(*tau)
+                }
+                (OutletWaves::NonReflecting, None) => Some(4.0 * across / sound_speed),
+            };
             OpeningKind::Outlet {
                 pressure: *pressure,
                 velocity: *velocity,
+                absorbing,
             }
         }
     })

@@ -329,6 +329,50 @@ pub fn profile_svg(
     Ok(out)
 }
 
+/// `cylinder.svg`: a cylinder's drag (left) and lift (right) coefficients
+/// at the samples against time, each with its benchmark value as a line
+/// where there is one and its mean over the last quarter as a cross at the
+/// end.
+pub fn coefficients_svg(
+    series: [&[(f64, f64)]; 2],
+    benchmark: [Option<f64>; 2],
+    mean: [f64; 2],
+    title: &str,
+) -> std::io::Result<String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (1200, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
+        let (left, right) = root.split_horizontally(600);
+        for (k, (area, name)) in [(&left, "drag C_D"), (&right, "lift C_L")]
+            .into_iter()
+            .enumerate()
+        {
+            let pts = series[k];
+            let (t0, t1) = (
+                pts.first().map_or(0.0, |p| p.0),
+                pts.last().map_or(1.0, |p| p.0),
+            );
+            let panel = Panel {
+                title: name.into(),
+                x_desc: "simulated time t (s)",
+                y_desc: name,
+                points: pts.to_vec(),
+                points_label: "SPH, at the samples",
+                curve: benchmark[k].map_or(Vec::new(), |b| vec![(t0, b), (t1, b)]),
+                curve_label: "benchmark",
+                markers: mean[k]
+                    .is_finite()
+                    .then(|| (vec![(t1, mean[k])], "mean over the last quarter")),
+            };
+            draw_panel(area, &panel)?;
+        }
+        root.present().map_err(plot_err)?;
+    }
+    Ok(out)
+}
+
 /// `cavity.svg`: the lid-driven cavity's averaged centreline velocities,
 /// `u/U` along `x = L/2` (left, against `y/L`) and `v/U` along `y = L/2`
 /// (right, against `x/L`), each with Ghia et al.'s points joined and the

@@ -457,17 +457,7 @@ fn developed_channel(scene: &Scene) -> Result<(), FieldError> {
         );
     }
     let d = &scene.domain;
-    let plane_at = |y: f64, ny: f64| {
-        scene.walls.iter().any(|w| match w.shape.to_shape() {
-            sph_boundary::Shape::HalfPlane(p) => {
-                p.normal.x == 0.0
-                    && p.normal.y * ny > 0.0
-                    && (p.point.y - y).abs() < 1e-9 * (d.max[1] - d.min[1])
-            }
-            _ => false,
-        })
-    };
-    if !(plane_at(d.min[1], 1.0) && plane_at(d.max[1], -1.0)) {
+    if !scene.plane_walls_along_y_edges() {
         return refuse(
             "reference",
             "developed_channel needs plane walls along the domain's lower and upper edges, the liquid between them",
@@ -512,6 +502,9 @@ impl Analytic {
             Reference::LidDrivenCavity => Ok(Some(Analytic::LidCavity(lid_cavity(scene, nu)?))),
             Reference::Hydrostatic => hydrostatic(scene),
             Reference::DevelopedChannel => developed_channel(scene).map(|()| None),
+            Reference::SchaferTurek => {
+                crate::cylinder_channel::CylinderChannel::of(scene).map(|_| None)
+            }
         }
     }
 

@@ -11,6 +11,7 @@ mod summary;
 
 pub use crate::probes::{ReferenceErrors, WallSample};
 pub use observers::cylinder_array::ArrayDrag;
+pub use observers::cylinder_channel::{BenchmarkComparison, CylinderChannelResult};
 pub use observers::errors::reference_errors;
 pub use observers::open_flow::{DevelopedChannel, OpenFlux};
 pub use observers::outputs;

@@ -142,6 +142,11 @@ pub struct Summary {
     /// parabola (reference `developed_channel`).
     #[serde(default)]
     pub developed_channel: Option<super::DevelopedChannel>,
+    /// A cylinder's loads, pressure difference and wake in an open
+    /// channel, against Schäfer & Turek's benchmark where the scene is it
+    /// (reference `schafer_turek`).
+    #[serde(default)]
+    pub cylinder_channel: Option<super::CylinderChannelResult>,
     /// The lid-driven cavity's averaged centrelines against Ghia et al.
     /// (reference `lid_driven_cavity`).
     #[serde(default)]
@@ -234,6 +239,7 @@ impl Summary {
             array_drag: None,
             open_boundaries: Vec::new(),
             developed_channel: None,
+            cylinder_channel: None,
             cavity: None,
             implicit: sim.implicit_counts(),
             max_density_deviation: sim.watchdog.max_density_deviation,

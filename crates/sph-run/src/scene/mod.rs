@@ -202,6 +202,24 @@ pub enum SceneError {
 }
 
 impl Scene {
+    /// Whether the scene has plane walls along the domain's lower and
+    /// upper edges, each facing the liquid between them (an open or
+    /// periodic channel's).
+    pub fn plane_walls_along_y_edges(&self) -> bool {
+        let d = &self.domain;
+        let plane_at = |y: f64, ny: f64| {
+            self.walls.iter().any(|w| match w.shape.to_shape() {
+                sph_boundary::Shape::HalfPlane(p) => {
+                    p.normal.x == 0.0
+                        && p.normal.y * ny > 0.0
+                        && (p.point.y - y).abs() < 1e-9 * (d.max[1] - d.min[1])
+                }
+                _ => false,
+            })
+        };
+        plane_at(d.min[1], 1.0) && plane_at(d.max[1], -1.0)
+    }
+
     /// Parses scene text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
         ron::from_str::<Scene>(text).map_err(|e| SceneError::Syntax {

@@ -97,6 +97,15 @@ pub enum OpenFlow {
         /// How the band's velocity is set.
         #[serde(default)]
         velocity: OutletVelocity,
+        /// What the band does to the sound waves that reach the side.
+        #[serde(default)]
+        waves: OutletWaves,
+        /// Under `waves: non_reflecting`, the time (s) over which the band's
+        /// pressure returns to `pressure` as the outflow changes; by default
+        /// `4 L / c0`, `L` the domain's extent across the side (the period
+        /// of the slowest sound wave between an inlet and the outlet).
+        #[serde(default)]
+        relaxation: Option<f64>,
     },
 }
 
@@ -134,6 +143,23 @@ pub enum OutletVelocity {
     /// Each band particle keeps the velocity it crossed the side with (the
     /// "do-nothing" outlet).
     Held,
+}
+
+/// What an outlet's band does to the sound waves that reach its side.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutletWaves {
+    /// The band holds the reference pressure: a wave reaching the side is
+    /// sent back with its pressure inverted (an open pipe's end), so a
+    /// start-up's pressure waves ring between an inlet and the outlet.
+    #[default]
+    Reflecting,
+    /// The band's pressure follows the outgoing acoustic characteristic,
+    /// `p = p_ref + ρ0 c0 (U − Ū)`, `U` the band's mean outward velocity and
+    /// `Ū` its running mean over the relaxation time: a plane wave leaving
+    /// the domain meets the pressure it carries and passes out, while the
+    /// mean pressure stays at `p_ref`.
+    NonReflecting,
 }
 
 impl OpenFlow {

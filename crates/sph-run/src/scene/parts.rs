@@ -422,6 +422,17 @@ pub enum Reference {
     /// the inlets' mass flux over the section's density and height
     /// (`summary.developed_channel`).
     DevelopedChannel,
+    /// A cylinder at rest in an open channel, Schäfer & Turek's (1996)
+    /// confined-cylinder benchmark: an inlet on `x_min`, an outlet on
+    /// `x_max`, plane walls along the domain's y edges and one circle wall
+    /// with the liquid outside. The cylinder's drag and lift coefficients
+    /// over the inflow's mean speed and its diameter, the pressure
+    /// difference across it and the recirculation length behind it,
+    /// averaged over the run's last quarter (`summary.cylinder_channel`,
+    /// `cylinder.svg`), against the benchmark's published solution where
+    /// the scene is the benchmark (case 2D-1: its proportions, a parabolic
+    /// inflow, `Re = 20`).
+    SchaferTurek,
 }
 
 impl Default for DomainSpec {

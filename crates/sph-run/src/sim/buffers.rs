@@ -8,8 +8,9 @@
 //! takes its state ([`BufferStage::impose`]): an inlet's velocity is the
 //! inflow, its pressure the liquid's at the particle's mirror image across
 //! the side (Shepard's interpolation over the liquid) or the imposed one;
-//! an outlet's pressure is the reference pressure and its velocity the
-//! liquid's at the mirror image (a zero normal gradient) or the one it
+//! an outlet's pressure is the reference pressure (or, non-reflecting,
+//! the outgoing sound wave's) and its velocity the normal component of the
+//! liquid's at the mirror image (a zero normal gradient) or of the one it
 //! crossed the side with. After the force pass the band particles drop
 //! their accelerations ([`BufferStage::settle`]), so that they move at
 //! that velocity. Everything here runs in storage order, on one thread:
@@ -37,8 +38,23 @@ pub struct BufferStage {
     initial_band: std::ops::Range<u32>,
     /// The kernel support (m).
     support: f64,
+    /// Each opening's running mean of its band's outward velocity (a
+    /// non-reflecting outlet's; unused elsewhere).
+    pub outflow: Vec<MeanOutflow>,
     /// Scratch: the liquid particles near each opening, by cell.
     near: NearCells,
+    /// Scratch: each band particle, its opening and its density where
+    /// known before the outlets' pressures.
+    band: Vec<(u32, u32, f64)>,
+}
+
+/// A non-reflecting outlet's running mean of its band's outward velocity.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MeanOutflow {
+    /// The mean (m/s).
+    pub mean: f64,
+    /// The time of its last update (s); NaN before the first.
+    pub at: f64,
 }
 
 impl BufferStage {
@@ -51,8 +67,16 @@ impl BufferStage {
             next_id: initial_band.end,
             initial_band,
             crossed: vec![0.0; n],
+            outflow: vec![
+                MeanOutflow {
+                    mean: 0.0,
+                    at: f64::NAN,
+                };
+                n
+            ],
             support,
             near: NearCells::default(),
+            band: Vec::new(),
         }
     }
 
@@ -135,7 +159,11 @@ impl BufferStage {
     /// After the density pass, for the evaluation at time `t`: each band
     /// particle's density (with its equation-of-state fields) and
     /// evaluation velocity, prescribed or extrapolated from the liquid at
-    /// its mirror image across its side.
+    /// its mirror image across its side. A non-reflecting outlet's pressure
+    /// is `p_ref + ρ0 c0 (U − Ū)`: `U` the mean outward velocity its band
+    /// takes now, `Ū` the running mean of `U`, relaxed toward it as
+    /// `Ū += (1 − e^{−Δt/τ}) (U − Ū)` over the time `Δt` since its last
+    /// update.
     pub fn impose<K: Kernel>(
         &mut self,
         kernel: &K,
@@ -148,6 +176,11 @@ impl BufferStage {
             return;
         }
         self.near.gather(&self.openings, p, self.support);
+        // Velocities first, with each band's density where it does not
+        // depend on the band's mean outflow (NaN where it does).
+        let mut band = std::mem::take(&mut self.band);
+        band.clear();
+        let mut outward = vec![(0.0, 0usize); self.openings.len()];
         for i in 0..p.len() {
             let zone = p.zone[i];
             if zone == Zone::Fluid {
@@ -166,7 +199,11 @@ impl BufferStage {
                     };
                     (rho, o.inflow(p.x[i], t))
                 }
-                OpeningKind::Outlet { pressure, velocity } => {
+                OpeningKind::Outlet {
+                    pressure,
+                    velocity,
+                    absorbing,
+                } => {
                     let v = match velocity {
                         OutletVelocity::Extrapolated => {
                             self.near.shepard((k, o), kernel, p, domain, mirror).1
@@ -176,8 +213,53 @@ impl BufferStage {
                             self.near.shepard((k, o), kernel, p, domain, mirror).1
                         }
                     };
-                    (eos.density(*pressure), v)
+                    // Along the normal only: a band particle beside a wall
+                    // feels no wall force (its acceleration is dropped), so
+                    // a transverse velocity would carry it into the wall.
+                    let n = o.normal();
+                    let v = n * v.dot(n);
+                    let rho = if absorbing.is_some() {
+                        outward[k].0 -= v.dot(o.normal());
+                        outward[k].1 += 1;
+                        f64::NAN
+                    } else {
+                        eos.density(*pressure)
+                    };
+                    (rho, v)
                 }
+            };
+            p.v_eval[i] = v;
+            band.push((i as u32, k as u32, rho));
+        }
+        // Each non-reflecting outlet's pressure.
+        let (_, c0) = eos.state(eos.rho0());
+        let mut pressure = vec![f64::NAN; self.openings.len()];
+        for (k, o) in self.openings.iter().enumerate() {
+            let OpeningKind::Outlet {
+                pressure: p_ref,
+                absorbing: Some(tau),
+                ..
+            } = o.kind
+            else {
+                continue;
+            };
+            let (sum, count) = outward[k];
+            let u = if count > 0 { sum / count as f64 } else { 0.0 };
+            let m = &mut self.outflow[k];
+            if !m.at.is_finite() {
+                m.mean = u;
+            } else if t > m.at {
+                m.mean += (1.0 - (-(t - m.at) / tau).exp()) * (u - m.mean);
+            }
+            m.at = t;
+            pressure[k] = p_ref + eos.rho0() * c0 * (u - m.mean);
+        }
+        for &(i, k, rho) in &band {
+            let (i, k) = (i as usize, k as usize);
+            let rho = if rho.is_nan() && pressure[k].is_finite() {
+                eos.density(pressure[k])
+            } else {
+                rho
             };
             let rho = if rho.is_finite() && rho > 0.0 {
                 rho
@@ -190,8 +272,8 @@ impl BufferStage {
             p.c[i] = c;
             p.inv_rho[i] = 1.0 / rho;
             p.pr2[i] = pp / (rho * rho);
-            p.v_eval[i] = v;
         }
+        self.band = band;
     }
 
     /// The largest sound speed and density deviation over the liquid and

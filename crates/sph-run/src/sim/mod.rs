@@ -109,6 +109,8 @@ pub(crate) struct OpenMemory {
     next_id: u32,
     /// The mass through each opening so far.
     crossed: Vec<f64>,
+    /// Each opening's running mean outflow (non-reflecting outlets).
+    outflow: Vec<buffers::MeanOutflow>,
 }
 
 /// The stages a scene may leave out, and the constants of the step.
@@ -271,6 +273,7 @@ impl Simulation {
         self.stages.buffers.as_ref().map(|b| OpenMemory {
             next_id: b.next_id,
             crossed: b.crossed.clone(),
+            outflow: b.outflow.clone(),
         })
     }
 
@@ -279,9 +282,12 @@ impl Simulation {
     pub(crate) fn restore_open(&mut self, m: Option<OpenMemory>) -> bool {
         match (self.stages.buffers.as_mut(), m) {
             (None, None) => true,
-            (Some(b), Some(m)) if m.crossed.len() == b.crossed.len() => {
+            (Some(b), Some(m))
+                if m.crossed.len() == b.crossed.len() && m.outflow.len() == b.outflow.len() =>
+            {
                 b.next_id = m.next_id;
                 b.crossed = m.crossed;
+                b.outflow = m.outflow;
                 true
             }
             _ => false,

@@ -17,6 +17,7 @@
 
 pub(crate) mod cavity;
 pub(crate) mod cylinder_array;
+pub(crate) mod cylinder_channel;
 pub(crate) mod errors;
 pub(crate) mod open_flow;
 pub(crate) mod particles;
@@ -49,6 +50,7 @@ pub fn outputs() -> &'static [&'static str] {
             vtk::FILES,
             taylor_green::FILES,
             cavity::FILES,
+            cylinder_channel::FILES,
             crate::checkpoint::FILES,
             crate::outdir::FILES,
         ]
@@ -155,6 +157,9 @@ impl Observers {
         }
         if let Some(o) = open_flow::OpenBoundaries::new(sim) {
             rest.push(Box::new(o));
+        }
+        if let Some(c) = cylinder_channel::CylinderChannelObserver::new(sim) {
+            rest.push(Box::new(c));
         }
         if progress {
             rest.push(Box::new(progress::Progress::new(sim)));
