@@ -188,30 +188,44 @@ fn open_boundaries_agree_on_every_strategy_and_thread_count() {
 
 #[test]
 fn a_resumed_open_channel_is_bit_identical() {
-    let scene = case(
-        "channel_inflow",
-        &["resolution.particles=300", "time.end=0.2"],
-    );
+    use sph_run::scene::OutletWaves;
+    // The non-reflecting outlet's running mean outflow is state the
+    // checkpoint must carry.
+    for waves in [OutletWaves::Reflecting, OutletWaves::NonReflecting] {
+        let mut scene = case(
+            "channel_inflow",
+            &["resolution.particles=300", "time.end=0.2"],
+        );
+        let sph_run::scene::OpenFlow::Outlet { waves: w, .. } = &mut scene.open_boundaries[1].flow
+        else {
+            panic!("the channel's second opening is its outlet");
+        };
+        *w = waves;
+        resumes_bit_identical(&scene, &format!("{waves:?}"));
+    }
+}
+
+fn resumes_bit_identical(scene: &Scene, tag: &str) {
     let opts = |out: &std::path::Path| RunOptions {
         out: out.to_path_buf(),
         progress: false,
         ..Default::default()
     };
-    let whole = temp_dir("open-whole");
-    let a = sph_run::run(&scene, &opts(&whole)).unwrap();
-    let piece = temp_dir("open-piece");
+    let whole = temp_dir(&format!("open-whole-{tag}"));
+    let a = sph_run::run(scene, &opts(&whole)).unwrap();
+    let piece = temp_dir(&format!("open-piece-{tag}"));
     let mut o = opts(&piece);
     o.stop_at = Some(0.0917);
-    let first = sph_run::run(&scene, &o).unwrap();
-    assert_eq!(first.status, Status::Interrupted);
+    let first = sph_run::run(scene, &o).unwrap();
+    assert_eq!(first.status, Status::Interrupted, "{tag}");
     let b = sph_run::resume(&opts(&piece)).unwrap();
-    assert_eq!(a.steps, b.steps);
-    assert_eq!(a.state_digest, b.state_digest);
-    assert_eq!(a.open_boundaries, b.open_boundaries);
+    assert_eq!(a.steps, b.steps, "{tag}");
+    assert_eq!(a.state_digest, b.state_digest, "{tag}");
+    assert_eq!(a.open_boundaries, b.open_boundaries, "{tag}");
     for f in ["particles.csv", "timeseries.csv"] {
         let x = std::fs::read(whole.join(f)).unwrap();
         let y = std::fs::read(piece.join(f)).unwrap();
-        assert!(x == y, "{f} differs after resuming");
+        assert!(x == y, "{tag}: {f} differs after resuming");
     }
     let _ = std::fs::remove_dir_all(whole);
     let _ = std::fs::remove_dir_all(piece);

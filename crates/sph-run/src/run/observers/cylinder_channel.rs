@@ -168,7 +168,7 @@ impl CylinderChannelObserver {
         });
         let pressure = [f[0].x, f[1].x];
         let u: Vec<f64> = f[2..].iter().map(|q| q.y).collect();
-        let wake = if u.first().is_none_or(|&u0| !(u0 < 0.0)) {
+        let wake = if u.first().is_none_or(|&u0| u0.is_nan() || u0 >= 0.0) {
             0.0
         } else {
             match u.windows(2).position(|w| w[0] < 0.0 && w[1] >= 0.0) {
