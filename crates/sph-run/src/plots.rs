@@ -252,6 +252,21 @@ fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, p: &Panel) -> std::io::Resu
     Ok(())
 }
 
+/// Two panels side by side under one title, 1200 × 480.
+fn two_panels(title: &str, panels: [&Panel; 2]) -> std::io::Result<String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (1200, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
+        let (left, right) = root.split_horizontally(600);
+        draw_panel(&left, panels[0])?;
+        draw_panel(&right, panels[1])?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(out)
+}
+
 fn sampled(f: Option<&dyn Fn(f64) -> f64>, (a, b): (f64, f64)) -> Vec<(f64, f64)> {
     f.map(|f| {
         (0..=200)
@@ -275,58 +290,48 @@ pub fn profile_svg(
     radial: bool,
     title: &str,
 ) -> std::io::Result<String> {
-    let mut out = String::new();
-    {
-        let root = SVGBackend::with_string(&mut out, (1200, 480)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_err)?;
-        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
-        let (left, right) = root.split_horizontally(600);
-        let span = {
-            let (a, b) = range(bins.iter().map(|b| b.y));
-            // The bins' centres, without the padding.
-            (a + (b - a) / 22.0, b - (b - a) / 22.0)
-        };
-        let (y_desc, u_desc) = if radial {
-            (
-                "r, distance from the centre (m)",
-                "mean azimuthal velocity u_θ (m/s)",
-            )
-        } else {
-            ("y across the channel (m)", "mean axial velocity u (m/s)")
-        };
-        let u = Panel {
-            title: "velocity".into(),
-            x_desc: y_desc,
-            y_desc: u_desc,
-            points: bins
-                .iter()
-                .filter(|b| b.u_mean.is_finite())
-                .map(|b| (b.y, b.u_mean))
-                .collect(),
-            points_label: "SPH, bin means",
-            curve: sampled(analytic_u, span),
-            curve_label: "analytic",
-            markers: None,
-        };
-        let p = Panel {
-            title: "pressure".into(),
-            x_desc: y_desc,
-            y_desc: "mean pressure p (Pa)",
-            points: bins
-                .iter()
-                .filter(|b| b.p_mean.is_finite())
-                .map(|b| (b.y, b.p_mean))
-                .collect(),
-            points_label: "SPH, bin means",
-            curve: sampled(analytic_p, span),
-            curve_label: "analytic",
-            markers: None,
-        };
-        draw_panel(&left, &u)?;
-        draw_panel(&right, &p)?;
-        root.present().map_err(plot_err)?;
-    }
-    Ok(out)
+    let span = {
+        let (a, b) = range(bins.iter().map(|b| b.y));
+        // The bins' centres, without the padding.
+        (a + (b - a) / 22.0, b - (b - a) / 22.0)
+    };
+    let (y_desc, u_desc) = if radial {
+        (
+            "r, distance from the centre (m)",
+            "mean azimuthal velocity u_θ (m/s)",
+        )
+    } else {
+        ("y across the channel (m)", "mean axial velocity u (m/s)")
+    };
+    let u = Panel {
+        title: "velocity".into(),
+        x_desc: y_desc,
+        y_desc: u_desc,
+        points: bins
+            .iter()
+            .filter(|b| b.u_mean.is_finite())
+            .map(|b| (b.y, b.u_mean))
+            .collect(),
+        points_label: "SPH, bin means",
+        curve: sampled(analytic_u, span),
+        curve_label: "analytic",
+        markers: None,
+    };
+    let p = Panel {
+        title: "pressure".into(),
+        x_desc: y_desc,
+        y_desc: "mean pressure p (Pa)",
+        points: bins
+            .iter()
+            .filter(|b| b.p_mean.is_finite())
+            .map(|b| (b.y, b.p_mean))
+            .collect(),
+        points_label: "SPH, bin means",
+        curve: sampled(analytic_p, span),
+        curve_label: "analytic",
+        markers: None,
+    };
+    two_panels(title, [&u, &p])
 }
 
 /// `cylinder.svg`: a cylinder's drag (left) and lift (right) coefficients
@@ -339,38 +344,26 @@ pub fn coefficients_svg(
     mean: [f64; 2],
     title: &str,
 ) -> std::io::Result<String> {
-    let mut out = String::new();
-    {
-        let root = SVGBackend::with_string(&mut out, (1200, 480)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_err)?;
-        let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
-        let (left, right) = root.split_horizontally(600);
-        for (k, (area, name)) in [(&left, "drag C_D"), (&right, "lift C_L")]
-            .into_iter()
-            .enumerate()
-        {
-            let pts = series[k];
-            let (t0, t1) = (
-                pts.first().map_or(0.0, |p| p.0),
-                pts.last().map_or(1.0, |p| p.0),
-            );
-            let panel = Panel {
-                title: name.into(),
-                x_desc: "simulated time t (s)",
-                y_desc: name,
-                points: pts.to_vec(),
-                points_label: "SPH, at the samples",
-                curve: benchmark[k].map_or(Vec::new(), |b| vec![(t0, b), (t1, b)]),
-                curve_label: "benchmark",
-                markers: mean[k]
-                    .is_finite()
-                    .then(|| (vec![(t1, mean[k])], "mean over the last quarter")),
-            };
-            draw_panel(area, &panel)?;
+    let panel = |k: usize, name: &'static str| {
+        let pts = series[k];
+        let (t0, t1) = (
+            pts.first().map_or(0.0, |p| p.0),
+            pts.last().map_or(1.0, |p| p.0),
+        );
+        Panel {
+            title: name.into(),
+            x_desc: "simulated time t (s)",
+            y_desc: name,
+            points: pts.to_vec(),
+            points_label: "SPH, at the samples",
+            curve: benchmark[k].map_or(Vec::new(), |b| vec![(t0, b), (t1, b)]),
+            curve_label: "benchmark",
+            markers: mean[k]
+                .is_finite()
+                .then(|| (vec![(t1, mean[k])], "mean over the last quarter")),
         }
-        root.present().map_err(plot_err)?;
-    }
-    Ok(out)
+    };
+    two_panels(title, [&panel(0, "drag C_D"), &panel(1, "lift C_L")])
 }
 
 /// `cavity.svg`: the lid-driven cavity's averaged centreline velocities,

@@ -156,7 +156,7 @@ impl CylinderChannelObserver {
         let (mut xs, mut vals, mut vol) = (Vec::new(), Vec::new(), Vec::new());
         for i in (0..p.len()).filter(|&i| p.zone[i] == Zone::Fluid && near(p.x[i])) {
             xs.push(p.x[i]);
-            vals.push(DVec2::new(sim.eos.state(p.rho[i]).0, p.v[i].x));
+            vals.push(DVec2::new(sim.pressure(i), p.v[i].x));
             vol.push(p.m[i] / p.rho[i]);
         }
         let step = 0.25 * dx;
