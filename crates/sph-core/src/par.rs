@@ -305,6 +305,10 @@ macro_rules! rows_reduce {
 }
 
 rows_reduce!(
+    /// As [`rows_reduce2`] over one slice.
+    rows_reduce1; a: A
+);
+rows_reduce!(
     /// `f(i, sum_i, &mut a[i], &mut b[i])` for every `i`, reduced with `op`
     /// (associative and commutative), where `sum_i` is particle `i`'s
     /// neighbour sum `sum` over its row of `list`

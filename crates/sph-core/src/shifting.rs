@@ -44,9 +44,9 @@
 //! strong coefficient) its extrapolation adds energy where particles leave
 //! a crowd at a stagnation point for the faster flow around it.
 
-use crate::Kernel;
-use crate::par;
+use crate::lanes::{AnyCpu, Lanes, Num, RowSum, RowSumBase, each_lane, min_image};
 use crate::walls::{Liquid, WallTerm};
+use crate::{Kernel, par};
 use glam::DVec2;
 use sph_neighbors::{Domain, NeighborList};
 
@@ -171,6 +171,11 @@ impl Concentration {
 /// beside a wall that a model fills they are complete: a particle is
 /// pushed to the place its lattice would give it against the wall, and
 /// the field's gradients are those of the field continued through it.
+///
+/// One pair pass: the fluid's neighbours four at a time on the rows of
+/// the density and force passes ([`crate::lanes`], each pair once for both
+/// particles on one thread), the stand-ins after them one by one, every
+/// term by the one formula of [`terms`].
 pub fn concentration<K: Kernel, W: WallTerm + ?Sized>(
     kernel: &K,
     list: &NeighborList,
@@ -181,68 +186,354 @@ pub fn concentration<K: Kernel, W: WallTerm + ?Sized>(
     out: &mut Vec<Concentration>,
 ) {
     let Volumes { x, m, rho, v } = p;
+    assert!(
+        m.len() == x.len() && rho.len() == x.len() && v.is_none_or(|v| v.len() == x.len()),
+        "fields of unequal length"
+    );
     out.resize(x.len(), Concentration::default());
-    let w_dx = kernel.w(dx);
-    let image = domain.image();
-    // Candidates this far apart are outside the support (`W = 0` there, a
-    // margin above its square against the rounding of the root).
-    let far2 = kernel.support() * kernel.support() * (1.0 + 1e-12);
     let volume: Vec<f64> = m.iter().zip(rho).map(|(m, rho)| m / rho).collect();
+    let fickian = matches!(law, Law::Fickian { .. });
+    let sum = ConcentrationSum {
+        kernel,
+        image: domain.image(),
+        x,
+        m,
+        rho,
+        volume: &volume,
+        v: v.unwrap_or(&[]),
+        w_dx: kernel.w(dx),
+    };
     let liquid = Liquid {
         volume: &volume,
         rho,
         v,
     };
-    let fickian = matches!(law, Law::Fickian { .. });
-    par::for_each_mut(out, |i, o| {
-        let xi = x[i];
-        let vi2 = volume[i] * volume[i];
-        let mut c = kernel.w0() * m[i] / rho[i];
-        let mut g = DVec2::ZERO;
-        let mut pair = DVec2::ZERO;
-        let (mut gu, mut gv, mut gr) = (DVec2::ZERO, DVec2::ZERO, DVec2::ZERO);
-        // One neighbour or stand-in at `r_ij`: its volume, and its velocity
-        // and density (read only when the field's gradients are wanted).
-        let mut add = |rij: DVec2, vol: f64, vj: DVec2, rhoj: f64| {
-            let r2 = rij.length_squared();
-            if r2 >= far2 {
-                return;
-            }
-            let r = r2.sqrt();
-            let w = kernel.w(r);
-            if w == 0.0 {
-                return;
-            }
-            c += vol * w;
-            let grad = kernel.grad(rij, r);
-            let gw = vol * grad;
-            if fickian {
-                let f = 1.0 + TENSILE_WEIGHT * (w / w_dx).powi(TENSILE_EXPONENT);
-                g += f * gw;
-            } else {
-                pair += (vi2 + vol * vol) * grad;
-            }
-            if let Some(v) = v {
-                let dv = vj - v[i];
-                gu += dv.x * gw;
-                gv += dv.y * gw;
-                gr += (rhoj - rho[i]) * gw;
-            }
-        };
-        for &j in list.neighbors(i) {
-            let j = j as usize;
-            let vj = v.map_or(DVec2::ZERO, |v| v[j]);
-            add(image.min_image(xi - x[j]), volume[j], vj, rho[j]);
+    match (fickian, v.is_some()) {
+        (true, true) => gather::<_, _, true, true>(&sum, list, wall, &liquid, out),
+        (true, false) => gather::<_, _, true, false>(&sum, list, wall, &liquid, out),
+        (false, true) => gather::<_, _, false, true>(&sum, list, wall, &liquid, out),
+        (false, false) => gather::<_, _, false, false>(&sum, list, wall, &liquid, out),
+    }
+}
+
+/// The concentration's pass for one law (`FICKIAN`) and with or without the
+/// field's gradients (`CARRY`): the fluid's rows, then each particle's
+/// stand-ins.
+fn gather<K: Kernel, W: WallTerm + ?Sized, const FICKIAN: bool, const CARRY: bool>(
+    sum: &ConcentrationSum<'_, K>,
+    list: &NeighborList,
+    wall: &W,
+    liquid: &Liquid<'_>,
+    out: &mut [Concentration],
+) {
+    let laned = LanedSum::<'_, '_, K, FICKIAN, CARRY>(sum);
+    par::rows_reduce1(
+        out,
+        &laned,
+        list,
+        (),
+        |_, _| (),
+        |i, acc, o| {
+            let mut acc = acc;
+            let own = sum.own_one(i);
+            wall.stand_ins(i, liquid, &mut |b| {
+                let geo = Geometry::new(sum.kernel, b.r.x, b.r.y);
+                let t = terms::<f64, FICKIAN, CARRY>(
+                    sum.w_dx,
+                    &own,
+                    &geo,
+                    &Other {
+                        volume: b.volume,
+                        vx: b.v.x,
+                        vy: b.v.y,
+                        rho: b.rho,
+                    },
+                );
+                for (a, t) in acc.iter_mut().zip(t) {
+                    *a += t;
+                }
+            });
+            *o = Concentration::from_sums::<FICKIAN>(acc);
+        },
+    );
+}
+
+/// The sums of the concentration's pass, in this order: `C`, the law's
+/// vector (`∇C` or the background pressure's weights), `∇v_x`, `∇v_y`,
+/// `∇ρ`.
+type Sums = [f64; 9];
+
+impl Concentration {
+    /// The concentration of the pass's sums under the Fickian law
+    /// (`FICKIAN`) or the background pressure's.
+    fn from_sums<const FICKIAN: bool>(s: Sums) -> Self {
+        let law = DVec2::new(s[1], s[2]);
+        Self {
+            c: s[0],
+            grad: if FICKIAN { law } else { DVec2::ZERO },
+            pair: if FICKIAN { DVec2::ZERO } else { law },
+            grad_v: [DVec2::new(s[3], s[4]), DVec2::new(s[5], s[6])],
+            grad_rho: DVec2::new(s[7], s[8]),
         }
-        wall.stand_ins(i, &liquid, &mut |b| add(b.r, b.volume, b.v, b.rho));
-        *o = Concentration {
-            c,
-            grad: g,
-            pair,
-            grad_v: [gu, gv],
-            grad_rho: gr,
+    }
+}
+
+/// The liquid the concentration's pass reads.
+struct ConcentrationSum<'a, K> {
+    kernel: &'a K,
+    image: sph_neighbors::MinImage,
+    x: &'a [DVec2],
+    m: &'a [f64],
+    rho: &'a [f64],
+    volume: &'a [f64],
+    /// Velocities (empty unless the field's gradients are gathered).
+    v: &'a [DVec2],
+    /// `W(Δx)`, the tensile term's scale.
+    w_dx: f64,
+}
+
+/// A particle's own values in a pair's terms (`i` of `(i, j)`).
+#[derive(Clone, Copy)]
+struct Own<N> {
+    x: N,
+    y: N,
+    /// `V_i` and `V_i²`.
+    volume: N,
+    volume2: N,
+    vx: N,
+    vy: N,
+    rho: N,
+}
+
+/// The other end of a pair (`j` of `(i, j)`, or a stand-in), as `i`'s terms
+/// read it.
+#[derive(Clone, Copy)]
+struct Other<N> {
+    volume: N,
+    vx: N,
+    vy: N,
+    rho: N,
+}
+
+/// A pair's kernel: `W_ij` and `∇_i W_ij = r_ij (∂W/∂r)/r` (zero at
+/// `r = 0` and beyond the support).
+#[derive(Clone, Copy)]
+struct Geometry<N> {
+    w: N,
+    gx: N,
+    gy: N,
+}
+
+impl<N: Num> Geometry<N> {
+    /// The kernel of separation `r_ij = (rx, ry)`.
+    #[inline(always)]
+    fn new<K: Kernel>(kernel: &K, rx: N, ry: N) -> Self {
+        let r = (rx * rx + ry * ry).sqrt();
+        let zero = rx.lit(0.0);
+        let f = N::select_gt(r, zero, kernel.dw_dr_at(r) / r, zero);
+        Self {
+            w: kernel.w_at(r),
+            gx: rx * f,
+            gy: ry * f,
+        }
+    }
+
+    /// The same pair seen from its other end (`r_ji = −r_ij`: the gradient
+    /// negated exactly).
+    #[inline(always)]
+    fn reversed(self) -> Self {
+        Self {
+            w: self.w,
+            gx: -self.gx,
+            gy: -self.gy,
+        }
+    }
+}
+
+/// One neighbour's (or stand-in's) terms in particle `i`'s [`Sums`]:
+/// `V_j W_ij`; `(1 + R (W_ij/W(Δx))ⁿ) V_j ∇W_ij` (`FICKIAN`) or
+/// `(V_i² + V_j²) ∇W_ij`; and, with `CARRY`, `V_j (φ_j − φ_i) ∇W_ij` for
+/// `φ = v_x, v_y, ρ`. The neighbour's terms for `i` are this formula with
+/// the two ends exchanged, bit for bit.
+#[inline(always)]
+fn terms<N: Num, const FICKIAN: bool, const CARRY: bool>(
+    w_dx: f64,
+    own: &Own<N>,
+    g: &Geometry<N>,
+    other: &Other<N>,
+) -> [N; 9] {
+    let zero = g.w.lit(0.0);
+    let vol = other.volume;
+    let (gwx, gwy) = (vol * g.gx, vol * g.gy);
+    let law = if FICKIAN {
+        let q = g.w / g.w.lit(w_dx);
+        let q2 = q * q;
+        debug_assert_eq!(TENSILE_EXPONENT, 4);
+        let f = g.w.lit(1.0) + g.w.lit(TENSILE_WEIGHT) * (q2 * q2);
+        (f * gwx, f * gwy)
+    } else {
+        let s = own.volume2 + vol * vol;
+        (s * g.gx, s * g.gy)
+    };
+    let field = if CARRY {
+        let (du, dv, dr) = (other.vx - own.vx, other.vy - own.vy, other.rho - own.rho);
+        [du * gwx, du * gwy, dv * gwx, dv * gwy, dr * gwx, dr * gwy]
+    } else {
+        [zero; 6]
+    };
+    let [a, b, c, d, e, f] = field;
+    [vol * g.w, law.0, law.1, a, b, c, d, e, f]
+}
+
+impl<K: Kernel> ConcentrationSum<'_, K> {
+    /// Particle `i`'s own values, one number each.
+    #[inline(always)]
+    fn own_one(&self, i: usize) -> Own<f64> {
+        self.own_lanes(AnyCpu, i)
+    }
+
+    /// Particle `i`'s own values, splat.
+    #[inline(always)]
+    fn own_lanes<N: Num>(&self, isa: N::Isa, i: usize) -> Own<N> {
+        let l = |a| N::splat(isa, a);
+        let vi = self.v.get(i).copied().unwrap_or(DVec2::ZERO);
+        let vol = self.volume[i];
+        Own {
+            x: l(self.x[i].x),
+            y: l(self.x[i].y),
+            volume: l(vol),
+            volume2: l(vol * vol),
+            vx: l(vi.x),
+            vy: l(vi.y),
+            rho: l(self.rho[i]),
+        }
+    }
+
+    /// Block `j`'s kernels seen from `own`, and the neighbours as the
+    /// terms read them (velocities and densities only with `CARRY`).
+    ///
+    /// # Safety
+    /// Every index of `j` is below the fields' length.
+    #[inline(always)]
+    unsafe fn block_of<L: Lanes, const CARRY: bool>(
+        &self,
+        isa: L::Isa,
+        own: &Own<L>,
+        j: &[usize; 4],
+    ) -> (Geometry<L>, Other<L>) {
+        let (half, period) = (self.image.half(), self.image.period());
+        // SAFETY: the caller checked every index of `j`.
+        let ((xj, yj), volume) =
+            unsafe { (L::gather2(isa, self.x, j), L::gather(isa, self.volume, j)) };
+        let rx = min_image(own.x - xj, half.x, period.x);
+        let ry = min_image(own.y - yj, half.y, period.y);
+        let other = if CARRY {
+            // SAFETY: as above (`v` is of the fields' length with `CARRY`).
+            let ((vx, vy), rho) =
+                unsafe { (L::gather2(isa, self.v, j), L::gather(isa, self.rho, j)) };
+            Other {
+                volume,
+                vx,
+                vy,
+                rho,
+            }
+        } else {
+            let zero = L::splat(isa, 0.0);
+            Other {
+                volume,
+                vx: zero,
+                vy: zero,
+                rho: zero,
+            }
         };
-    });
+        (Geometry::new(self.kernel, rx, ry), other)
+    }
+}
+
+/// [`ConcentrationSum`] as the neighbour sum of one law and one choice of
+/// gradients ([`crate::lanes::RowSum`]).
+struct LanedSum<'s, 'a, K, const FICKIAN: bool, const CARRY: bool>(&'s ConcentrationSum<'a, K>);
+
+impl<K: Kernel, const FICKIAN: bool, const CARRY: bool> RowSumBase
+    for LanedSum<'_, '_, K, FICKIAN, CARRY>
+{
+    type Acc = Sums;
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.0.x.len()
+    }
+    #[inline(always)]
+    fn start(&self, i: usize) -> Sums {
+        let mut s = [0.0; 9];
+        s[0] = self.0.kernel.w0() * self.0.m[i] / self.0.rho[i];
+        s
+    }
+}
+
+impl<L: Lanes, K: Kernel, const FICKIAN: bool, const CARRY: bool> RowSum<L>
+    for LanedSum<'_, '_, K, FICKIAN, CARRY>
+{
+    type Own = Own<L>;
+    #[inline(always)]
+    fn own(&self, isa: L::Isa, i: usize) -> Own<L> {
+        self.0.own_lanes(isa, i)
+    }
+    #[inline(always)]
+    unsafe fn block(&self, isa: L::Isa, own: &Own<L>, j: &[usize; 4], k: usize, acc: Sums) -> Sums {
+        // SAFETY: the caller checked every index of `j`.
+        let (g, other) = unsafe { self.0.block_of::<L, CARRY>(isa, own, j) };
+        let t = terms::<L, FICKIAN, CARRY>(self.0.w_dx, own, &g, &other);
+        let mut out = acc;
+        let n = if CARRY { 9 } else { 3 };
+        for (o, t) in out.iter_mut().zip(t).take(n) {
+            *o = t.add_in_order(*o, k);
+        }
+        out
+    }
+    #[inline(always)]
+    unsafe fn block_both(
+        &self,
+        isa: L::Isa,
+        own: &Own<L>,
+        j: &[usize; 4],
+        k: usize,
+        acc: Sums,
+        others: &mut [Sums],
+    ) -> Sums {
+        // SAFETY: the caller checked every index of `j`.
+        let (g, other) = unsafe { self.0.block_of::<L, CARRY>(isa, own, j) };
+        let t = terms::<L, FICKIAN, CARRY>(self.0.w_dx, own, &g, &other);
+        // The neighbours' terms for `i`: the ends exchanged.
+        let theirs = Own {
+            x: own.x,
+            y: own.y,
+            volume: other.volume,
+            volume2: other.volume * other.volume,
+            vx: other.vx,
+            vy: other.vy,
+            rho: other.rho,
+        };
+        let mine = Other {
+            volume: own.volume,
+            vx: own.vx,
+            vy: own.vy,
+            rho: own.rho,
+        };
+        let back = terms::<L, FICKIAN, CARRY>(self.0.w_dx, &theirs, &g.reversed(), &mine);
+        let n = if CARRY { 9 } else { 3 };
+        let mut out = acc;
+        for c in 0..n {
+            out[c] = t[c].add_in_order(out[c], k);
+            let b = back[c].to_array();
+            each_lane(k, |q| {
+                debug_assert!(j[q] < others.len());
+                // SAFETY: the caller checked every index of `j` against
+                // `others`.
+                unsafe { others.get_unchecked_mut(j[q])[c] += b[q] };
+            });
+        }
+        out
+    }
 }
 
 /// The transport-velocity formulation's momentum correction (Adami, Hu &
@@ -250,41 +541,160 @@ pub fn concentration<K: Kernel, W: WallTerm + ?Sized>(
 /// `(1/m_i) Σ_j (V_i² + V_j²) ½ (A_i + A_j)·∇_i W_ij`, the SPH form of
 /// `(1/ρ) ∇·A` with the extra stress `A = ρ v ⊗ u`, `u = ṽ − v` the
 /// particle's velocity relative to the flow (its shift over the step).
-/// `(A·∇W)_α = ρ v_α (u·∇W)`, with `u(i)` particle `i`'s relative
+/// `(A·∇W)_α = ρ v_α (u·∇W)`, with `u[i]` particle `i`'s relative
 /// velocity. From fluid neighbours only: a wall's stand-ins move with the
-/// wall and carry no such stress. `p.v` must hold the velocities.
+/// wall and carry no such stress. `p.v` must hold the velocities. One
+/// pair pass on the lanes, as [`concentration`].
 pub fn stress_correction<K: Kernel>(
     kernel: &K,
     list: &NeighborList,
     domain: &Domain,
     p: Volumes<'_>,
-    u: impl Fn(usize) -> DVec2 + Sync + Send,
+    u: &[DVec2],
     out: &mut Vec<DVec2>,
 ) {
     let Volumes { x, m, rho, v } = p;
     let v = v.expect("the stress correction needs the velocities");
+    assert!(
+        [m.len(), rho.len(), v.len(), u.len()]
+            .iter()
+            .all(|&n| n == x.len()),
+        "fields of unequal length"
+    );
     out.resize(x.len(), DVec2::ZERO);
-    let image = domain.image();
-    let far2 = kernel.support() * kernel.support() * (1.0 + 1e-12);
-    par::for_each_mut(out, |i, o| {
-        let xi = x[i];
-        let vol_i = m[i] / rho[i];
-        let (ai, ui) = (rho[i] * v[i], u(i));
-        let mut s = DVec2::ZERO;
-        for &j in list.neighbors(i) {
-            let j = j as usize;
-            let rij = image.min_image(xi - x[j]);
-            let r2 = rij.length_squared();
-            if r2 >= far2 {
-                continue;
-            }
-            let grad = kernel.grad(rij, r2.sqrt());
-            let vol_j = m[j] / rho[j];
-            let half_sum = 0.5 * (ai * ui.dot(grad) + rho[j] * v[j] * u(j).dot(grad));
-            s += (vol_i * vol_i + vol_j * vol_j) * half_sum;
-        }
-        *o = s / m[i];
-    });
+    // ρ v and V² per particle.
+    let a: Vec<DVec2> = rho.iter().zip(v).map(|(&r, &v)| r * v).collect();
+    let volume2: Vec<f64> = m
+        .iter()
+        .zip(rho)
+        .map(|(m, rho)| {
+            let vol = m / rho;
+            vol * vol
+        })
+        .collect();
+    let sum = StressSum {
+        kernel,
+        image: domain.image(),
+        x,
+        a: &a,
+        u,
+        volume2: &volume2,
+    };
+    par::rows_reduce1(
+        out,
+        &sum,
+        list,
+        (),
+        |_, _| (),
+        |i, s, o| {
+            *o = DVec2::new(s[0], s[1]) / m[i];
+        },
+    );
+}
+
+/// The momentum correction's sum ([`stress_correction`]) as a neighbour
+/// sum ([`crate::lanes::RowSum`]).
+struct StressSum<'a, K> {
+    kernel: &'a K,
+    image: sph_neighbors::MinImage,
+    x: &'a [DVec2],
+    /// `ρ v` per particle.
+    a: &'a [DVec2],
+    /// The relative velocities.
+    u: &'a [DVec2],
+    /// `V²` per particle.
+    volume2: &'a [f64],
+}
+
+impl<K: Kernel> RowSumBase for StressSum<'_, K> {
+    type Acc = [f64; 2];
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.x.len()
+    }
+    #[inline(always)]
+    fn start(&self, _: usize) -> [f64; 2] {
+        [0.0; 2]
+    }
+}
+
+impl<K: Kernel> StressSum<'_, K> {
+    /// Block `j`'s terms for `i` (`own`: `x_i`, `ρ_i v_i`, `u_i`, `V_i²`):
+    /// `(V_i² + V_j²) ½ (ρ_i v_i (u_i·∇W) + ρ_j v_j (u_j·∇W))`, odd in the
+    /// pair (the neighbour's terms for `i` are their negation, bit for bit).
+    ///
+    /// # Safety
+    /// Every index of `j` is below the fields' length.
+    #[inline(always)]
+    unsafe fn pairs<L: Lanes>(&self, isa: L::Isa, own: &[L; 7], j: &[usize; 4]) -> (L, L) {
+        let [xi, yi, aix, aiy, uix, uiy, vol2_i] = *own;
+        let (half, period) = (self.image.half(), self.image.period());
+        // SAFETY: the caller checked every index of `j`.
+        let ((xj, yj), (ajx, ajy), (ujx, ujy), vol2_j) = unsafe {
+            (
+                L::gather2(isa, self.x, j),
+                L::gather2(isa, self.a, j),
+                L::gather2(isa, self.u, j),
+                L::gather(isa, self.volume2, j),
+            )
+        };
+        let rx = min_image(xi - xj, half.x, period.x);
+        let ry = min_image(yi - yj, half.y, period.y);
+        let g = Geometry::new(self.kernel, rx, ry);
+        let di = uix * g.gx + uiy * g.gy;
+        let dj = ujx * g.gx + ujy * g.gy;
+        let h = L::splat(isa, 0.5);
+        let s = vol2_i + vol2_j;
+        (
+            s * (h * (aix * di + ajx * dj)),
+            s * (h * (aiy * di + ajy * dj)),
+        )
+    }
+}
+
+impl<L: Lanes, K: Kernel> RowSum<L> for StressSum<'_, K> {
+    type Own = [L; 7];
+    #[inline(always)]
+    fn own(&self, isa: L::Isa, i: usize) -> [L; 7] {
+        let (x, a, u) = (self.x[i], self.a[i], self.u[i]);
+        [x.x, x.y, a.x, a.y, u.x, u.y, self.volume2[i]].map(|q| L::splat(isa, q))
+    }
+    #[inline(always)]
+    unsafe fn block(
+        &self,
+        isa: L::Isa,
+        own: &[L; 7],
+        j: &[usize; 4],
+        k: usize,
+        acc: [f64; 2],
+    ) -> [f64; 2] {
+        // SAFETY: the caller checked every index of `j`.
+        let (sx, sy) = unsafe { self.pairs(isa, own, j) };
+        [sx.add_in_order(acc[0], k), sy.add_in_order(acc[1], k)]
+    }
+    #[inline(always)]
+    unsafe fn block_both(
+        &self,
+        isa: L::Isa,
+        own: &[L; 7],
+        j: &[usize; 4],
+        k: usize,
+        acc: [f64; 2],
+        others: &mut [[f64; 2]],
+    ) -> [f64; 2] {
+        // SAFETY: the caller checked every index of `j`.
+        let (sx, sy) = unsafe { self.pairs(isa, own, j) };
+        let (bx, by) = ((-sx).to_array(), (-sy).to_array());
+        each_lane(k, |q| {
+            debug_assert!(j[q] < others.len());
+            // SAFETY: the caller checked every index of `j` against
+            // `others`.
+            let o = unsafe { others.get_unchecked_mut(j[q]) };
+            o[0] += bx[q];
+            o[1] += by[q];
+        });
+        [sx.add_in_order(acc[0], k), sy.add_in_order(acc[1], k)]
+    }
 }
 
 #[cfg(test)]
@@ -409,6 +819,130 @@ mod tests {
         );
     }
 
+    /// The pair-by-pair sums the pass must reproduce: the concentration
+    /// and the momentum correction written as plain loops over each
+    /// particle's row.
+    fn plain_sums(
+        kernel: &CubicSpline,
+        list: &NeighborList,
+        domain: &Domain,
+        p: Volumes<'_>,
+        (fickian, dx): (bool, f64),
+        u: &[DVec2],
+    ) -> (Vec<Concentration>, Vec<DVec2>) {
+        let Volumes { x, m, rho, v } = p;
+        let v = v.expect("velocities");
+        let vol: Vec<f64> = m.iter().zip(rho).map(|(m, r)| m / r).collect();
+        let w_dx = kernel.w(dx);
+        let mut conc = Vec::new();
+        let mut stress = Vec::new();
+        for i in 0..x.len() {
+            let mut o = Concentration {
+                c: kernel.w0() * m[i] / rho[i],
+                ..Concentration::default()
+            };
+            let mut s = DVec2::ZERO;
+            for &j in list.neighbors(i) {
+                let j = j as usize;
+                let rij = domain.min_image(x[i] - x[j]);
+                let r = rij.length();
+                let w = kernel.w(r);
+                let grad = kernel.grad(rij, r);
+                let gw = vol[j] * grad;
+                o.c += vol[j] * w;
+                if fickian {
+                    let f = 1.0 + TENSILE_WEIGHT * (w / w_dx).powi(TENSILE_EXPONENT);
+                    o.grad += f * gw;
+                } else {
+                    o.pair += (vol[i] * vol[i] + vol[j] * vol[j]) * grad;
+                }
+                let dv = v[j] - v[i];
+                o.grad_v[0] += dv.x * gw;
+                o.grad_v[1] += dv.y * gw;
+                o.grad_rho += (rho[j] - rho[i]) * gw;
+                let half = 0.5 * (rho[i] * v[i] * u[i].dot(grad) + rho[j] * v[j] * u[j].dot(grad));
+                s += (vol[i] * vol[i] + vol[j] * vol[j]) * half;
+            }
+            conc.push(o);
+            stress.push(s / m[i]);
+        }
+        (conc, stress)
+    }
+
+    /// The pass over the lanes, by half rows on one thread and by whole
+    /// rows on two, gives the plain loop's sums bit for bit (up to the
+    /// sign of a zero, which `==` does not tell) on a disordered,
+    /// periodic set of unequal masses and densities, under both laws.
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn the_laned_pass_is_the_plain_sum_on_any_thread_count() {
+        let dx = 0.1;
+        let n = 16;
+        let (domain, mut x) = lattice(n, dx);
+        let mut seed = 7u64;
+        let mut rand = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for p in &mut x {
+            *p = domain.wrap(*p + 0.3 * dx * DVec2::new(rand(), rand()));
+        }
+        let m: Vec<f64> = (0..x.len()).map(|_| 10.0 * (1.0 + 0.1 * rand())).collect();
+        let rho: Vec<f64> = (0..x.len())
+            .map(|_| 1000.0 * (1.0 + 0.02 * rand()))
+            .collect();
+        let v: Vec<DVec2> = (0..x.len()).map(|_| DVec2::new(rand(), rand())).collect();
+        let u: Vec<DVec2> = (0..x.len()).map(|_| DVec2::new(rand(), rand())).collect();
+        let kernel = CubicSpline::new(1.3 * dx);
+        let mut list = NeighborList::default();
+        // A skin: pairs beyond the support must add nothing.
+        Strategy::Grid
+            .make()
+            .build(&x, 1.2 * kernel.support(), &domain, &mut list)
+            .unwrap();
+        for law in [
+            Law::Fickian { coefficient: 1.0 },
+            Law::Background { pressure: 1.0 },
+        ] {
+            let fickian = matches!(law, Law::Fickian { .. });
+            let p = Volumes {
+                x: &x,
+                m: &m,
+                rho: &rho,
+                v: Some(&v),
+            };
+            let (want, want_stress) = plain_sums(&kernel, &list, &domain, p, (fickian, dx), &u);
+            for threads in [1, 2] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let (mut got, mut stress) = (Vec::new(), Vec::new());
+                pool.install(|| {
+                    let walls = &crate::walls::NoWall;
+                    concentration(&kernel, &list, &domain, p, walls, (&law, dx), &mut got);
+                    stress_correction(&kernel, &list, &domain, p, &u, &mut stress);
+                });
+                assert_eq!(got, want, "{law:?} on {threads} threads");
+                assert_eq!(stress, want_stress, "{law:?} on {threads} threads");
+                // Without the velocities the law's sums are the same and
+                // the field's gradients are not gathered.
+                let bare = Volumes { v: None, ..p };
+                pool.install(|| {
+                    let walls = &crate::walls::NoWall;
+                    concentration(&kernel, &list, &domain, bare, walls, (&law, dx), &mut got);
+                });
+                for (g, w) in got.iter().zip(&want) {
+                    assert_eq!((g.c, g.grad, g.pair), (w.c, w.grad, w.pair));
+                    assert_eq!(g.grad_v, [DVec2::ZERO; 2]);
+                    assert_eq!(g.grad_rho, DVec2::ZERO);
+                }
+            }
+        }
+    }
+
     #[test]
     fn the_stress_correction_is_the_divergence_of_a_linear_stress() {
         let dx = 0.1;
@@ -435,7 +969,7 @@ mod tests {
             v: Some(&v),
         };
         let mut a = Vec::new();
-        stress_correction(&kernel, &list, &domain, vols, |i| u[i], &mut a);
+        stress_correction(&kernel, &list, &domain, vols, &u, &mut a);
         for (k, ak) in a.iter().enumerate() {
             let row = k / n;
             if !(3..n - 3).contains(&row) {
@@ -460,7 +994,7 @@ mod tests {
         }
         // A uniform relative velocity has no divergence: no correction.
         let uniform = vec![DVec2::new(0.3, -0.2); x.len()];
-        stress_correction(&kernel, &list, &domain, vols, |i| uniform[i], &mut a);
+        stress_correction(&kernel, &list, &domain, vols, &uniform, &mut a);
         assert!(a.iter().all(|ak| ak.length() < 1e-9 * big_u * 0.3 / dx));
     }
 }

@@ -26,6 +26,9 @@ pub(crate) struct ShiftStage {
     shifts: Vec<Option<DVec2>>,
     /// The momentum correction's accelerations.
     accel: Vec<DVec2>,
+    /// The particles' velocities relative to the flow (the momentum
+    /// correction's).
+    relative: Vec<DVec2>,
 }
 
 /// Where a shift is taken: the liquid's list, its domain and the walls.
@@ -50,6 +53,7 @@ impl ShiftStage {
             concentration: Vec::new(),
             shifts: Vec::new(),
             accel: Vec::new(),
+            relative: Vec::new(),
         }
     }
 
@@ -139,12 +143,14 @@ impl ShiftStage {
             .zip(buf.par_iter())
             .for_each(|((((d, &x), &v), &m), g)| *d = shift_of(x, v, m, g));
         if stress {
+            self.relative.clear();
+            (self.relative).extend(shifts.iter().map(|d| d.unwrap_or(DVec2::ZERO) / dt));
             sph_core::shifting::stress_correction(
                 k,
                 s.list,
                 s.domain,
                 Volumes::of(p, Some(&p.v[..])),
-                |i| shifts[i].unwrap_or(DVec2::ZERO) / dt,
+                &self.relative,
                 &mut self.accel,
             );
         }
