@@ -50,8 +50,10 @@ pub struct Sample {
     wall: f64,
     rate: f64,
     /// Seconds per step of: neighbours, density, forces, contact,
-    /// integration, probes, wall loads.
-    phases: [f64; 7],
+    /// integration, probes, wall loads, particle shifting.
+    phases: [f64; 8],
+    /// Neighbour-list builds per thousand steps.
+    builds: f64,
     peak_memory: f64,
     state_bytes: f64,
     neighbors_mean: f64,
@@ -132,6 +134,7 @@ fn run_one(
         p.integration,
         p.probes,
         p.wall_loads,
+        p.shifting,
     ]
     .map(|t| t / steps as f64);
     // Throughput of the step loop itself (the phases), not of the set-up.
@@ -147,6 +150,7 @@ fn run_one(
         wall: v.wall_time,
         rate: particles as f64 * steps as f64 / loop_time,
         phases,
+        builds: 1000.0 * v.list_builds as f64 / steps as f64,
         peak_memory: v.peak_memory_bytes.map_or(f64::NAN, |b| b as f64),
         state_bytes: v.state_bytes_per_particle,
         neighbors_mean: v.mean_neighbors,
@@ -221,7 +225,7 @@ fn measure(cfg: &BenchConfig) -> Result<Vec<Sample>, String> {
 /// `bench.csv`: every run.
 fn write_csv(cfg: &BenchConfig, samples: &[Sample]) -> Result<(), String> {
     let mut csv = String::from(
-        "scene,particles,strategy,threads,repeat,steps,wall_time,particle_steps_per_second,neighbors_s_per_step,density_s_per_step,forces_s_per_step,contact_s_per_step,integration_s_per_step,probes_s_per_step,wall_loads_s_per_step,peak_memory_bytes,state_bytes_per_particle,mean_neighbors\n",
+        "scene,particles,strategy,threads,repeat,steps,wall_time,particle_steps_per_second,neighbors_s_per_step,density_s_per_step,forces_s_per_step,contact_s_per_step,integration_s_per_step,probes_s_per_step,wall_loads_s_per_step,shifting_s_per_step,list_builds_per_1000_steps,peak_memory_bytes,state_bytes_per_particle,mean_neighbors\n",
     );
     for s in samples {
         let _ = write!(
@@ -234,8 +238,8 @@ fn write_csv(cfg: &BenchConfig, samples: &[Sample]) -> Result<(), String> {
         }
         let _ = writeln!(
             csv,
-            ",{:e},{:e},{:e}",
-            s.peak_memory, s.state_bytes, s.neighbors_mean
+            ",{:e},{:e},{:e},{:e}",
+            s.builds, s.peak_memory, s.state_bytes, s.neighbors_mean
         );
     }
     sph_run::output::write_atomic(&cfg.out.join("bench.csv"), csv.as_bytes())
@@ -255,7 +259,7 @@ fn tables(cfg: &BenchConfig, samples: &[Sample], md: &mut String) -> Vec<Series>
         }
     }
     md.push_str(
-        "# Benchmark\n\nEach configuration ran in its own `sph` process, repeated; figures are medians with the min–max spread in brackets. Throughput counts the step loop only (set-up excluded). The machine is shared and noisy: compare ratios measured in one run.\n\nOVERRIDES| scene | particles | strategy | threads | particle-steps/s | ns per particle-step | neighbours | density | forces | contact | wall loads | integration | peak B/particle | state B/particle | neighbours/particle |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "# Benchmark\n\nEach configuration ran in its own `sph` process, repeated; figures are medians with the min–max spread in brackets. Throughput counts the step loop only (set-up excluded). The machine is shared and noisy: compare ratios measured in one run.\n\nOVERRIDES| scene | particles | strategy | threads | particle-steps/s | ns per particle-step | neighbours | density | forces | contact | wall loads | integration | shifting | list builds per 1,000 steps | peak B/particle | state B/particle | neighbours/particle |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     *md = md.replace(
         "OVERRIDES",
@@ -290,7 +294,7 @@ fn tables(cfg: &BenchConfig, samples: &[Sample], md: &mut String) -> Vec<Series>
         };
         let _ = writeln!(
             md,
-            "| {scene} | {n} | {st} | {t} | {med:.3e} [{lo:.2e}–{hi:.2e}] | {:.0} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.0} | {:.0} | {:.1} |",
+            "| {scene} | {n} | {st} | {t} | {med:.3e} [{lo:.2e}–{hi:.2e}] | {:.0} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.0} | {:.0} | {:.0} | {:.1} |",
             1e9 / med,
             ph(0),
             ph(1),
@@ -298,6 +302,8 @@ fn tables(cfg: &BenchConfig, samples: &[Sample], md: &mut String) -> Vec<Series>
             ph(3),
             ph(6),
             ph(4),
+            ph(7),
+            median(group.iter().map(|s| s.builds).collect()),
             median(
                 group
                     .iter()

@@ -1,8 +1,10 @@
-//! Density and force passes on a periodic lattice (about 20 neighbours each).
+//! Density, force and particle-shifting passes on a periodic lattice (about
+//! 20 neighbours each).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::DVec2;
 use sph_core::forces::{Fields, accelerations, pressure_fields};
+use sph_core::shifting::{Law, Volumes, concentration};
 use sph_core::{CubicSpline, Domain, Kernel, Laminar, NeighborList, Particles, density};
 use sph_neighbors::{NeighborSearch, UniformGrid};
 
@@ -60,6 +62,33 @@ fn bench(c: &mut Criterion) {
                 )
             })
         });
+        // The shift's sums, under each law, with and without the field's
+        // gradients of the Taylor correction.
+        let mut out = Vec::new();
+        let laws = [
+            ("fickian", Law::Fickian { coefficient: 2.0 }),
+            ("background", Law::Background { pressure: 100.0 }),
+        ];
+        for (name, law) in laws {
+            for carry in [false, true] {
+                let id = format!("shift_{name}{}", if carry { "_taylor" } else { "" });
+                let vols = Volumes::of(&p, carry.then_some(&p.v[..]));
+                g.bench_with_input(BenchmarkId::new(id, n), &n, |b, _| {
+                    b.iter(|| {
+                        let walls = &sph_core::walls::NoWall;
+                        concentration(
+                            &k,
+                            &list,
+                            &domain,
+                            vols,
+                            walls,
+                            (&law, 1.0 / n_side as f64),
+                            &mut out,
+                        )
+                    })
+                });
+            }
+        }
     }
     g.finish();
 }

@@ -17,9 +17,8 @@ pub fn summation<K: Kernel>(
     m: &[f64],
     rho: &mut [f64],
 ) {
-    par::for_each_mut(rho, |i, out| {
-        *out = summation_at(kernel, list, domain, x, m, i);
-    });
+    let sum = Summation::new(kernel, domain.image(), x, m);
+    par::for_each_mut(rho, |i, out| *out = sum_of(&sum, list, i));
 }
 
 /// The summation (8) for one particle: `m_i W(0) + Σ_j m_j W_ij`, the
@@ -327,7 +326,6 @@ pub fn continuity_rate<K: Kernel>(
     m: &[f64],
     drho: &mut [f64],
 ) {
-    par::for_each_mut(drho, |i, out| {
-        *out = continuity_at(kernel, list, domain, x, v, m, i);
-    });
+    let sum = ContinuityMidpoint::new(kernel, domain.image(), x, v, m, 0.0);
+    par::for_each_mut(drho, |i, out| *out = sum_of(&sum, list, i));
 }

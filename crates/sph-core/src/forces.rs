@@ -432,8 +432,10 @@ pub fn accelerations<K: Kernel, V: PairViscosity>(
     body_force: DVec2,
     a: &mut [DVec2],
 ) {
+    let sum = Rates::<K, V, false>::new(kernel, viscosity, domain.image(), &f);
     par::for_each_mut(a, |i, out| {
-        *out = particle_accel(kernel, viscosity, list, domain, &f, i) + body_force;
+        let (_, ax, ay) = sum_of(&sum, list, i);
+        *out = DVec2::new(ax, ay) + body_force;
     });
 }
 

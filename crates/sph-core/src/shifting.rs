@@ -72,17 +72,22 @@ pub struct Volumes<'a> {
     /// ([`Concentration::carried`]); without them the gradients of
     /// velocity and density are not gathered (left zero).
     pub v: Option<&'a [DVec2]>,
+    /// Whether the density's gradient is gathered with the velocity's
+    /// (where the density is summed afresh after the shift, what the shift
+    /// carries of it is overwritten, and it need not be).
+    pub density_gradient: bool,
 }
 
 impl<'a> Volumes<'a> {
     /// The particles' positions, masses and densities, with the
-    /// velocities `v` when given.
+    /// velocities `v` when given (and then the density's gradient too).
     pub fn of(p: &'a crate::particles::Particles, v: Option<&'a [DVec2]>) -> Self {
         Self {
             x: &p.x,
             m: &p.m,
             rho: &p.rho,
             v,
+            density_gradient: true,
         }
     }
 }
@@ -101,7 +106,8 @@ pub struct Concentration {
     /// `∇v_x` and `∇v_y` at the particle (zero unless the velocities were
     /// given).
     pub grad_v: [DVec2; 2],
-    /// `∇ρ` at the particle (likewise).
+    /// `∇ρ` at the particle (likewise, and zero unless
+    /// [`Volumes::density_gradient`]).
     pub grad_rho: DVec2,
 }
 
@@ -185,7 +191,13 @@ pub fn concentration<K: Kernel, W: WallTerm + ?Sized>(
     (law, dx): (&Law, f64),
     out: &mut Vec<Concentration>,
 ) {
-    let Volumes { x, m, rho, v } = p;
+    let Volumes {
+        x,
+        m,
+        rho,
+        v,
+        density_gradient,
+    } = p;
     assert!(
         m.len() == x.len() && rho.len() == x.len() && v.is_none_or(|v| v.len() == x.len()),
         "fields of unequal length"
@@ -208,25 +220,28 @@ pub fn concentration<K: Kernel, W: WallTerm + ?Sized>(
         rho,
         v,
     };
-    match (fickian, v.is_some()) {
-        (true, true) => gather::<_, _, true, true>(&sum, list, wall, &liquid, out),
-        (true, false) => gather::<_, _, true, false>(&sum, list, wall, &liquid, out),
-        (false, true) => gather::<_, _, false, true>(&sum, list, wall, &liquid, out),
-        (false, false) => gather::<_, _, false, false>(&sum, list, wall, &liquid, out),
+    let (a, b, c) = (list, wall, &liquid);
+    match (fickian, v.is_some(), density_gradient) {
+        (true, true, true) => gather::<_, _, true, 9>(&sum, a, b, c, out),
+        (true, true, false) => gather::<_, _, true, 7>(&sum, a, b, c, out),
+        (true, false, _) => gather::<_, _, true, 3>(&sum, a, b, c, out),
+        (false, true, true) => gather::<_, _, false, 9>(&sum, a, b, c, out),
+        (false, true, false) => gather::<_, _, false, 7>(&sum, a, b, c, out),
+        (false, false, _) => gather::<_, _, false, 3>(&sum, a, b, c, out),
     }
 }
 
-/// The concentration's pass for one law (`FICKIAN`) and with or without the
-/// field's gradients (`CARRY`): the fluid's rows, then each particle's
-/// stand-ins.
-fn gather<K: Kernel, W: WallTerm + ?Sized, const FICKIAN: bool, const CARRY: bool>(
+/// The concentration's pass for one law (`FICKIAN`) and the first `N` of
+/// the [`Sums`] (3: none of the field's gradients, 7: the velocity's, 9:
+/// the density's too): the fluid's rows, then each particle's stand-ins.
+fn gather<K: Kernel, W: WallTerm + ?Sized, const FICKIAN: bool, const N: usize>(
     sum: &ConcentrationSum<'_, K>,
     list: &NeighborList,
     wall: &W,
     liquid: &Liquid<'_>,
     out: &mut [Concentration],
 ) {
-    let laned = LanedSum::<'_, '_, K, FICKIAN, CARRY>(sum);
+    let laned = LanedSum::<'_, '_, K, FICKIAN, N>(sum);
     par::rows_reduce1(
         out,
         &laned,
@@ -238,7 +253,7 @@ fn gather<K: Kernel, W: WallTerm + ?Sized, const FICKIAN: bool, const CARRY: boo
             let own = sum.own_one(i);
             wall.stand_ins(i, liquid, &mut |b| {
                 let geo = Geometry::new(sum.kernel, b.r.x, b.r.y);
-                let t = terms::<f64, FICKIAN, CARRY>(
+                let t = terms::<f64, FICKIAN, N>(
                     sum.w_dx,
                     &own,
                     &geo,
@@ -352,11 +367,11 @@ impl<N: Num> Geometry<N> {
 
 /// One neighbour's (or stand-in's) terms in particle `i`'s [`Sums`]:
 /// `V_j W_ij`; `(1 + R (W_ij/W(Δx))ⁿ) V_j ∇W_ij` (`FICKIAN`) or
-/// `(V_i² + V_j²) ∇W_ij`; and, with `CARRY`, `V_j (φ_j − φ_i) ∇W_ij` for
-/// `φ = v_x, v_y, ρ`. The neighbour's terms for `i` are this formula with
-/// the two ends exchanged, bit for bit.
+/// `(V_i² + V_j²) ∇W_ij`; and `V_j (φ_j − φ_i) ∇W_ij` for `φ = v_x, v_y`
+/// (`S ≥ 7`) and `ρ` (`S = 9`); the rest zero. The neighbour's terms for
+/// `i` are this formula with the two ends exchanged, bit for bit.
 #[inline(always)]
-fn terms<N: Num, const FICKIAN: bool, const CARRY: bool>(
+fn terms<N: Num, const FICKIAN: bool, const S: usize>(
     w_dx: f64,
     own: &Own<N>,
     g: &Geometry<N>,
@@ -375,13 +390,15 @@ fn terms<N: Num, const FICKIAN: bool, const CARRY: bool>(
         let s = own.volume2 + vol * vol;
         (s * g.gx, s * g.gy)
     };
-    let field = if CARRY {
-        let (du, dv, dr) = (other.vx - own.vx, other.vy - own.vy, other.rho - own.rho);
-        [du * gwx, du * gwy, dv * gwx, dv * gwy, dr * gwx, dr * gwy]
-    } else {
-        [zero; 6]
-    };
-    let [a, b, c, d, e, f] = field;
+    let (mut a, mut b, mut c, mut d, mut e, mut f) = (zero, zero, zero, zero, zero, zero);
+    if S >= 7 {
+        let (du, dv) = (other.vx - own.vx, other.vy - own.vy);
+        (a, b, c, d) = (du * gwx, du * gwy, dv * gwx, dv * gwy);
+    }
+    if S >= 9 {
+        let dr = other.rho - own.rho;
+        (e, f) = (dr * gwx, dr * gwy);
+    }
     [vol * g.w, law.0, law.1, a, b, c, d, e, f]
 }
 
@@ -410,12 +427,13 @@ impl<K: Kernel> ConcentrationSum<'_, K> {
     }
 
     /// Block `j`'s kernels seen from `own`, and the neighbours as the
-    /// terms read them (velocities and densities only with `CARRY`).
+    /// first `S` of the [`Sums`] read them (velocities with `S ≥ 7`,
+    /// densities with `S = 9`).
     ///
     /// # Safety
     /// Every index of `j` is below the fields' length.
     #[inline(always)]
-    unsafe fn block_of<L: Lanes, const CARRY: bool>(
+    unsafe fn block_of<L: Lanes, const S: usize>(
         &self,
         isa: L::Isa,
         own: &Own<L>,
@@ -427,35 +445,32 @@ impl<K: Kernel> ConcentrationSum<'_, K> {
             unsafe { (L::gather2(isa, self.x, j), L::gather(isa, self.volume, j)) };
         let rx = min_image(own.x - xj, half.x, period.x);
         let ry = min_image(own.y - yj, half.y, period.y);
-        let other = if CARRY {
-            // SAFETY: as above (`v` is of the fields' length with `CARRY`).
-            let ((vx, vy), rho) =
-                unsafe { (L::gather2(isa, self.v, j), L::gather(isa, self.rho, j)) };
-            Other {
-                volume,
-                vx,
-                vy,
-                rho,
-            }
-        } else {
-            let zero = L::splat(isa, 0.0);
-            Other {
-                volume,
-                vx: zero,
-                vy: zero,
-                rho: zero,
-            }
+        let zero = L::splat(isa, 0.0);
+        let mut other = Other {
+            volume,
+            vx: zero,
+            vy: zero,
+            rho: zero,
         };
+        if S >= 7 {
+            // SAFETY: as above (`v` is of the fields' length when its
+            // gradient is gathered).
+            (other.vx, other.vy) = unsafe { L::gather2(isa, self.v, j) };
+        }
+        if S >= 9 {
+            // SAFETY: as above.
+            other.rho = unsafe { L::gather(isa, self.rho, j) };
+        }
         (Geometry::new(self.kernel, rx, ry), other)
     }
 }
 
-/// [`ConcentrationSum`] as the neighbour sum of one law and one choice of
-/// gradients ([`crate::lanes::RowSum`]).
-struct LanedSum<'s, 'a, K, const FICKIAN: bool, const CARRY: bool>(&'s ConcentrationSum<'a, K>);
+/// [`ConcentrationSum`] as the neighbour sum of one law and the first `S`
+/// of the [`Sums`] ([`crate::lanes::RowSum`]).
+struct LanedSum<'s, 'a, K, const FICKIAN: bool, const S: usize>(&'s ConcentrationSum<'a, K>);
 
-impl<K: Kernel, const FICKIAN: bool, const CARRY: bool> RowSumBase
-    for LanedSum<'_, '_, K, FICKIAN, CARRY>
+impl<K: Kernel, const FICKIAN: bool, const S: usize> RowSumBase
+    for LanedSum<'_, '_, K, FICKIAN, S>
 {
     type Acc = Sums;
     #[inline(always)]
@@ -470,8 +485,8 @@ impl<K: Kernel, const FICKIAN: bool, const CARRY: bool> RowSumBase
     }
 }
 
-impl<L: Lanes, K: Kernel, const FICKIAN: bool, const CARRY: bool> RowSum<L>
-    for LanedSum<'_, '_, K, FICKIAN, CARRY>
+impl<L: Lanes, K: Kernel, const FICKIAN: bool, const S: usize> RowSum<L>
+    for LanedSum<'_, '_, K, FICKIAN, S>
 {
     type Own = Own<L>;
     #[inline(always)]
@@ -481,11 +496,10 @@ impl<L: Lanes, K: Kernel, const FICKIAN: bool, const CARRY: bool> RowSum<L>
     #[inline(always)]
     unsafe fn block(&self, isa: L::Isa, own: &Own<L>, j: &[usize; 4], k: usize, acc: Sums) -> Sums {
         // SAFETY: the caller checked every index of `j`.
-        let (g, other) = unsafe { self.0.block_of::<L, CARRY>(isa, own, j) };
-        let t = terms::<L, FICKIAN, CARRY>(self.0.w_dx, own, &g, &other);
+        let (g, other) = unsafe { self.0.block_of::<L, S>(isa, own, j) };
+        let t = terms::<L, FICKIAN, S>(self.0.w_dx, own, &g, &other);
         let mut out = acc;
-        let n = if CARRY { 9 } else { 3 };
-        for (o, t) in out.iter_mut().zip(t).take(n) {
+        for (o, t) in out.iter_mut().zip(t).take(S) {
             *o = t.add_in_order(*o, k);
         }
         out
@@ -501,8 +515,8 @@ impl<L: Lanes, K: Kernel, const FICKIAN: bool, const CARRY: bool> RowSum<L>
         others: &mut [Sums],
     ) -> Sums {
         // SAFETY: the caller checked every index of `j`.
-        let (g, other) = unsafe { self.0.block_of::<L, CARRY>(isa, own, j) };
-        let t = terms::<L, FICKIAN, CARRY>(self.0.w_dx, own, &g, &other);
+        let (g, other) = unsafe { self.0.block_of::<L, S>(isa, own, j) };
+        let t = terms::<L, FICKIAN, S>(self.0.w_dx, own, &g, &other);
         // The neighbours' terms for `i`: the ends exchanged.
         let theirs = Own {
             x: own.x,
@@ -519,10 +533,9 @@ impl<L: Lanes, K: Kernel, const FICKIAN: bool, const CARRY: bool> RowSum<L>
             vy: own.vy,
             rho: own.rho,
         };
-        let back = terms::<L, FICKIAN, CARRY>(self.0.w_dx, &theirs, &g.reversed(), &mine);
-        let n = if CARRY { 9 } else { 3 };
+        let back = terms::<L, FICKIAN, S>(self.0.w_dx, &theirs, &g.reversed(), &mine);
         let mut out = acc;
-        for c in 0..n {
+        for c in 0..S {
             out[c] = t[c].add_in_order(out[c], k);
             let b = back[c].to_array();
             each_lane(k, |q| {
@@ -553,7 +566,7 @@ pub fn stress_correction<K: Kernel>(
     u: &[DVec2],
     out: &mut Vec<DVec2>,
 ) {
-    let Volumes { x, m, rho, v } = p;
+    let Volumes { x, m, rho, v, .. } = p;
     let v = v.expect("the stress correction needs the velocities");
     assert!(
         [m.len(), rho.len(), v.len(), u.len()]
@@ -738,6 +751,7 @@ mod tests {
                 m: &m,
                 rho: &rho,
                 v: Some(&v),
+                density_gradient: true,
             };
             let walls = &crate::walls::NoWall;
             concentration(&kernel, &list, &domain, p, walls, (law, dx), out)
@@ -830,7 +844,7 @@ mod tests {
         (fickian, dx): (bool, f64),
         u: &[DVec2],
     ) -> (Vec<Concentration>, Vec<DVec2>) {
-        let Volumes { x, m, rho, v } = p;
+        let Volumes { x, m, rho, v, .. } = p;
         let v = v.expect("velocities");
         let vol: Vec<f64> = m.iter().zip(rho).map(|(m, r)| m / r).collect();
         let w_dx = kernel.w(dx);
@@ -912,6 +926,7 @@ mod tests {
                 m: &m,
                 rho: &rho,
                 v: Some(&v),
+                density_gradient: true,
             };
             let (want, want_stress) = plain_sums(&kernel, &list, &domain, p, (fickian, dx), &u);
             for threads in [1, 2] {
@@ -927,17 +942,25 @@ mod tests {
                 });
                 assert_eq!(got, want, "{law:?} on {threads} threads");
                 assert_eq!(stress, want_stress, "{law:?} on {threads} threads");
-                // Without the velocities the law's sums are the same and
-                // the field's gradients are not gathered.
+                // Without the density's gradient, or without the
+                // velocities, the rest is the same and what is left out is
+                // not gathered.
+                let no_rho = Volumes {
+                    density_gradient: false,
+                    ..p
+                };
                 let bare = Volumes { v: None, ..p };
-                pool.install(|| {
-                    let walls = &crate::walls::NoWall;
-                    concentration(&kernel, &list, &domain, bare, walls, (&law, dx), &mut got);
-                });
-                for (g, w) in got.iter().zip(&want) {
-                    assert_eq!((g.c, g.grad, g.pair), (w.c, w.grad, w.pair));
-                    assert_eq!(g.grad_v, [DVec2::ZERO; 2]);
-                    assert_eq!(g.grad_rho, DVec2::ZERO);
+                for (vols, velocity) in [(no_rho, true), (bare, false)] {
+                    pool.install(|| {
+                        let walls = &crate::walls::NoWall;
+                        concentration(&kernel, &list, &domain, vols, walls, (&law, dx), &mut got);
+                    });
+                    for (g, w) in got.iter().zip(&want) {
+                        assert_eq!((g.c, g.grad, g.pair), (w.c, w.grad, w.pair));
+                        let grad_v = if velocity { w.grad_v } else { [DVec2::ZERO; 2] };
+                        assert_eq!(g.grad_v, grad_v);
+                        assert_eq!(g.grad_rho, DVec2::ZERO);
+                    }
                 }
             }
         }
@@ -967,6 +990,7 @@ mod tests {
             m: &m,
             rho: &rho,
             v: Some(&v),
+            density_gradient: true,
         };
         let mut a = Vec::new();
         stress_correction(&kernel, &list, &domain, vols, &u, &mut a);

@@ -656,6 +656,7 @@ fn shift_sums(s: &Setup, x: &[DVec2], gamma: f64) -> [Vec<Concentration>; 3] {
         m: &m,
         rho: &rho,
         v: Some(&v),
+        density_gradient: true,
     };
     let sums = |wall: &dyn WallTerm| {
         let mut out = Vec::new();

@@ -543,6 +543,7 @@ fn a_run_writes_every_output_whole() {
         ("contact", p.contact),
         ("wall_loads", p.wall_loads),
         ("integration", p.integration),
+        ("shifting", p.shifting),
         ("probes", p.probes),
     ] {
         assert!(t >= 0.0, "{key}");

@@ -96,13 +96,18 @@ pub fn interpolate_at<K: Kernel>(
 ) -> Vec<DVec2> {
     let support = kernel.support();
     let h = kernel.h();
+    let cells = Cells::new(domain, x, support);
+    let mut near = Vec::new();
     points
         .iter()
         .map(|&q| {
-            // Moments of φ = (1, r/h) and of φ v, with r = x_j − q.
+            // Moments of φ = (1, r/h) and of φ v, with r = x_j − q, over
+            // the particles in reach taken in index order.
+            cells.around(q, &mut near);
             let mut m = glam::DMat3::ZERO;
             let (mut b0, mut b1, mut b2) = (DVec2::ZERO, DVec2::ZERO, DVec2::ZERO);
-            for j in 0..x.len() {
+            for &j in &near {
+                let j = j as usize;
                 let r = domain.min_image(x[j] - q);
                 let d = r.length();
                 if d < support {
@@ -130,6 +135,92 @@ pub fn interpolate_at<K: Kernel>(
             row.x * b0 + row.y * b1 + row.z * b2
         })
         .collect()
+}
+
+/// The particles bucketed in cells at least a support wide, so that the
+/// particles within a support of a point lie in its cell and the eight
+/// around it (periodic axes wrapped; a particle slightly outside an open
+/// side counts in the nearest cell).
+struct Cells<'a> {
+    domain: &'a sph_neighbors::Domain,
+    /// Cells along x and y, and their sides.
+    n: [usize; 2],
+    side: DVec2,
+    /// `start[c]..start[c + 1]` indexes cell `c`'s particles in `order`.
+    start: Vec<u32>,
+    order: Vec<u32>,
+}
+
+impl<'a> Cells<'a> {
+    fn new(domain: &'a sph_neighbors::Domain, x: &[DVec2], support: f64) -> Self {
+        let len = domain.lengths();
+        let count = |l: f64| ((l / support).floor() as usize).clamp(1, 1 << 12);
+        let n = [count(len.x), count(len.y)];
+        let side = DVec2::new(len.x / n[0] as f64, len.y / n[1] as f64);
+        let mut cells = Self {
+            domain,
+            n,
+            side,
+            start: vec![0; n[0] * n[1] + 1],
+            order: vec![0; x.len()],
+        };
+        for &p in x {
+            let c = cells.index(cells.cell(p));
+            cells.start[c + 1] += 1;
+        }
+        for k in 1..cells.start.len() {
+            cells.start[k] += cells.start[k - 1];
+        }
+        let mut fill = cells.start.clone();
+        for (j, &p) in x.iter().enumerate() {
+            let c = cells.index(cells.cell(p));
+            cells.order[fill[c] as usize] = j as u32;
+            fill[c] += 1;
+        }
+        cells
+    }
+
+    /// The cell of point `p` (clamped into the grid).
+    fn cell(&self, p: DVec2) -> [i64; 2] {
+        let d = p - self.domain.min;
+        let c = |d: f64, side: f64, n: usize| ((d / side).floor() as i64).clamp(0, n as i64 - 1);
+        [
+            c(d.x, self.side.x, self.n[0]),
+            c(d.y, self.side.y, self.n[1]),
+        ]
+    }
+
+    fn index(&self, c: [i64; 2]) -> usize {
+        c[1] as usize * self.n[0] + c[0] as usize
+    }
+
+    /// The particles in `q`'s cell and the eight around it, in index
+    /// order, each once, into `out`.
+    fn around(&self, q: DVec2, out: &mut Vec<u32>) {
+        out.clear();
+        let c = self.cell(q);
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let mut k = [c[0] + dx, c[1] + dy];
+                let mut inside = true;
+                for (a, k) in k.iter_mut().enumerate() {
+                    let n = self.n[a] as i64;
+                    if self.domain.periodic[a] {
+                        *k = k.rem_euclid(n);
+                    } else if !(0..n).contains(k) {
+                        inside = false;
+                    }
+                }
+                if inside {
+                    let c = self.index(k);
+                    let (a, b) = (self.start[c] as usize, self.start[c + 1] as usize);
+                    out.extend_from_slice(&self.order[a..b]);
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
 }
 
 impl CavitySums {

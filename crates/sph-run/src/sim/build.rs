@@ -255,7 +255,8 @@ fn stages(scene: &Scene, d: &Derived, eos: &Eos, contact_period: Option<f64>) ->
     let one_pass = scene.density == DensityMode::Continuity && scene.integrator == Integrator::Heun;
     let nu_implicit = d.viscous.implicit_coefficient().unwrap_or(f64::NAN);
     Stages {
-        shift: (scene.particle_shifting.law()).map(|law| ShiftStage::new(law, d)),
+        shift: (scene.particle_shifting.law())
+            .map(|law| ShiftStage::new(law, d, scene.density == DensityMode::Summation)),
         diffusion: match scene.density_diffusion {
             DiffusionSpec::Molteni { delta } => {
                 Some(DiffusionStage::new(delta, d.h, eos.c0(), eos.rho0(), body))
@@ -436,7 +437,7 @@ impl Simulation {
             support: derived.support,
             skin: scene.neighbor_skin,
             adaptive: scene.adaptive_skin,
-            build_cost: if stages.density.one_pass { 4.0 } else { 2.0 },
+            build_cost: 4.0 / stages.pair_passes() as f64,
             reorder_every: u64::from(scene.reorder_every),
         };
         let theta = scene.viscous_scheme.theta();

@@ -134,9 +134,6 @@ struct Stages {
     buffers: Option<buffers::BufferStage>,
 }
 
-/// The wall model's term for the liquid at positions `$x`, masses `$m`,
-/// with a kernel and viscous term, bound to `$t` for `$e`: each model its
-/// own monomorphised code.
 impl Stages {
     /// The laminar tensors' arrays for the pair passes (empty under the
     /// lattice constant).
@@ -145,8 +142,22 @@ impl Stages {
             .as_ref()
             .map_or([&[], &[], &[]], LaminarTensors::slices)
     }
+
+    /// The liquid's pair passes in a step: the density and force passes
+    /// (one fused pass under continuity with Heun's integrator), the
+    /// shift's, the density diffusion's and the laminar tensors'.
+    fn pair_passes(&self) -> usize {
+        let density = if self.density.one_pass { 1 } else { 2 };
+        density
+            + self.shift.as_ref().map_or(0, ShiftStage::pair_passes)
+            + usize::from(self.diffusion.is_some())
+            + usize::from(self.tensors.is_some())
+    }
 }
 
+/// The wall model's term for the liquid at positions `$x`, masses `$m`,
+/// with a kernel and viscous term, bound to `$t` for `$e`: each model its
+/// own monomorphised code.
 macro_rules! with_wall_term {
     ($model:expr, $setting:expr, $kernel:expr, $visc:expr, $x:expr, $m:expr, |$t:ident| $e:expr) => {{
         let s: sph_core::walls::Setting<'_> = $setting;

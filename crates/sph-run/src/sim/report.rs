@@ -128,6 +128,10 @@ pub struct PhaseTimes {
     pub wall_loads: f64,
     /// Kicks, drifts and the step-size reductions.
     pub integration: f64,
+    /// Particle shifting: the concentration's pass, the shifts and the
+    /// fields they carry (and the momentum correction's pass).
+    #[serde(default)]
+    pub shifting: f64,
     /// Probes and outputs during the run.
     pub probes: f64,
 }
@@ -141,6 +145,7 @@ impl PhaseTimes {
             + self.contact
             + self.wall_loads
             + self.integration
+            + self.shifting
             + self.probes
     }
 }

@@ -16,6 +16,9 @@ use sph_core::{Domain, Kernel, NeighborList, Particles};
 pub(crate) struct ShiftStage {
     /// The law and its options.
     shifting: Shifting,
+    /// Whether the density is summed afresh after the shift (so that the
+    /// Taylor correction need not carry it).
+    summed: bool,
     /// Smoothing length, lattice spacing and support (m).
     h: f64,
     dx: f64,
@@ -43,10 +46,12 @@ pub(crate) struct ShiftSetting<'a> {
 }
 
 impl ShiftStage {
-    /// The stage of law `shifting` on a run of lengths `d`.
-    pub(crate) fn new(shifting: Shifting, d: &Derived) -> Self {
+    /// The stage of law `shifting` on a run of lengths `d`, whose density
+    /// is summed from the positions at each evaluation (`summed`) or not.
+    pub(crate) fn new(shifting: Shifting, d: &Derived, summed: bool) -> Self {
         Self {
             shifting,
+            summed,
             h: d.h,
             dx: d.dx,
             support: d.support,
@@ -55,6 +60,12 @@ impl ShiftStage {
             accel: Vec::new(),
             relative: Vec::new(),
         }
+    }
+
+    /// The stage's pair passes in a step: the concentration's, and the
+    /// momentum correction's where the law adds it.
+    pub(crate) fn pair_passes(&self) -> usize {
+        1 + usize::from(self.shifting.stress)
     }
 
     /// The concentration's sums at the current positions (before the
@@ -74,7 +85,10 @@ impl ShiftStage {
             k,
             s.list,
             s.domain,
-            Volumes::of(p, taylor.then_some(&p.v[..])),
+            Volumes {
+                density_gradient: !self.summed,
+                ..Volumes::of(p, taylor.then_some(&p.v[..]))
+            },
             wall,
             (&self.shifting.law, self.dx),
             &mut self.concentration,

@@ -42,6 +42,7 @@ impl Passes for Simulation {
         //    current positions.
         if self.stages.shift.is_some() {
             self.shift(kernel, dt);
+            lap(&mut self.phases.shifting, &mut t0);
         }
         if let Some(d) = self.stages.diffusion.as_mut() {
             d.run(
@@ -51,6 +52,7 @@ impl Passes for Simulation {
                 &mut self.particles,
                 dt,
             );
+            lap(&mut self.phases.density, &mut t0);
         }
         // 4. First kick, drift and the predicted velocity (and density).
         let kick_density = self.stages.density.one_pass;
