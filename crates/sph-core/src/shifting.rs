@@ -213,7 +213,7 @@ pub fn concentration<K: Kernel, W: WallTerm + ?Sized>(
         rho,
         volume: &volume,
         v: v.unwrap_or(&[]),
-        w_dx: kernel.w(dx),
+        inv_w_dx: 1.0 / kernel.w(dx),
     };
     let liquid = Liquid {
         volume: &volume,
@@ -254,7 +254,7 @@ fn gather<K: Kernel, W: WallTerm + ?Sized, const FICKIAN: bool, const N: usize>(
             wall.stand_ins(i, liquid, &mut |b| {
                 let geo = Geometry::new(sum.kernel, b.r.x, b.r.y);
                 let t = terms::<f64, FICKIAN, N>(
-                    sum.w_dx,
+                    sum.inv_w_dx,
                     &own,
                     &geo,
                     &Other {
@@ -268,27 +268,28 @@ fn gather<K: Kernel, W: WallTerm + ?Sized, const FICKIAN: bool, const N: usize>(
                     *a += t;
                 }
             });
-            *o = Concentration::from_sums::<FICKIAN>(acc);
+            *o = Concentration::from_sums::<FICKIAN, N>(acc);
         },
     );
 }
 
-/// The sums of the concentration's pass, in this order: `C`, the law's
-/// vector (`∇C` or the background pressure's weights), `∇v_x`, `∇v_y`,
-/// `∇ρ`.
-type Sums = [f64; 9];
+/// The first `S` sums of the concentration's pass, of these nine in this
+/// order: `C`, the law's vector (`∇C` or the background pressure's
+/// weights), `∇v_x`, `∇v_y`, `∇ρ`.
+type Sums<const S: usize> = [f64; S];
 
 impl Concentration {
-    /// The concentration of the pass's sums under the Fickian law
-    /// (`FICKIAN`) or the background pressure's.
-    fn from_sums<const FICKIAN: bool>(s: Sums) -> Self {
-        let law = DVec2::new(s[1], s[2]);
+    /// The concentration of the pass's first `S` sums under the Fickian law
+    /// (`FICKIAN`) or the background pressure's (the rest zero).
+    fn from_sums<const FICKIAN: bool, const S: usize>(s: Sums<S>) -> Self {
+        let at = |k: usize| s.get(k).copied().unwrap_or(0.0);
+        let law = DVec2::new(at(1), at(2));
         Self {
-            c: s[0],
+            c: at(0),
             grad: if FICKIAN { law } else { DVec2::ZERO },
             pair: if FICKIAN { DVec2::ZERO } else { law },
-            grad_v: [DVec2::new(s[3], s[4]), DVec2::new(s[5], s[6])],
-            grad_rho: DVec2::new(s[7], s[8]),
+            grad_v: [DVec2::new(at(3), at(4)), DVec2::new(at(5), at(6))],
+            grad_rho: DVec2::new(at(7), at(8)),
         }
     }
 }
@@ -303,8 +304,8 @@ struct ConcentrationSum<'a, K> {
     volume: &'a [f64],
     /// Velocities (empty unless the field's gradients are gathered).
     v: &'a [DVec2],
-    /// `W(Δx)`, the tensile term's scale.
-    w_dx: f64,
+    /// `1/W(Δx)`, the tensile term's scale.
+    inv_w_dx: f64,
 }
 
 /// A particle's own values in a pair's terms (`i` of `(i, j)`).
@@ -365,23 +366,24 @@ impl<N: Num> Geometry<N> {
     }
 }
 
-/// One neighbour's (or stand-in's) terms in particle `i`'s [`Sums`]:
-/// `V_j W_ij`; `(1 + R (W_ij/W(Δx))ⁿ) V_j ∇W_ij` (`FICKIAN`) or
+/// One neighbour's (or stand-in's) terms in particle `i`'s first `S`
+/// [`Sums`]:
+/// `V_j W_ij`; `(1 + R (W_ij/W(Δx))ⁿ) V_j ∇W_ij` (`1/W(Δx)` taken once) (`FICKIAN`) or
 /// `(V_i² + V_j²) ∇W_ij`; and `V_j (φ_j − φ_i) ∇W_ij` for `φ = v_x, v_y`
 /// (`S ≥ 7`) and `ρ` (`S = 9`); the rest zero. The neighbour's terms for
 /// `i` are this formula with the two ends exchanged, bit for bit.
 #[inline(always)]
 fn terms<N: Num, const FICKIAN: bool, const S: usize>(
-    w_dx: f64,
+    inv_w_dx: f64,
     own: &Own<N>,
     g: &Geometry<N>,
     other: &Other<N>,
-) -> [N; 9] {
+) -> [N; S] {
     let zero = g.w.lit(0.0);
     let vol = other.volume;
     let (gwx, gwy) = (vol * g.gx, vol * g.gy);
     let law = if FICKIAN {
-        let q = g.w / g.w.lit(w_dx);
+        let q = g.w * g.w.lit(inv_w_dx);
         let q2 = q * q;
         debug_assert_eq!(TENSILE_EXPONENT, 4);
         let f = g.w.lit(1.0) + g.w.lit(TENSILE_WEIGHT) * (q2 * q2);
@@ -399,7 +401,8 @@ fn terms<N: Num, const FICKIAN: bool, const S: usize>(
         let dr = other.rho - own.rho;
         (e, f) = (dr * gwx, dr * gwy);
     }
-    [vol * g.w, law.0, law.1, a, b, c, d, e, f]
+    let all = [vol * g.w, law.0, law.1, a, b, c, d, e, f];
+    std::array::from_fn(|k| all[k])
 }
 
 impl<K: Kernel> ConcentrationSum<'_, K> {
@@ -472,14 +475,14 @@ struct LanedSum<'s, 'a, K, const FICKIAN: bool, const S: usize>(&'s Concentratio
 impl<K: Kernel, const FICKIAN: bool, const S: usize> RowSumBase
     for LanedSum<'_, '_, K, FICKIAN, S>
 {
-    type Acc = Sums;
+    type Acc = Sums<S>;
     #[inline(always)]
     fn len(&self) -> usize {
         self.0.x.len()
     }
     #[inline(always)]
-    fn start(&self, i: usize) -> Sums {
-        let mut s = [0.0; 9];
+    fn start(&self, i: usize) -> Sums<S> {
+        let mut s = [0.0; S];
         s[0] = self.0.kernel.w0() * self.0.m[i] / self.0.rho[i];
         s
     }
@@ -494,10 +497,17 @@ impl<L: Lanes, K: Kernel, const FICKIAN: bool, const S: usize> RowSum<L>
         self.0.own_lanes(isa, i)
     }
     #[inline(always)]
-    unsafe fn block(&self, isa: L::Isa, own: &Own<L>, j: &[usize; 4], k: usize, acc: Sums) -> Sums {
+    unsafe fn block(
+        &self,
+        isa: L::Isa,
+        own: &Own<L>,
+        j: &[usize; 4],
+        k: usize,
+        acc: Sums<S>,
+    ) -> Sums<S> {
         // SAFETY: the caller checked every index of `j`.
         let (g, other) = unsafe { self.0.block_of::<L, S>(isa, own, j) };
-        let t = terms::<L, FICKIAN, S>(self.0.w_dx, own, &g, &other);
+        let t = terms::<L, FICKIAN, S>(self.0.inv_w_dx, own, &g, &other);
         let mut out = acc;
         for (o, t) in out.iter_mut().zip(t).take(S) {
             *o = t.add_in_order(*o, k);
@@ -511,12 +521,12 @@ impl<L: Lanes, K: Kernel, const FICKIAN: bool, const S: usize> RowSum<L>
         own: &Own<L>,
         j: &[usize; 4],
         k: usize,
-        acc: Sums,
-        others: &mut [Sums],
-    ) -> Sums {
+        acc: Sums<S>,
+        others: &mut [Sums<S>],
+    ) -> Sums<S> {
         // SAFETY: the caller checked every index of `j`.
         let (g, other) = unsafe { self.0.block_of::<L, S>(isa, own, j) };
-        let t = terms::<L, FICKIAN, S>(self.0.w_dx, own, &g, &other);
+        let t = terms::<L, FICKIAN, S>(self.0.inv_w_dx, own, &g, &other);
         // The neighbours' terms for `i`: the ends exchanged.
         let theirs = Own {
             x: own.x,
@@ -533,7 +543,7 @@ impl<L: Lanes, K: Kernel, const FICKIAN: bool, const S: usize> RowSum<L>
             vy: own.vy,
             rho: own.rho,
         };
-        let back = terms::<L, FICKIAN, S>(self.0.w_dx, &theirs, &g.reversed(), &mine);
+        let back = terms::<L, FICKIAN, S>(self.0.inv_w_dx, &theirs, &g.reversed(), &mine);
         let mut out = acc;
         for c in 0..S {
             out[c] = t[c].add_in_order(out[c], k);
@@ -847,7 +857,7 @@ mod tests {
         let Volumes { x, m, rho, v, .. } = p;
         let v = v.expect("velocities");
         let vol: Vec<f64> = m.iter().zip(rho).map(|(m, r)| m / r).collect();
-        let w_dx = kernel.w(dx);
+        let inv_w_dx = 1.0 / kernel.w(dx);
         let mut conc = Vec::new();
         let mut stress = Vec::new();
         for i in 0..x.len() {
@@ -865,7 +875,7 @@ mod tests {
                 let gw = vol[j] * grad;
                 o.c += vol[j] * w;
                 if fickian {
-                    let f = 1.0 + TENSILE_WEIGHT * (w / w_dx).powi(TENSILE_EXPONENT);
+                    let f = 1.0 + TENSILE_WEIGHT * (w * inv_w_dx).powi(TENSILE_EXPONENT);
                     o.grad += f * gw;
                 } else {
                     o.pair += (vol[i] * vol[i] + vol[j] * vol[j]) * grad;
