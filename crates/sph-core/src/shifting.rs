@@ -44,7 +44,7 @@
 //! strong coefficient) its extrapolation adds energy where particles leave
 //! a crowd at a stagnation point for the faster flow around it.
 
-use crate::lanes::{AnyCpu, Lanes, Num, RowSum, RowSumBase, each_lane, min_image};
+use crate::lanes::{AnyCpu, Lanes, Num, RowSum, RowSumBase, each_lane, min_image, sum_from_of};
 use crate::walls::{Liquid, WallTerm};
 use crate::{Kernel, par};
 use glam::DVec2;
@@ -242,6 +242,22 @@ fn gather<K: Kernel, W: WallTerm + ?Sized, const FICKIAN: bool, const N: usize>(
     out: &mut [Concentration],
 ) {
     let laned = LanedSum::<'_, '_, K, FICKIAN, N>(sum);
+    let rows = wall.stand_in_rows(liquid);
+    let walls = rows.as_ref().map(|r| {
+        let ends = Ends {
+            x: r.x,
+            volume: &r.volume,
+            v: &r.v,
+            rho: &r.rho,
+        };
+        (
+            r.list,
+            WallRowSum::<'_, '_, K, FICKIAN, N> {
+                liquid: sum,
+                walls: ends,
+            },
+        )
+    });
     par::rows_reduce1(
         out,
         &laned,
@@ -249,6 +265,10 @@ fn gather<K: Kernel, W: WallTerm + ?Sized, const FICKIAN: bool, const N: usize>(
         (),
         |_, _| (),
         |i, acc, o| {
+            if let Some((rows, walls)) = &walls {
+                *o = Concentration::from_sums::<FICKIAN, N>(sum_from_of(walls, rows, i, acc));
+                return;
+            }
             let mut acc = acc;
             let own = sum.own_one(i);
             wall.stand_ins(i, liquid, &mut |b| {
@@ -429,23 +449,25 @@ impl<K: Kernel> ConcentrationSum<'_, K> {
         }
     }
 
-    /// Block `j`'s kernels seen from `own`, and the neighbours as the
-    /// first `S` of the [`Sums`] read them (velocities with `S ≥ 7`,
-    /// densities with `S = 9`).
+    /// Block `j` of the particles `ends` (the liquid's own, or a wall's)
+    /// seen from `own`: the pairs' kernels, and the far ends as the first
+    /// `S` of the [`Sums`] read them (velocities with `S ≥ 7`, densities
+    /// with `S = 9`).
     ///
     /// # Safety
-    /// Every index of `j` is below the fields' length.
+    /// Every index of `j` is below the length of `ends`' fields.
     #[inline(always)]
     unsafe fn block_of<L: Lanes, const S: usize>(
         &self,
         isa: L::Isa,
         own: &Own<L>,
+        ends: Ends<'_>,
         j: &[usize; 4],
     ) -> (Geometry<L>, Other<L>) {
         let (half, period) = (self.image.half(), self.image.period());
         // SAFETY: the caller checked every index of `j`.
         let ((xj, yj), volume) =
-            unsafe { (L::gather2(isa, self.x, j), L::gather(isa, self.volume, j)) };
+            unsafe { (L::gather2(isa, ends.x, j), L::gather(isa, ends.volume, j)) };
         let rx = min_image(own.x - xj, half.x, period.x);
         let ry = min_image(own.y - yj, half.y, period.y);
         let zero = L::splat(isa, 0.0);
@@ -456,15 +478,101 @@ impl<K: Kernel> ConcentrationSum<'_, K> {
             rho: zero,
         };
         if S >= 7 {
-            // SAFETY: as above (`v` is of the fields' length when its
-            // gradient is gathered).
-            (other.vx, other.vy) = unsafe { L::gather2(isa, self.v, j) };
+            // SAFETY: as above (the velocities are of the fields' length
+            // when their gradient is gathered).
+            (other.vx, other.vy) = unsafe { L::gather2(isa, ends.v, j) };
         }
         if S >= 9 {
             // SAFETY: as above.
-            other.rho = unsafe { L::gather(isa, self.rho, j) };
+            other.rho = unsafe { L::gather(isa, ends.rho, j) };
         }
         (Geometry::new(self.kernel, rx, ry), other)
+    }
+
+    /// The liquid's particles as far ends of its pairs.
+    #[inline(always)]
+    fn liquid(&self) -> Ends<'_> {
+        Ends {
+            x: self.x,
+            volume: self.volume,
+            v: self.v,
+            rho: self.rho,
+        }
+    }
+}
+
+/// The far ends of a pass's pairs: positions, volumes, velocities (empty
+/// unless their gradient is gathered) and densities.
+#[derive(Clone, Copy)]
+struct Ends<'a> {
+    x: &'a [DVec2],
+    volume: &'a [f64],
+    v: &'a [DVec2],
+    rho: &'a [f64],
+}
+
+/// The stand-ins' terms in the liquid's sums where they are wall particles
+/// in rows ([`WallTerm::stand_in_rows`]), four at a time: the far ends are
+/// the wall's particles, which gather no sums of their own.
+struct WallRowSum<'s, 'a, K, const FICKIAN: bool, const S: usize> {
+    liquid: &'s ConcentrationSum<'a, K>,
+    walls: Ends<'s>,
+}
+
+impl<K: Kernel, const FICKIAN: bool, const S: usize> RowSumBase
+    for WallRowSum<'_, '_, K, FICKIAN, S>
+{
+    type Acc = Sums<S>;
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.walls.x.len()
+    }
+    #[inline(always)]
+    fn start(&self, _: usize) -> Sums<S> {
+        [0.0; S]
+    }
+}
+
+impl<L: Lanes, K: Kernel, const FICKIAN: bool, const S: usize> RowSum<L>
+    for WallRowSum<'_, '_, K, FICKIAN, S>
+{
+    type Own = Own<L>;
+    #[inline(always)]
+    fn own(&self, isa: L::Isa, i: usize) -> Own<L> {
+        self.liquid.own_lanes(isa, i)
+    }
+    #[inline(always)]
+    unsafe fn block(
+        &self,
+        isa: L::Isa,
+        own: &Own<L>,
+        j: &[usize; 4],
+        k: usize,
+        acc: Sums<S>,
+    ) -> Sums<S> {
+        // SAFETY: the caller checked every index of `j`.
+        let (g, other) = unsafe { self.liquid.block_of::<L, S>(isa, own, self.walls, j) };
+        let t = terms::<L, FICKIAN, S>(self.liquid.inv_w_dx, own, &g, &other);
+        let mut out = acc;
+        for (o, t) in out.iter_mut().zip(t) {
+            *o = t.add_in_order(*o, k);
+        }
+        out
+    }
+    /// The fluid particle's terms only: a wall particle has no sums
+    /// (`others` is left as it is).
+    #[inline(always)]
+    unsafe fn block_both(
+        &self,
+        isa: L::Isa,
+        own: &Own<L>,
+        j: &[usize; 4],
+        k: usize,
+        acc: Sums<S>,
+        _others: &mut [Sums<S>],
+    ) -> Sums<S> {
+        // SAFETY: the caller checked every index of `j`.
+        unsafe { RowSum::<L>::block(self, isa, own, j, k, acc) }
     }
 }
 
@@ -506,7 +614,7 @@ impl<L: Lanes, K: Kernel, const FICKIAN: bool, const S: usize> RowSum<L>
         acc: Sums<S>,
     ) -> Sums<S> {
         // SAFETY: the caller checked every index of `j`.
-        let (g, other) = unsafe { self.0.block_of::<L, S>(isa, own, j) };
+        let (g, other) = unsafe { self.0.block_of::<L, S>(isa, own, self.0.liquid(), j) };
         let t = terms::<L, FICKIAN, S>(self.0.inv_w_dx, own, &g, &other);
         let mut out = acc;
         for (o, t) in out.iter_mut().zip(t).take(S) {
@@ -525,7 +633,7 @@ impl<L: Lanes, K: Kernel, const FICKIAN: bool, const S: usize> RowSum<L>
         others: &mut [Sums<S>],
     ) -> Sums<S> {
         // SAFETY: the caller checked every index of `j`.
-        let (g, other) = unsafe { self.0.block_of::<L, S>(isa, own, j) };
+        let (g, other) = unsafe { self.0.block_of::<L, S>(isa, own, self.0.liquid(), j) };
         let t = terms::<L, FICKIAN, S>(self.0.inv_w_dx, own, &g, &other);
         // The neighbours' terms for `i`: the ends exchanged.
         let theirs = Own {

@@ -9,7 +9,8 @@ use sph_core::density::summation_at;
 use sph_core::forces::{Fields, particle_accel};
 use sph_core::shifting::{Concentration, Law, Volumes, concentration};
 use sph_core::walls::{
-    AdamiDummies, DummyParticles, Frame, ImageList, ImageSource, MirrorGhosts, NoWall, WallTerm,
+    AdamiDummies, DummyParticles, Frame, ImageList, ImageSource, Liquid, MirrorGhosts, NoWall,
+    StandIn, WallTerm,
 };
 use sph_core::{CubicSpline, Domain, Eos, EquationOfState, Kernel, Laminar, NeighborList, Tait};
 use sph_neighbors::{NeighborSearch, UniformGrid};
@@ -672,7 +673,42 @@ fn shift_sums(s: &Setup, x: &[DVec2], gamma: f64) -> [Vec<Concentration>; 3] {
         );
         out
     };
-    [sums(&mirror), sums(&dummy), sums(&NoWall)]
+    let dummy_sums = sums(&dummy);
+    // The wall particles taken four at a time in their rows give the sums
+    // of the same stand-ins handed over one by one, bit for bit.
+    assert!(
+        dummy
+            .stand_in_rows(&Liquid {
+                volume: &[],
+                rho: &[],
+                v: None
+            })
+            .is_some()
+    );
+    assert_eq!(dummy_sums, sums(&OneByOne(&dummy)));
+    [sums(&mirror), dummy_sums, sums(&NoWall)]
+}
+
+/// A wall term that hands over its stand-ins one by one only (no rows of
+/// them), to compare the two ways a pass can take them.
+struct OneByOne<'a>(&'a dyn WallTerm);
+
+impl WallTerm for OneByOne<'_> {
+    fn density(&self, i: usize) -> f64 {
+        self.0.density(i)
+    }
+    fn continuity(&self, i: usize, v: &[DVec2]) -> f64 {
+        self.0.continuity(i, v)
+    }
+    fn accel(&self, i: usize, f: &Fields<'_>, only: Option<usize>) -> DVec2 {
+        self.0.accel(i, f, only)
+    }
+    fn stand_ins(&self, i: usize, liquid: &Liquid<'_>, f: &mut dyn FnMut(StandIn)) {
+        self.0.stand_ins(i, liquid, f)
+    }
+    fn fills_walls(&self) -> bool {
+        self.0.fills_walls()
+    }
 }
 
 #[test]

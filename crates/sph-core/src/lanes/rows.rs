@@ -214,8 +214,22 @@ pub(crate) fn row_sum<L: Lanes, S: RowSum<L>>(
     list: &NeighborList,
     i: usize,
 ) -> S::Acc {
+    row_sum_from(isa, s, list, i, s.start(i))
+}
+
+/// [`row_sum`] from the sums `acc` instead of [`RowSumBase::start`]: a
+/// second list's terms (a wall's particles) added after a first's, in
+/// order.
+#[inline(always)]
+pub(crate) fn row_sum_from<L: Lanes, S: RowSum<L>>(
+    isa: L::Isa,
+    s: &S,
+    list: &NeighborList,
+    i: usize,
+    acc: S::Acc,
+) -> S::Acc {
     let own = s.own(isa, i);
-    let mut acc = s.start(i);
+    let mut acc = acc;
     for (j, k) in Blocks::new(list.neighbors(i), s.len()) {
         // SAFETY: `Blocks::new` checked every index against `s.len()`.
         acc = unsafe { s.block(isa, &own, &j, k, acc) };
@@ -358,6 +372,34 @@ pub(crate) fn sum_of<S: AnyLanes>(s: &S, list: &NeighborList, i: usize) -> S::Ac
         return unsafe { sum_avx2(isa, s, list, i) };
     }
     row_sum::<Portable, S>(AnyCpu, s, list, i)
+}
+
+/// [`row_sum_from`] on the fastest lanes this processor has.
+#[inline]
+pub(crate) fn sum_from_of<S: AnyLanes>(
+    s: &S,
+    list: &NeighborList,
+    i: usize,
+    acc: S::Acc,
+) -> S::Acc {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(isa) = Avx2::detect() {
+        // SAFETY: `isa` proves the processor has AVX2.
+        return unsafe { sum_from_avx2(isa, s, list, i, acc) };
+    }
+    row_sum_from::<Portable, S>(AnyCpu, s, list, i, acc)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn sum_from_avx2<S: RowSum<Avx4>>(
+    isa: Avx2,
+    s: &S,
+    list: &NeighborList,
+    i: usize,
+    acc: S::Acc,
+) -> S::Acc {
+    row_sum_from::<Avx4, S>(isa, s, list, i, acc)
 }
 
 /// [`row_sums2`] on the fastest lanes this processor has.

@@ -731,6 +731,21 @@ impl<K: Kernel, V: PairViscosity> WallTerm for AdamiDummies<'_, K, V> {
         }
     }
 
+    fn stand_in_rows(&self, liquid: &super::Liquid<'_>) -> Option<super::StandInRows<'_>> {
+        let d = self.dummies;
+        Some(super::StandInRows {
+            list: &d.fluid_to_wall,
+            x: &d.x,
+            volume: vec![d.volume; d.x.len()],
+            v: if liquid.v.is_some() {
+                d.state.iter().map(|s| s.v_ghost).collect()
+            } else {
+                Vec::new()
+            },
+            rho: d.state.iter().map(|s| s.rho).collect(),
+        })
+    }
+
     fn fills_walls(&self) -> bool {
         true
     }

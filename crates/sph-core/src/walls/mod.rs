@@ -54,6 +54,7 @@ pub use semi_analytic::{
 
 use crate::forces::Fields;
 use glam::DVec2;
+use sph_neighbors::NeighborList;
 
 /// The contribution of the walls to fluid particle `i`'s sums.
 pub trait WallTerm: Sync {
@@ -111,6 +112,15 @@ pub trait WallTerm: Sync {
     /// (`crate::shifting`) see the wall's side through them.
     fn stand_ins(&self, _i: usize, _liquid: &Liquid<'_>, _f: &mut dyn FnMut(StandIn)) {}
 
+    /// The same stand-ins as [`WallTerm::stand_ins`], where they are
+    /// particles of their own (wall particles): fluid particle `i` sees
+    /// those of row `i` of [`StandInRows::list`], in its order, so that the
+    /// pair passes can take them four at a time. `None` where the model
+    /// makes them particle by particle (mirror images) or has none.
+    fn stand_in_rows(&self, _liquid: &Liquid<'_>) -> Option<StandInRows<'_>> {
+        None
+    }
+
     /// Whether the stand-ins fill the side of every wall, so that a sum
     /// over the fluid and [`WallTerm::stand_ins`] is complete beside any
     /// wall (the particle shifting then keeps its part normal to a wall).
@@ -143,6 +153,24 @@ pub struct StandIn {
     pub v: DVec2,
     /// Its density.
     pub rho: f64,
+}
+
+/// A wall model's stand-ins as particles in rows ([`WallTerm::stand_in_rows`]):
+/// the fluid particles' rows of them and their fields, each as
+/// [`StandIn`] gives it.
+#[derive(Debug, Clone)]
+pub struct StandInRows<'a> {
+    /// Row `i`: the stand-ins of fluid particle `i`.
+    pub list: &'a NeighborList,
+    /// Their positions (m).
+    pub x: &'a [DVec2],
+    /// Their volumes.
+    pub volume: Vec<f64>,
+    /// Their velocities (empty when the liquid's velocities were not
+    /// given).
+    pub v: Vec<DVec2>,
+    /// Their densities.
+    pub rho: Vec<f64>,
 }
 
 /// No wall contribution (model 1, or no walls).
