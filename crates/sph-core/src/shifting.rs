@@ -180,8 +180,10 @@ impl Concentration {
 ///
 /// One pair pass: the fluid's neighbours four at a time on the rows of
 /// the density and force passes ([`crate::lanes`], each pair once for both
-/// particles on one thread), the stand-ins after them one by one, every
-/// term by the one formula of [`terms`].
+/// particles on one thread), the wall's stand-ins after them (four at a
+/// time where they are wall particles in rows,
+/// [`WallTerm::stand_in_rows`], else one by one), every term by one
+/// formula.
 pub fn concentration<K: Kernel, W: WallTerm + ?Sized>(
     kernel: &K,
     list: &NeighborList,
