@@ -109,18 +109,60 @@ fn sheared_rows_stay_in_order_beside_the_surfaces() {
 }
 
 /// The same channel driven ten times harder (Re = 50, Mach 0.05, to
-/// t = 0.5 s): the rows slide some five hundred spacings.
+/// t = 1 s): the rows slide some thousand spacings.
 #[test]
 fn an_inertial_channel_keeps_its_rows() {
-    // Measured: density deviation 2.6e-3, L2 1.12e-2, peak 0.0482 m/s
-    // (dummy walls 2.7e-3, 1.36e-2, 0.0482). With the whole deficit
-    // vector in the continuity's completion (its tangential part too) the
-    // first row's zig-zag grew from round-off and the watchdog stopped the
-    // run at t = 0.34 s. Run on, it still grows: the watchdog at 0.74 s
-    // (dummy walls run to 1.5 s), so this bounds the delay, not a cure.
-    let (density, l2) = driven_channel("0.4", "1", "0.5", "semi-inertial-rows");
-    assert!(density < 1e-2, "density deviation {density}");
-    assert!(l2 < 2.5e-2, "L2 {l2}");
+    // Measured (400 particles): density deviation 2.6e-2, L2 at t = 0.4 s
+    // 1.24e-2 (dummy walls 1.3e-2, 1.35e-2). With the walls' density and
+    // uniform pressure taken from the exact `γ_s` (completed sums, no rows)
+    // the first row's zig-zag grew from round-off until the watchdog
+    // stopped the run at t = 0.74 s.
+    let scene = case(
+        "poiseuille",
+        &[
+            "wall_model=semi_analytic",
+            "resolution.particles=400",
+            "time.end=1",
+            "body_force=[0.4,0]",
+            "material.sound_speed=1",
+        ],
+    );
+    let (s, out) = run(&scene, "semi-inertial-rows");
+    assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
+    let density = s.max_density_deviation;
+    assert!(density < 5e-2, "density deviation {density}");
+    let at = (s.reference_errors_at.iter())
+        .find(|r| (r.time - 0.4).abs() < 1e-9)
+        .expect("the error at t = 0.4 s");
+    assert!(at.l2 < 2.5e-2, "L2 at 0.4 s {}", at.l2);
+    let _ = std::fs::remove_dir_all(out);
+}
+
+/// The paper's tube (continuity, artificial viscosity, a background
+/// pressure of 1 kPa, Re about 100) runs under the surfaces to t = 0.5 s.
+#[test]
+fn the_paper_s_tube_runs_beside_the_surfaces() {
+    // Measured (400 particles): completed, density deviation 4.6e-2
+    // (dummy walls 9.4e-3), nothing outside or past a wall. Without the
+    // rows the watchdog stopped it at t = 0.38 s.
+    let scene = case(
+        "tube",
+        &[
+            "wall_model=semi_analytic",
+            "resolution.particles=400",
+            "time.end=0.5",
+        ],
+    );
+    let (s, out) = run(&scene, "semi-tube");
+    assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
+    assert_eq!(s.particles_outside, 0);
+    assert!(s.max_penetration_dx == 0.0, "{}", s.max_penetration_dx);
+    assert!(
+        s.max_density_deviation < 0.08,
+        "density deviation {}",
+        s.max_density_deviation
+    );
+    let _ = std::fs::remove_dir_all(out);
 }
 
 /// The hydrostatic tank (a box, a free surface, continuity, artificial

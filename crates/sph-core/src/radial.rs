@@ -46,6 +46,20 @@ impl RadialPolynomial {
     pub fn eval(&self, r: f64) -> f64 {
         self.piece(r).map_or(0.0, |p| horner(&self.coeffs[p], r))
     }
+
+    /// `f'(r)/r`, finite at `r = 0` where the linear coefficient vanishes
+    /// (every kernel's `W'(0) = 0`).
+    pub fn slope_over_r(&self, r: f64) -> f64 {
+        self.piece(r).map_or(0.0, |p| {
+            let c = &self.coeffs[p];
+            let linear = match c.get(1) {
+                Some(&c1) if c1 != 0.0 => c1 / r,
+                _ => 0.0,
+            };
+            let rest: Vec<f64> = (2..c.len()).map(|k| k as f64 * c[k]).collect();
+            linear + horner(&rest, r)
+        })
+    }
 }
 
 /// `Σ_k c_k x^k`.

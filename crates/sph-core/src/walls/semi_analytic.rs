@@ -106,29 +106,7 @@ impl HalfPlaneTable {
         let support = k.support();
         let breaks: Vec<f64> = k.radial_polynomial().breaks;
         let step = support / nodes as f64;
-        // Line integrals at distance z, split where r crosses a break.
-        let line = |z: f64| -> (f64, f64) {
-            let mut cuts = vec![0.0];
-            for &b in &breaks[1..] {
-                if b > z {
-                    cuts.push((b * b - z * z).sqrt());
-                }
-            }
-            let (mut lw, mut lf) = (0.0, 0.0);
-            for p in cuts.windows(2) {
-                lw += integrate(p[0], p[1], 2, |t| k.w((z * z + t * t).sqrt()));
-                lf += integrate(p[0], p[1], 2, |t| {
-                    let r = (z * z + t * t).sqrt();
-                    if r > 0.0 {
-                        k.dw_dr(r) / r
-                    } else {
-                        let e = 1e-6 * k.h();
-                        k.dw_dr(e) / e
-                    }
-                });
-            }
-            (2.0 * lw, 2.0 * lf)
-        };
+        let line = |z: f64| line_integrals(k, &breaks, z);
         // Cumulative moments from the support inward: ∫_d^R z^k L dz.
         let mut nodes_out = vec![[0.0; 6]; nodes + 1];
         let (mut g0, mut f0, mut f1, mut f2) = (0.0, 0.0, 0.0, 0.0);
@@ -202,6 +180,123 @@ impl HalfPlaneTable {
     }
 }
 
+/// The kernel's line integrals across a straight line at distance `z`
+/// from the particle, `L_W(z) = ∫ W(√(z² + t²)) dt` and `L_F(z) = ∫
+/// F(√(z² + t²)) dt` (`F = W'/r`), split where `r` crosses a break of the
+/// kernel's pieces.
+fn line_integrals<K: Kernel>(k: &K, breaks: &[f64], z: f64) -> (f64, f64) {
+    let z = z.abs();
+    let mut cuts = vec![0.0];
+    for &b in &breaks[1..] {
+        if b > z {
+            cuts.push((b * b - z * z).sqrt());
+        }
+    }
+    let (mut lw, mut lf) = (0.0, 0.0);
+    for p in cuts.windows(2) {
+        lw += integrate(p[0], p[1], 2, |t| k.w((z * z + t * t).sqrt()));
+        lf += integrate(p[0], p[1], 2, |t| {
+            let r = (z * z + t * t).sqrt();
+            if r > 0.0 {
+                k.dw_dr(r) / r
+            } else {
+                let e = 1e-6 * k.h();
+                k.dw_dr(e) / e
+            }
+        });
+    }
+    (2.0 * lw, 2.0 * lf)
+}
+
+/// Cubic Hermite interpolation on `[0, 1]` of step `h`: value and
+/// derivative from the end values `v0, v1` and slopes `s0, s1`.
+#[inline]
+fn hermite(v0: f64, s0: f64, v1: f64, s1: f64, t: f64, h: f64) -> (f64, f64) {
+    let (t2, t3) = (t * t, t * t * t);
+    let value = (2.0 * t3 - 3.0 * t2 + 1.0) * v0
+        + (t3 - 2.0 * t2 + t) * h * s0
+        + (-2.0 * t3 + 3.0 * t2) * v1
+        + (t3 - t2) * h * s1;
+    let slope = (6.0 * t2 - 6.0 * t) / h * v0
+        + (3.0 * t2 - 4.0 * t + 1.0) * s0
+        + (-6.0 * t2 + 6.0 * t) / h * v1
+        + (3.0 * t2 - 2.0 * t) * s1;
+    (value, slope)
+}
+
+/// The solid behind a straight face as the liquid's lattice sees it:
+/// rows of stand-ins at depths `(k + ½) Δ` behind the face (`Δ` the
+/// lattice spacing across it), each spread evenly along the face. A row
+/// at distance `z` adds `Δ L_W(z)` to the share, so a particle `d` from
+/// the face is missing `γ̃_s(d) = Δ Σ_k L_W(d + (k + ½) Δ)`, with slope
+/// `Δ Σ_k z_k L_F(z_k)` (`∂_z L_W = z L_F`).
+///
+/// On a lattice filled half a spacing from the face, the fluid's kernel
+/// sum and these rows add up to the full lattice's at every row, where
+/// the exact `γ_s` leaves the first row's sum 2.4% above it (cubic spline,
+/// `h = 1.3 Δ`): a particle that approaches the face then meets rows that
+/// grow as fast as its own row's neighbours recede, as beside wall
+/// particles. Tabulated once on `−Δ/2 ≤ d ≤ R`.
+#[derive(Debug, Clone)]
+pub struct RowTable {
+    spacing: f64,
+    low: f64,
+    support: f64,
+    step: f64,
+    /// Per node: `(γ̃_s, dγ̃_s/dd)`.
+    nodes: Vec<[f64; 2]>,
+}
+
+impl RowTable {
+    /// The table of kernel `k` for rows `spacing` apart, with `nodes`
+    /// intervals.
+    pub fn new<K: Kernel>(k: &K, spacing: f64, nodes: usize) -> Self {
+        let support = k.support();
+        let breaks: Vec<f64> = k.radial_polynomial().breaks;
+        let low = -0.5 * spacing;
+        let step = (support - low) / nodes as f64;
+        let nodes = (0..=nodes)
+            .map(|n| {
+                let d = low + n as f64 * step;
+                let (mut g, mut s) = (0.0, 0.0);
+                let mut row = 0;
+                loop {
+                    let z = d + (row as f64 + 0.5) * spacing;
+                    if z >= support {
+                        break;
+                    }
+                    let (lw, lf) = line_integrals(k, &breaks, z);
+                    g += spacing * lw;
+                    s += spacing * z * lf;
+                    row += 1;
+                }
+                [g, s]
+            })
+            .collect();
+        Self {
+            spacing,
+            low,
+            support,
+            step,
+            nodes,
+        }
+    }
+
+    /// `(γ̃_s, dγ̃_s/dd)` at distance `d` in front of the face (held at
+    /// its value half a spacing behind it; zero from the support on).
+    pub fn at(&self, d: f64) -> (f64, f64) {
+        if d >= self.support {
+            return (0.0, 0.0);
+        }
+        let u = ((d - self.low) / self.step).max(0.0);
+        let n = self.nodes.len() - 1;
+        let k = (u as usize).min(n - 1);
+        let t = (u - k as f64).min(1.0);
+        let (p, q) = (self.nodes[k], self.nodes[k + 1]);
+        hermite(p[0], p[1], q[0], q[1], t, self.step)
+    }
+}
+
 /// A wall's solid in the shape's own frame.
 #[derive(Debug, Clone)]
 enum Solid {
@@ -227,6 +322,8 @@ struct Wall {
     /// The point (in the shape's frame) a particle's position is taken to
     /// the minimum image of, across periodic edges; `None` for a plane.
     anchor: Option<DVec2>,
+    /// The solid as rows of stand-ins (a plane's).
+    rows: Option<RowTable>,
 }
 
 /// Wall `w`'s share of the sums of a particle beside it.
@@ -263,6 +360,16 @@ pub struct WallShare {
     pub bend2: [DVec2; 3],
     /// Whether faces of two directions are within reach (a corner).
     pub corner: bool,
+    /// `γ̃_s`, the share the solid's rows of stand-ins fill ([`RowTable`]).
+    pub rows: f64,
+    /// `∇γ̃_s` (pointing into the solid).
+    pub rows_grad: DVec2,
+    /// Whether the wall's solid is given as rows (a plane).
+    pub rows_ok: bool,
+    /// The wall's velocity across its surface at the nearest point, `(v_w·n)
+    /// n`: the rows' motion (a plane sliding along itself moves none of
+    /// its rows' stand-ins out of place).
+    pub across: DVec2,
     /// The distance from the particle to the wall.
     pub distance: f64,
 }
@@ -272,6 +379,8 @@ pub struct WallShare {
 #[derive(Debug, Clone)]
 pub struct SemiAnalyticModel {
     integrals: SolidIntegrals,
+    /// The kernel's pieces, for the rows' integrals.
+    radial: crate::radial::RadialPolynomial,
     plane: HalfPlaneTable,
     discs: Vec<DiscTable>,
     walls: Vec<Wall>,
@@ -291,6 +400,9 @@ pub struct SemiAnalyticModel {
     shares: Vec<WallShare>,
     /// `γ_i` of each near particle.
     gamma: Vec<f64>,
+    /// `γ̃_i = 1 − Σ_w γ̃_s,w` of each near particle whose walls are all
+    /// given as rows, `γ_i` otherwise: what the summation divides by.
+    filled: Vec<f64>,
     /// The laminar operator's lattice sum `K`.
     lattice_sum: f64,
     /// The walls where they were at the last preparation.
@@ -377,10 +489,21 @@ impl SemiAnalyticModel {
                     Shape::Polyline(_) => Vec::new(),
                     shape => shape.faces(),
                 };
+                let rows = match &w.shape {
+                    Shape::HalfPlane(p) => {
+                        let n = p.normal;
+                        let spacing = 1.0
+                            / ((n.x / s.lattice.1.x).powi(2) + (n.y / s.lattice.1.y).powi(2))
+                                .sqrt();
+                        Some(RowTable::new(k, spacing, TABLE_NODES))
+                    }
+                    _ => None,
+                };
                 Wall {
                     solid,
                     faces,
                     anchor,
+                    rows,
                 }
             })
             .collect();
@@ -401,6 +524,7 @@ impl SemiAnalyticModel {
         }
         Self {
             crossings,
+            radial: k.radial_polynomial(),
             integrals,
             plane,
             discs,
@@ -412,6 +536,7 @@ impl SemiAnalyticModel {
             near: Vec::new(),
             shares: Vec::new(),
             gamma: Vec::new(),
+            filled: Vec::new(),
             lattice_sum: s.laminar_sum,
             surfaces: Vec::new(),
             moments: Vec::new(),
@@ -468,10 +593,24 @@ impl SemiAnalyticModel {
         }
         let (q, turn) = local(surface, x);
         let (solid, grad) = self.solid_at(wall, q);
+        let (rows, rows_grad) = match (&wall.rows, &wall.solid) {
+            (Some(t), Solid::HalfPlane { point, normal }) => {
+                let (g, slope) = t.at((q - *point).dot(*normal));
+                (g, *normal * slope)
+            }
+            _ => (solid, grad),
+        };
         let motion = surface.motion();
         Some(WallShare {
             solid,
             grad: turn.rotate(grad),
+            rows,
+            rows_grad: turn.rotate(rows_grad),
+            rows_ok: wall.rows.is_some(),
+            across: {
+                let v = motion.velocity_at(nearest.point);
+                v.dot(nearest.normal) * nearest.normal
+            },
             velocity: motion.velocity_at(nearest.point),
             forcing: g - motion.acceleration_at(nearest.point),
             distance: nearest.distance,
@@ -576,15 +715,100 @@ impl SemiAnalyticModel {
                 }
                 _ => unreachable!("crossings pair half-planes"),
             };
-            let Some((gamma, grad)) = self.integrals.wedge(x, line(&walls[a]), line(&walls[b]))
-            else {
+            let (la, lb) = (line(&walls[a]), line(&walls[b]));
+            let Some((gamma, grad)) = self.integrals.wedge(x, la, lb) else {
                 continue;
             };
             for k in [a, b] {
                 row[k].solid -= 0.5 * gamma;
                 row[k].grad -= 0.5 * grad;
             }
+            // Each plane's rows run on through the other's solid: half of
+            // each plane's rows there is taken out of its share, so the
+            // wedge holds the mean of the two planes' rows, once.
+            for (k, own, other) in [(a, la, lb), (b, lb, la)] {
+                let Some(t) = &self.walls[k].rows else {
+                    continue;
+                };
+                let (g, d) = self.rows_within(x, own, t.spacing, other);
+                row[k].rows -= 0.5 * g;
+                row[k].rows_grad -= 0.5 * d;
+            }
         }
+    }
+
+    /// The share, and its gradient, that the rows of stand-ins behind the
+    /// plane `own` (`(point, normal)`, rows `spacing` apart) fill within
+    /// the solid of the plane `other`, seen from `x`. Along each row,
+    /// `y(s) = o + s t`, the share is `Δ ∫ W(√(z² + s²)) ds` over the part
+    /// inside the other solid, and its gradient `Δ (z n ∫ F ds − t [W])`
+    /// (`F = W'/r`, the bracket the kernel at the part's two ends).
+    fn rows_within(
+        &self,
+        x: DVec2,
+        own: (DVec2, DVec2),
+        spacing: f64,
+        other: (DVec2, DVec2),
+    ) -> (f64, DVec2) {
+        let kernel = &self.radial;
+        let breaks = &kernel.breaks;
+        let support = self.support;
+        let (p, n) = own;
+        let t = n.perp();
+        let c1 = t.dot(other.1);
+        if c1.abs() < 1e-12 {
+            return (0.0, DVec2::ZERO);
+        }
+        let d = (x - p).dot(n);
+        let (mut share, mut grad) = (0.0, DVec2::ZERO);
+        let mut k = 0;
+        loop {
+            let z = d + (k as f64 + 0.5) * spacing;
+            k += 1;
+            if z >= support {
+                break;
+            }
+            if z <= -support {
+                continue;
+            }
+            let reach = (support * support - z * z).sqrt();
+            let foot = x - z * n;
+            // The row is in the other solid where (y(s) − p_o)·n_o < 0.
+            let cut = -(foot - other.0).dot(other.1) / c1;
+            let (lo, hi) = if c1 > 0.0 {
+                (-reach, cut.min(reach))
+            } else {
+                (cut.max(-reach), reach)
+            };
+            if hi <= lo {
+                continue;
+            }
+            let mut cuts = vec![lo];
+            for &b in &breaks[1..] {
+                if b > z.abs() {
+                    let q = (b * b - z * z).sqrt();
+                    for e in [-q, q] {
+                        if e > lo && e < hi {
+                            cuts.push(e);
+                        }
+                    }
+                }
+            }
+            cuts.push(hi);
+            cuts.sort_by(f64::total_cmp);
+            let (mut lw, mut lf) = (0.0, 0.0);
+            for w in cuts.windows(2) {
+                lw += integrate(w[0], w[1], 1, |s| kernel.eval((z * z + s * s).sqrt()));
+                lf += integrate(w[0], w[1], 1, |s| {
+                    kernel.slope_over_r((z * z + s * s).sqrt())
+                });
+            }
+            let ends =
+                kernel.eval((z * z + hi * hi).sqrt()) - kernel.eval((z * z + lo * lo).sqrt());
+            share += spacing * lw;
+            grad += spacing * (z * lf * n - ends * t);
+        }
+        (share, grad)
     }
 
     /// `γ_i` of particle `i` (1 far from every wall).
@@ -592,6 +816,15 @@ impl SemiAnalyticModel {
     fn gamma_of(&self, i: usize) -> f64 {
         match self.slot.get(i) {
             Some(&s) if s != u32::MAX => self.gamma[s as usize],
+            _ => 1.0,
+        }
+    }
+
+    /// `γ̃_i` of particle `i` (1 far from every wall).
+    #[inline]
+    fn filled_of(&self, i: usize) -> f64 {
+        match self.slot.get(i) {
+            Some(&s) if s != u32::MAX => self.filled[s as usize],
             _ => 1.0,
         }
     }
@@ -698,6 +931,13 @@ fn complete_pressure(row: &[WallShare], q: DVec2, t: [f64; 3], k: f64, shallow: 
     }
 }
 
+/// Whether every wall in reach of a particle with shares `row` gives its
+/// solid as rows of stand-ins.
+#[inline]
+fn by_rows(row: &[WallShare]) -> bool {
+    row.iter().all(|s| s.rows_ok || s.solid == 0.0)
+}
+
 /// The turn that takes a surface's own frame to the world's.
 fn rotation(s: &BoundarySurface) -> DVec2 {
     if s.angle == 0.0 || s.turn_is_invisible() {
@@ -791,8 +1031,20 @@ impl WallModel for SemiAnalyticModel {
                     .map(|row| (1.0 - row.iter().map(|s| s.solid).sum::<f64>()).max(GAMMA_FLOOR)),
             );
         }
+        let mut filled = std::mem::take(&mut self.filled);
+        filled.clear();
+        if nw > 0 {
+            filled.extend(shares.chunks(nw).zip(&gamma).map(|(row, &g)| {
+                if by_rows(row) {
+                    (1.0 - row.iter().map(|s| s.rows).sum::<f64>()).max(GAMMA_FLOOR)
+                } else {
+                    g
+                }
+            }));
+        }
         self.shares = shares;
         self.gamma = gamma;
+        self.filled = filled;
         self.surfaces.clear();
         self.surfaces.extend(walls.iter().cloned());
     }
@@ -1015,7 +1267,7 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
 
     #[inline]
     fn summation(&self, i: usize, fluid: f64) -> f64 {
-        fluid / self.model.gamma_of(i)
+        fluid / self.model.filled_of(i)
     }
 
     #[inline]
@@ -1028,6 +1280,12 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
         let shares = self.model.shares_of(i);
         if shares.is_empty() {
             return fluid;
+        }
+        if by_rows(shares) {
+            let wall: f64 = (shares.iter())
+                .map(|s| s.rows_grad.dot(v[i] - s.across))
+                .sum();
+            return fluid + rho_i * wall;
         }
         // The walls complete the fluid's sum as stand-ins behind them would
         // with the no-slip continuation of the velocity, `v(ζ) = v_w − (ζ/d)
@@ -1088,6 +1346,7 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
         let vi = f.v[i];
         let moments = self.nu.map(|nu| (nu, &self.model.moments[k]));
         let mut a = DVec2::ZERO;
+        let rows = by_rows(shares);
         for (w, s) in shares.iter().enumerate() {
             if only.is_some_and(|o| o != w) {
                 continue;
@@ -1095,7 +1354,12 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
             if total > 0.0 {
                 let g = c.continued(s.forcing);
                 let hydro = DVec2::new(g.x * t[0] + g.y * t[1], g.x * t[1] + g.y * t[2]);
-                a += (s.grad.length() / total) * (p_i * q - hydro);
+                let uniform = if rows {
+                    -2.0 * p_i / f.rho[i] * s.rows_grad
+                } else {
+                    (s.grad.length() / total) * p_i * q
+                };
+                a += uniform - (s.grad.length() / total) * hydro;
             }
             if let Some((nu, m)) = moments {
                 let (diag, c) = self.shear_row(s, m, nu);
@@ -1199,6 +1463,151 @@ mod tests {
                 KernelKind::CubicSpline => check(&CubicSpline::new(0.013)),
                 KernelKind::WendlandC2 => check(&WendlandC2::new(1.7)),
                 KernelKind::QuinticSpline => check(&QuinticSpline::new(0.4)),
+            }
+        }
+    }
+
+    /// The lattice's kernel sum at a row `(m + ½) Δ` from a plane, over
+    /// the rows in front of it (`front`) or over the whole lattice.
+    fn lattice_sum<K: Kernel>(k: &K, m: usize, front: bool) -> f64 {
+        let reach = k.support().ceil() as i64 + 1;
+        let y0 = m as f64 + 0.5;
+        let mut sum = 0.0;
+        for j in -reach..=reach {
+            let y = y0 + j as f64;
+            if front && y < 0.0 {
+                continue;
+            }
+            for i in -reach..=reach {
+                sum += k.w(((i * i) as f64 + (y - y0) * (y - y0)).sqrt());
+            }
+        }
+        sum
+    }
+
+    /// On a lattice of unit spacing filled half a spacing from a plane, the
+    /// fluid's kernel sum and the rows' share `γ̃_s` add up to the full
+    /// lattice's at every row, where the exact `γ_s` does not: the first
+    /// row's summation density would read 2.4% high under the cubic spline.
+    #[test]
+    fn the_rows_complete_the_lattice_s_sum_beside_a_plane() {
+        fn check<K: Kernel>(k: &K, exact_off: bool) {
+            let rows = super::RowTable::new(k, 1.0, 384);
+            let exact = HalfPlaneTable::new(k, 384);
+            for m in 0..4 {
+                let d = m as f64 + 0.5;
+                let (fluid, full) = (lattice_sum(k, m, true), lattice_sum(k, m, false));
+                let filled = fluid + rows.at(d).0;
+                // The rows are spread along the face where the lattice's
+                // are discrete: what is left is the quadrature error of a
+                // row's line integral, the same in the bulk, below 2e-3
+                // (measured up to 1.6e-3, the cubic spline's first row).
+                assert!(
+                    (filled - full).abs() < 2e-3,
+                    "row {m}: fluid {fluid} + rows = {filled}, full {full}"
+                );
+                if m == 0 && exact_off {
+                    let off = fluid + exact.at(d).gamma - full;
+                    assert!(off.abs() > 1e-2, "the exact share is off by {off}");
+                }
+            }
+            // The slope is the value's derivative.
+            for &d in &[0.1, 0.5, 0.9, 1.7, 2.3] {
+                let e = 1e-6;
+                let fd = (rows.at(d + e).0 - rows.at(d - e).0) / (2.0 * e);
+                let slope = rows.at(d).1;
+                assert!((fd - slope).abs() < 1e-6, "slope at {d}: {slope} vs {fd}");
+            }
+        }
+        check(&CubicSpline::new(1.3), true);
+        check(&WendlandC2::new(1.5), false);
+        check(&QuinticSpline::new(1.0), false);
+    }
+
+    /// The rows of one plane inside the solid of another that crosses it
+    /// (a corner's wedge) against a brute-force sum along each row, and
+    /// the gradient against the share's finite differences.
+    #[test]
+    fn a_plane_s_rows_within_a_crossing_solid_match_quadrature() {
+        use crate::eos::Linear;
+        use crate::walls::WallSetup;
+        use crate::{Eos, KernelKind};
+        use sph_boundary::{BoundarySurface, Contact, ContactSpec, HalfPlane, Shape};
+        use sph_neighbors::Domain;
+        let h = 1.3;
+        let k = CubicSpline::new(h);
+        let contact = Contact::new(ContactSpec::Stiffness { k_s: 1.0, b_s: 0.0 }, 1.0);
+        let walls = [BoundarySurface::fixed(
+            Shape::HalfPlane(HalfPlane::new(DVec2::ZERO, DVec2::Y)),
+            contact,
+        )];
+        let domain = Domain::new(DVec2::splat(-10.0), DVec2::splat(10.0), [false, false]);
+        let eos = Eos::Linear(Linear {
+            rho0: 1.0,
+            c0: 1.0,
+            background: 0.0,
+        });
+        let behind = [false];
+        let setup = WallSetup {
+            walls: &walls,
+            behind: &behind,
+            follow: false,
+            carry_turns: false,
+            kernel: KernelKind::CubicSpline,
+            h,
+            lattice: (DVec2::ZERO, DVec2::ONE),
+            domain: &domain,
+            support: 2.0 * h,
+            eos: &eos,
+            laminar_nu: None,
+            wall_nu: None,
+            laminar_sum: 1.0,
+        };
+        let model = super::SemiAnalyticModel::build(&setup, None);
+        // The solid y < 0 (normal +y) and a second solid behind a tilted
+        // line through (0.3, 0) with normal (cos 0.3, sin 0.3).
+        let own = (DVec2::ZERO, DVec2::Y);
+        let tilt = DVec2::from_angle(0.3);
+        let other = (DVec2::new(0.3, 0.0), tilt);
+        let brute = |x: DVec2| -> f64 {
+            let mut sum = 0.0;
+            for row in 0..4 {
+                let y = -(row as f64 + 0.5);
+                // The row leaves the other solid where it crosses the line
+                // (`other.1.x > 0`): a midpoint sum up to there.
+                let cut = other.0.x - (y - other.0.y) * other.1.y / other.1.x;
+                let n = 200_000;
+                let (lo, hi) = (x.x - 2.0 * h, (x.x + 2.0 * h).min(cut));
+                if hi <= lo {
+                    continue;
+                }
+                let ds = (hi - lo) / n as f64;
+                for a in 0..n {
+                    let p = DVec2::new(lo + (a as f64 + 0.5) * ds, y);
+                    sum += k.w((p - x).length()) * ds;
+                }
+            }
+            sum
+        };
+        for x in [
+            DVec2::new(0.5, 0.5),
+            DVec2::new(1.2, 0.4),
+            DVec2::new(-0.4, 1.1),
+            DVec2::new(0.9, 1.7),
+        ] {
+            let (g, grad) = model.rows_within(x, own, 1.0, other);
+            let b = brute(x);
+            assert!((g - b).abs() < 1e-6, "share at {x}: {g} vs {b}");
+            let e = 1e-5;
+            for dir in [DVec2::X, DVec2::Y] {
+                let fd = (model.rows_within(x + e * dir, own, 1.0, other).0
+                    - model.rows_within(x - e * dir, own, 1.0, other).0)
+                    / (2.0 * e);
+                assert!(
+                    (fd - grad.dot(dir)).abs() < 1e-6,
+                    "gradient at {x} along {dir}: {} vs {fd}",
+                    grad.dot(dir)
+                );
             }
         }
     }
