@@ -10,6 +10,17 @@
 //! from an exact table for discs, recomputed from the walls' pose at every
 //! evaluation (no `γ` equation is integrated in time).
 //!
+//! A plane's solid is also given as the rows of stand-ins the liquid's
+//! lattice would put behind it, spread along the plane ([`RowTable`]:
+//! `γ̃_s`, which the fluid's kernel sum completes to the full lattice's at
+//! every row, where the exact `γ_s` leaves the first row 2.4% dense). A
+//! particle whose walls are all planes takes its density and its uniform
+//! pressure from the rows, as beside wall particles: summation `Σ_j m_j
+//! W_ij / γ̃_i`, continuity `Σ_j m_j v_ij·∇W_ij + ρ_i Σ_w (v_i − (v_w·n)
+//! n)·∇γ̃_s,w`, uniform pressure `−(2 p_i/ρ_i) Σ_w ∇γ̃_s,w`; where two
+//! planes cross, half of each one's rows inside the other's solid is taken
+//! out. Beside other walls:
+//!
 //! - **Density.** Summation: `ρ_i = Σ_j m_j W_ij / γ_i`. Continuity: the
 //!   fluid's sum completed as stand-ins behind the wall would complete it
 //!   under the no-slip continuation of the velocity, `v(ζ) = v_w − (ζ/d)
