@@ -112,11 +112,12 @@ fn sheared_rows_stay_in_order_beside_the_surfaces() {
 /// t = 1 s): the rows slide some thousand spacings.
 #[test]
 fn an_inertial_channel_keeps_its_rows() {
-    // Measured (400 particles): density deviation 2.6e-2, L2 at t = 0.4 s
-    // 1.24e-2 (dummy walls 1.3e-2, 1.35e-2). With the walls' density and
-    // uniform pressure taken from the exact `γ_s` (completed sums, no rows)
-    // the first row's zig-zag grew from round-off until the watchdog
-    // stopped the run at t = 0.74 s.
+    // Measured (400 particles): density deviation 2.6e-3, L2 at t = 0.4 s
+    // 1.47e-2 and at t = 1 s 1.0e-2 (dummy walls: 1.3e-2, 1.35e-2, 1.7e-1,
+    // their first row drifting). With the walls' density and uniform
+    // pressure taken from the exact `γ_s` (completed sums, no rows) the
+    // first row's zig-zag grew from round-off until the watchdog stopped
+    // the run at t = 0.74 s.
     let scene = case(
         "poiseuille",
         &[
@@ -130,11 +131,17 @@ fn an_inertial_channel_keeps_its_rows() {
     let (s, out) = run(&scene, "semi-inertial-rows");
     assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
     let density = s.max_density_deviation;
-    assert!(density < 5e-2, "density deviation {density}");
+    // Peak speed 0.05 m/s against c = 1 m/s: density swings of order
+    // Ma² = 2.5e-3; 1e-2 leaves room for the start-up transient.
+    assert!(density < 1e-2, "density deviation {density}");
     let at = (s.reference_errors_at.iter())
         .find(|r| (r.time - 0.4).abs() < 1e-9)
         .expect("the error at t = 0.4 s");
     assert!(at.l2 < 2.5e-2, "L2 at 0.4 s {}", at.l2);
+    // The profile holds to the end: a wall row that drifted would carry
+    // the error well past that (dummy walls reach 0.17).
+    let end = s.reference_errors.as_ref().expect("a reference").l2;
+    assert!(end < 2.5e-2, "L2 at t = 1 s {end}");
     let _ = std::fs::remove_dir_all(out);
 }
 
@@ -142,7 +149,7 @@ fn an_inertial_channel_keeps_its_rows() {
 /// pressure of 1 kPa, Re about 100) runs under the surfaces to t = 0.5 s.
 #[test]
 fn the_paper_s_tube_runs_beside_the_surfaces() {
-    // Measured (400 particles): completed, density deviation 4.6e-2
+    // Measured (400 particles): completed, density deviation 9.3e-3
     // (dummy walls 9.4e-3), nothing outside or past a wall. Without the
     // rows the watchdog stopped it at t = 0.38 s.
     let scene = case(
@@ -158,7 +165,7 @@ fn the_paper_s_tube_runs_beside_the_surfaces() {
     assert_eq!(s.particles_outside, 0);
     assert!(s.max_penetration_dx == 0.0, "{}", s.max_penetration_dx);
     assert!(
-        s.max_density_deviation < 0.08,
+        s.max_density_deviation < 0.03,
         "density deviation {}",
         s.max_density_deviation
     );

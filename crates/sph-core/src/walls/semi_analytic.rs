@@ -14,12 +14,12 @@
 //! lattice would put behind it, spread along the plane ([`RowTable`]:
 //! `γ̃_s`, which the fluid's kernel sum completes to the full lattice's at
 //! every row, where the exact `γ_s` leaves the first row 2.4% dense). A
-//! particle whose walls are all planes takes its density and its uniform
-//! pressure from the rows, as beside wall particles: summation `Σ_j m_j
-//! W_ij / γ̃_i`, continuity `Σ_j m_j v_ij·∇W_ij + ρ_i Σ_w (v_i − (v_w·n)
-//! n)·∇γ̃_s,w`, uniform pressure `−(2 p_i/ρ_i) Σ_w ∇γ̃_s,w`; where two
-//! planes cross, half of each one's rows inside the other's solid is taken
-//! out. Beside other walls:
+//! particle whose walls are all planes takes its summation density and its
+//! uniform pressure from the rows, as beside wall particles: `Σ_j m_j
+//! W_ij / γ̃_i` and `−(2 p_i/ρ_i) Σ_w ∇γ̃_s,w`; where two planes cross,
+//! half of each one's rows inside the other's solid is taken out. The
+//! continuity's completion below stands beside every wall. Beside other
+//! walls:
 //!
 //! - **Density.** Summation: `ρ_i = Σ_j m_j W_ij / γ_i`. Continuity: the
 //!   fluid's sum completed as stand-ins behind the wall would complete it
@@ -237,17 +237,20 @@ fn hermite(v0: f64, s0: f64, v1: f64, s1: f64, t: f64, h: f64) -> (f64, f64) {
 
 /// The solid behind a straight face as the liquid's lattice sees it:
 /// rows of stand-ins at depths `(k + ½) Δ` behind the face (`Δ` the
-/// lattice spacing across it), each spread evenly along the face. A row
-/// at distance `z` adds `Δ L_W(z)` to the share, so a particle `d` from
-/// the face is missing `γ̃_s(d) = Δ Σ_k L_W(d + (k + ½) Δ)`, with slope
-/// `Δ Σ_k z_k L_F(z_k)` (`∂_z L_W = z L_F`).
+/// lattice spacing), each row's stand-ins `Δ` apart and in register with
+/// the particle's own column, so that they follow the particle along the
+/// face. A row at distance `z` adds `Δ S_W(z)`, `S_W(z) = Δ Σ_i W(√((iΔ)²
+/// + z²))`, to the share: a particle `d` from the face is missing `γ̃_s(d)
+/// = Δ Σ_k S_W(z_k)`, `z_k = d + (k + ½) Δ`, with slope `Δ Σ_k z_k S_F(z_k)`
+/// (`S_F` the same sum of `F = W'/r`).
 ///
 /// On a lattice filled half a spacing from the face, the fluid's kernel
-/// sum and these rows add up to the full lattice's at every row, where
-/// the exact `γ_s` leaves the first row's sum 2.4% above it (cubic spline,
-/// `h = 1.3 Δ`): a particle that approaches the face then meets rows that
-/// grow as fast as its own row's neighbours recede, as beside wall
-/// particles. Tabulated once on `−Δ/2 ≤ d ≤ R`.
+/// sum and these rows add up to the full lattice's at every row, and so do
+/// their gradients, where the exact `γ_s` leaves the first row's sum 2.4%
+/// above it (cubic spline, `h = 1.3 Δ`): a particle that approaches the
+/// face meets rows that grow as fast as its own row's neighbours recede,
+/// as beside wall particles, and a uniform pressure, however large, pushes
+/// a row at rest neither in nor out. Tabulated once on `−Δ/2 ≤ d ≤ R`.
 #[derive(Debug, Clone)]
 pub struct RowTable {
     spacing: f64,
@@ -263,9 +266,28 @@ impl RowTable {
     /// intervals.
     pub fn new<K: Kernel>(k: &K, spacing: f64, nodes: usize) -> Self {
         let support = k.support();
-        let breaks: Vec<f64> = k.radial_polynomial().breaks;
         let low = -0.5 * spacing;
         let step = (support - low) / nodes as f64;
+        let reach = (support / spacing).ceil() as i64;
+        // A row's stand-ins in register with the particle's own column,
+        // `spacing` apart along it.
+        let row_sums = |z: f64| -> (f64, f64) {
+            let (mut lw, mut lf) = (0.0, 0.0);
+            for i in -reach..=reach {
+                let r = ((i as f64 * spacing).powi(2) + z * z).sqrt();
+                if r >= support {
+                    continue;
+                }
+                lw += k.w(r);
+                lf += if r > 0.0 {
+                    k.dw_dr(r) / r
+                } else {
+                    let e = 1e-6 * k.h();
+                    k.dw_dr(e) / e
+                };
+            }
+            (spacing * lw, spacing * lf)
+        };
         let nodes = (0..=nodes)
             .map(|n| {
                 let d = low + n as f64 * step;
@@ -276,7 +298,7 @@ impl RowTable {
                     if z >= support {
                         break;
                     }
-                    let (lw, lf) = line_integrals(k, &breaks, z);
+                    let (lw, lf) = row_sums(z);
                     g += spacing * lw;
                     s += spacing * z * lf;
                     row += 1;
@@ -377,10 +399,6 @@ pub struct WallShare {
     pub rows_grad: DVec2,
     /// Whether the wall's solid is given as rows (a plane).
     pub rows_ok: bool,
-    /// The wall's velocity across its surface at the nearest point, `(v_w·n)
-    /// n`: the rows' motion (a plane sliding along itself moves none of
-    /// its rows' stand-ins out of place).
-    pub across: DVec2,
     /// The distance from the particle to the wall.
     pub distance: f64,
 }
@@ -618,10 +636,6 @@ impl SemiAnalyticModel {
             rows,
             rows_grad: turn.rotate(rows_grad),
             rows_ok: wall.rows.is_some(),
-            across: {
-                let v = motion.velocity_at(nearest.point);
-                v.dot(nearest.normal) * nearest.normal
-            },
             velocity: motion.velocity_at(nearest.point),
             forcing: g - motion.acceleration_at(nearest.point),
             distance: nearest.distance,
@@ -1292,12 +1306,6 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
         if shares.is_empty() {
             return fluid;
         }
-        if by_rows(shares) {
-            let wall: f64 = (shares.iter())
-                .map(|s| s.rows_grad.dot(v[i] - s.across))
-                .sum();
-            return fluid + rho_i * wall;
-        }
         // The walls complete the fluid's sum as stand-ins behind them would
         // with the no-slip continuation of the velocity, `v(ζ) = v_w − (ζ/d)
         // (v_i − v_w)` at depth `ζ` behind a wall `d` from the particle:
@@ -1509,12 +1517,11 @@ mod tests {
                 let d = m as f64 + 0.5;
                 let (fluid, full) = (lattice_sum(k, m, true), lattice_sum(k, m, false));
                 let filled = fluid + rows.at(d).0;
-                // The rows are spread along the face where the lattice's
-                // are discrete: what is left is the quadrature error of a
-                // row's line integral, the same in the bulk, below 2e-3
-                // (measured up to 1.6e-3, the cubic spline's first row).
+                // The rows' stand-ins sit where the lattice's would: what
+                // is left is the table's Hermite interpolation, far below
+                // the 2.4% the rows are there to remove.
                 assert!(
-                    (filled - full).abs() < 2e-3,
+                    (filled - full).abs() < 1e-7,
                     "row {m}: fluid {fluid} + rows = {filled}, full {full}"
                 );
                 if m == 0 && exact_off {
