@@ -112,8 +112,8 @@ fn sheared_rows_stay_in_order_beside_the_surfaces() {
 /// t = 1 s): the rows slide some thousand spacings.
 #[test]
 fn an_inertial_channel_keeps_its_rows() {
-    // Measured (400 particles): density deviation 2.6e-3, L2 at t = 0.4 s
-    // 1.47e-2 and at t = 1 s 1.0e-2 (dummy walls: 1.3e-2, 1.35e-2, 1.7e-1,
+    // Measured (400 particles): density deviation 2.7e-3, L2 at t = 0.4 s
+    // 1.48e-2 and at t = 1 s 1.4e-2 (dummy walls: 1.3e-2, 1.35e-2, 1.7e-1,
     // their first row drifting). With the walls' density and uniform
     // pressure taken from the exact `γ_s` (completed sums, no rows) the
     // first row's zig-zag grew from round-off until the watchdog stopped
@@ -149,7 +149,7 @@ fn an_inertial_channel_keeps_its_rows() {
 /// pressure of 1 kPa, Re about 100) runs under the surfaces to t = 0.5 s.
 #[test]
 fn the_paper_s_tube_runs_beside_the_surfaces() {
-    // Measured (400 particles): completed, density deviation 9.3e-3
+    // Measured (400 particles): completed, density deviation 6.5e-3
     // (dummy walls 9.4e-3), nothing outside or past a wall. Without the
     // rows the watchdog stopped it at t = 0.38 s.
     let scene = case(

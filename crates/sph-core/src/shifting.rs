@@ -30,10 +30,15 @@
 //! step. The sums take the walls' stand-ins (mirror images, wall
 //! particles) as they take the fluid's neighbours, so that beside a wall
 //! a particle is pushed to where its lattice would put it, half a spacing
-//! from the wall. Where the wall model has no stand-ins (penalty walls)
-//! the sum misses the wall's side, and the shift's component along the
-//! wall's normal is removed: particles slide along the wall but are
-//! neither pushed into it nor drawn away from it.
+//! from the wall. Where the model gives each solid as the share of the
+//! support it fills (the fourth wall model) the background pressure's
+//! sums take the solids' shares as stand-ins of the particle's own volume
+//! would give them ([`crate::walls::SideShare`]); the Fickian law's, whose
+//! tensile term those shares do not carry, do not. Where the sum misses
+//! the wall's side (penalty walls, and the Fickian law beside the shares)
+//! the shift's component along the wall's normal is removed: particles
+//! slide along the wall but are neither pushed into it nor drawn away
+//! from it.
 //! At a free surface (a concentration well below one away from any wall)
 //! the particle is not shifted. The shifted particle keeps its velocity
 //! and density, or, where the run asks for it, takes those of the field at
@@ -45,7 +50,7 @@
 //! a crowd at a stagnation point for the faster flow around it.
 
 use crate::lanes::{AnyCpu, Lanes, Num, RowSum, RowSumBase, each_lane, min_image, sum_from_of};
-use crate::walls::{Liquid, WallTerm};
+use crate::walls::{Liquid, SideShare, WallTerm};
 use crate::{Kernel, par};
 use glam::DVec2;
 use sph_neighbors::{Domain, NeighborList};
@@ -177,6 +182,10 @@ impl Concentration {
 /// beside a wall that a model fills they are complete: a particle is
 /// pushed to the place its lattice would give it against the wall, and
 /// the field's gradients are those of the field continued through it.
+/// Under the background pressure they take the solids' shares where the
+/// model gives those instead ([`WallTerm::side_share`]). Returns whether
+/// the sums are complete beside every wall, so that the shift may keep
+/// its part normal to a wall.
 ///
 /// One pair pass: the fluid's neighbours four at a time on the rows of
 /// the density and force passes ([`crate::lanes`], each pair once for both
@@ -192,7 +201,7 @@ pub fn concentration<K: Kernel, W: WallTerm + ?Sized>(
     wall: &W,
     (law, dx): (&Law, f64),
     out: &mut Vec<Concentration>,
-) {
+) -> bool {
     let Volumes {
         x,
         m,
@@ -231,6 +240,7 @@ pub fn concentration<K: Kernel, W: WallTerm + ?Sized>(
         (false, true, false) => gather::<_, _, false, 7>(&sum, a, b, c, out),
         (false, false, _) => gather::<_, _, false, 3>(&sum, a, b, c, out),
     }
+    wall.fills_walls() || (!fickian && wall.shares_walls())
 }
 
 /// The concentration's pass for one law (`FICKIAN`) and the first `N` of
@@ -244,6 +254,7 @@ fn gather<K: Kernel, W: WallTerm + ?Sized, const FICKIAN: bool, const N: usize>(
     out: &mut [Concentration],
 ) {
     let laned = LanedSum::<'_, '_, K, FICKIAN, N>(sum);
+    let v_of = |i: usize| liquid.v.map_or(DVec2::ZERO, |v| v[i]);
     let rows = wall.stand_in_rows(liquid);
     let walls = rows.as_ref().map(|r| {
         let ends = Ends {
@@ -290,9 +301,33 @@ fn gather<K: Kernel, W: WallTerm + ?Sized, const FICKIAN: bool, const N: usize>(
                     *a += t;
                 }
             });
+            if !FICKIAN && let Some(side) = wall.side_share(i, v_of(i)) {
+                add_side::<N>(&mut acc, &side, liquid.volume[i]);
+            }
             *o = Concentration::from_sums::<FICKIAN, N>(acc);
         },
     );
+}
+
+/// Adds the walls' side given as shares ([`WallTerm::side_share`]) to the
+/// background pressure's sums of a particle of volume `volume`: the
+/// stand-ins take the particle's own volume, so their weights `(V_i² +
+/// V_i²) ∇W` sum to `2 V_i ∇γ_s`, and their density its own (no term in
+/// `∇ρ`).
+fn add_side<const N: usize>(acc: &mut Sums<N>, side: &SideShare, volume: f64) {
+    let pair = 2.0 * volume * side.grad;
+    let terms = [
+        side.share,
+        pair.x,
+        pair.y,
+        side.grad_v[0].x,
+        side.grad_v[0].y,
+        side.grad_v[1].x,
+        side.grad_v[1].y,
+    ];
+    for (a, t) in acc.iter_mut().zip(terms) {
+        *a += t;
+    }
 }
 
 /// The first `S` sums of the concentration's pass, of these nine in this

@@ -49,7 +49,8 @@ pub use model::{
 };
 pub use penalty_contact::{ContactInputs, ContactPass};
 pub use semi_analytic::{
-    GAMMA_FLOOR, HalfPlaneMoments, HalfPlaneTable, SemiAnalytic, SemiAnalyticModel, WallShare,
+    GAMMA_FLOOR, HalfPlaneMoments, HalfPlaneTable, RowTable, SemiAnalytic, SemiAnalyticModel,
+    WallShare,
 };
 
 use crate::forces::Fields;
@@ -127,6 +128,37 @@ pub trait WallTerm: Sync {
     fn fills_walls(&self) -> bool {
         false
     }
+
+    /// The walls' side of fluid particle `i`'s concentration sums where
+    /// the model gives each solid as the share of the support it fills
+    /// rather than as stand-ins ([`SideShare`]), for a particle moving at
+    /// `v_i`; `None` far from every wall, and for models with stand-ins or
+    /// none.
+    fn side_share(&self, _i: usize, _v_i: DVec2) -> Option<SideShare> {
+        None
+    }
+
+    /// Whether [`WallTerm::side_share`] gives the walls' side beside every
+    /// wall.
+    fn shares_walls(&self) -> bool {
+        false
+    }
+}
+
+/// The walls' side of a particle's concentration sums, as stand-ins of
+/// the particle's own volume filling each solid would give it: the share
+/// `Σ_w γ_s,w` of the support in the solids, its gradient `Σ_w ∇γ_s,w`
+/// (pointing into the solids), and the velocity's gradient terms with the
+/// stand-ins at the no-slip mirror of the particle's velocity, `2 v_w −
+/// v_i`: `Σ_w 2 (v_w − v_i)_x ∇γ_s,w` and the same with `y`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SideShare {
+    /// `Σ_w γ_s,w`.
+    pub share: f64,
+    /// `Σ_w ∇γ_s,w`.
+    pub grad: DVec2,
+    /// `Σ_w 2 (v_w − v_i)_x ∇γ_s,w` and `Σ_w 2 (v_w − v_i)_y ∇γ_s,w`.
+    pub grad_v: [DVec2; 2],
 }
 
 /// What a wall's stand-ins read of the liquid.

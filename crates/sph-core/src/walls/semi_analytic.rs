@@ -14,12 +14,13 @@
 //! lattice would put behind it, spread along the plane ([`RowTable`]:
 //! `γ̃_s`, which the fluid's kernel sum completes to the full lattice's at
 //! every row, where the exact `γ_s` leaves the first row 2.4% dense). A
-//! particle whose walls are all planes takes its summation density and its
-//! uniform pressure from the rows, as beside wall particles: `Σ_j m_j
-//! W_ij / γ̃_i` and `−(2 p_i/ρ_i) Σ_w ∇γ̃_s,w`; where two planes cross,
-//! half of each one's rows inside the other's solid is taken out. The
-//! continuity's completion below stands beside every wall. Beside other
-//! walls:
+//! particle whose walls are all planes takes its summation density, its
+//! continuity's completion and its uniform pressure from the rows, as
+//! beside wall particles: `Σ_j m_j W_ij / γ̃_i`, `(ρ_i/d) Σ_w Q̃_w
+//! n_w·(v_i − v_w)` (the rows' second moment [`RowTable::moment`] under
+//! the no-slip continuation below) and `−(2 p_i/ρ_i) Σ_w ∇γ̃_s,w`; where
+//! two planes cross, half of each one's rows inside the other's solid is
+//! taken out. Beside other walls:
 //!
 //! - **Density.** Summation: `ρ_i = Σ_j m_j W_ij / γ_i`. Continuity: the
 //!   fluid's sum completed as stand-ins behind the wall would complete it
@@ -239,10 +240,13 @@ fn hermite(v0: f64, s0: f64, v1: f64, s1: f64, t: f64, h: f64) -> (f64, f64) {
 /// rows of stand-ins at depths `(k + ½) Δ` behind the face (`Δ` the
 /// lattice spacing), each row's stand-ins `Δ` apart and in register with
 /// the particle's own column, so that they follow the particle along the
-/// face. A row at distance `z` adds `Δ S_W(z)`, `S_W(z) = Δ Σ_i W(√((iΔ)²
-/// + z²))`, to the share: a particle `d` from the face is missing `γ̃_s(d)
-/// = Δ Σ_k S_W(z_k)`, `z_k = d + (k + ½) Δ`, with slope `Δ Σ_k z_k S_F(z_k)`
-/// (`S_F` the same sum of `F = W'/r`).
+/// face. A row at distance `z` adds `Δ S_W(z)` to the share, with
+/// `S_W(z) = Δ Σ_i W(√((iΔ)² + z²))`: a particle `d` from the face is
+/// missing `γ̃_s(d) = Δ Σ_k S_W(z_k)`, `z_k = d + (k + ½) Δ`, with slope
+/// `Δ Σ_k z_k S_F(z_k)` (`S_F` the same sum of `F = W'/r`), and the
+/// second moment `Q̃(d) = Δ Σ_k z_k² S_F(z_k)` of the rows along the
+/// normal (`Σ V F z²` over the stand-ins, negative), which the
+/// continuity's completion takes.
 ///
 /// On a lattice filled half a spacing from the face, the fluid's kernel
 /// sum and these rows add up to the full lattice's at every row, and so do
@@ -257,8 +261,8 @@ pub struct RowTable {
     low: f64,
     support: f64,
     step: f64,
-    /// Per node: `(γ̃_s, dγ̃_s/dd)`.
-    nodes: Vec<[f64; 2]>,
+    /// Per node: `(γ̃_s, dγ̃_s/dd, Q̃)`.
+    nodes: Vec<[f64; 3]>,
 }
 
 impl RowTable {
@@ -291,7 +295,7 @@ impl RowTable {
         let nodes = (0..=nodes)
             .map(|n| {
                 let d = low + n as f64 * step;
-                let (mut g, mut s) = (0.0, 0.0);
+                let (mut g, mut s, mut q) = (0.0, 0.0, 0.0);
                 let mut row = 0;
                 loop {
                     let z = d + (row as f64 + 0.5) * spacing;
@@ -301,9 +305,10 @@ impl RowTable {
                     let (lw, lf) = row_sums(z);
                     g += spacing * lw;
                     s += spacing * z * lf;
+                    q += spacing * z * z * lf;
                     row += 1;
                 }
-                [g, s]
+                [g, s, q]
             })
             .collect();
         Self {
@@ -327,6 +332,20 @@ impl RowTable {
         let t = (u - k as f64).min(1.0);
         let (p, q) = (self.nodes[k], self.nodes[k + 1]);
         hermite(p[0], p[1], q[0], q[1], t, self.step)
+    }
+
+    /// `Q̃(d)`, the rows' second moment along the normal, at distance `d`
+    /// in front of the face (held as [`Self::at`] holds the share),
+    /// interpolated linearly between the nodes.
+    pub fn moment(&self, d: f64) -> f64 {
+        if d >= self.support {
+            return 0.0;
+        }
+        let u = ((d - self.low) / self.step).max(0.0);
+        let n = self.nodes.len() - 1;
+        let k = (u as usize).min(n - 1);
+        let t = (u - k as f64).min(1.0);
+        (1.0 - t) * self.nodes[k][2] + t * self.nodes[k + 1][2]
     }
 }
 
@@ -397,6 +416,11 @@ pub struct WallShare {
     pub rows: f64,
     /// `∇γ̃_s` (pointing into the solid).
     pub rows_grad: DVec2,
+    /// `Q̃`, the rows' second moment `Σ V F z²` along the plane's normal
+    /// (`z` a stand-in's distance from the particle along it).
+    pub rows_moment: f64,
+    /// The plane's unit normal into the liquid (zero for other walls).
+    pub normal: DVec2,
     /// Whether the wall's solid is given as rows (a plane).
     pub rows_ok: bool,
     /// The distance from the particle to the wall.
@@ -622,12 +646,13 @@ impl SemiAnalyticModel {
         }
         let (q, turn) = local(surface, x);
         let (solid, grad) = self.solid_at(wall, q);
-        let (rows, rows_grad) = match (&wall.rows, &wall.solid) {
+        let (rows, rows_grad, rows_moment, normal) = match (&wall.rows, &wall.solid) {
             (Some(t), Solid::HalfPlane { point, normal }) => {
-                let (g, slope) = t.at((q - *point).dot(*normal));
-                (g, *normal * slope)
+                let d = (q - *point).dot(*normal);
+                let (g, slope) = t.at(d);
+                (g, *normal * slope, t.moment(d), *normal)
             }
-            _ => (solid, grad),
+            _ => (solid, grad, 0.0, DVec2::ZERO),
         };
         let motion = surface.motion();
         Some(WallShare {
@@ -635,6 +660,8 @@ impl SemiAnalyticModel {
             grad: turn.rotate(grad),
             rows,
             rows_grad: turn.rotate(rows_grad),
+            rows_moment,
+            normal: turn.rotate(normal),
             rows_ok: wall.rows.is_some(),
             velocity: motion.velocity_at(nearest.point),
             forcing: g - motion.acceleration_at(nearest.point),
@@ -755,26 +782,28 @@ impl SemiAnalyticModel {
                 let Some(t) = &self.walls[k].rows else {
                     continue;
                 };
-                let (g, d) = self.rows_within(x, own, t.spacing, other);
+                let (g, d, q) = self.rows_within(x, own, t.spacing, other);
                 row[k].rows -= 0.5 * g;
                 row[k].rows_grad -= 0.5 * d;
+                row[k].rows_moment -= 0.5 * q;
             }
         }
     }
 
-    /// The share, and its gradient, that the rows of stand-ins behind the
-    /// plane `own` (`(point, normal)`, rows `spacing` apart) fill within
-    /// the solid of the plane `other`, seen from `x`. Along each row,
-    /// `y(s) = o + s t`, the share is `Δ ∫ W(√(z² + s²)) ds` over the part
-    /// inside the other solid, and its gradient `Δ (z n ∫ F ds − t [W])`
-    /// (`F = W'/r`, the bracket the kernel at the part's two ends).
+    /// The share, its gradient and its second moment along `own`'s normal
+    /// that the rows of stand-ins behind the plane `own` (`(point,
+    /// normal)`, rows `spacing` apart) fill within the solid of the plane
+    /// `other`, seen from `x`. Along each row, `y(s) = o + s t`, the share
+    /// is `Δ ∫ W(√(z² + s²)) ds` over the part inside the other solid, its
+    /// gradient `Δ (z n ∫ F ds − t [W])` (`F = W'/r`, the bracket the
+    /// kernel at the part's two ends) and its moment `Δ z² ∫ F ds`.
     fn rows_within(
         &self,
         x: DVec2,
         own: (DVec2, DVec2),
         spacing: f64,
         other: (DVec2, DVec2),
-    ) -> (f64, DVec2) {
+    ) -> (f64, DVec2, f64) {
         let kernel = &self.radial;
         let breaks = &kernel.breaks;
         let support = self.support;
@@ -782,10 +811,10 @@ impl SemiAnalyticModel {
         let t = n.perp();
         let c1 = t.dot(other.1);
         if c1.abs() < 1e-12 {
-            return (0.0, DVec2::ZERO);
+            return (0.0, DVec2::ZERO, 0.0);
         }
         let d = (x - p).dot(n);
-        let (mut share, mut grad) = (0.0, DVec2::ZERO);
+        let (mut share, mut grad, mut moment) = (0.0, DVec2::ZERO, 0.0);
         let mut k = 0;
         loop {
             let z = d + (k as f64 + 0.5) * spacing;
@@ -832,8 +861,9 @@ impl SemiAnalyticModel {
                 kernel.eval((z * z + hi * hi).sqrt()) - kernel.eval((z * z + lo * lo).sqrt());
             share += spacing * lw;
             grad += spacing * (z * lf * n - ends * t);
+            moment += spacing * z * z * lf;
         }
-        (share, grad)
+        (share, grad, moment)
     }
 
     /// `γ_i` of particle `i` (1 far from every wall).
@@ -1290,6 +1320,34 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
         0.0
     }
 
+    /// The solids' shares as the density takes them: the rows beside
+    /// planes only, the exact shares elsewhere.
+    fn side_share(&self, i: usize, v_i: DVec2) -> Option<super::SideShare> {
+        let shares = self.model.shares_of(i);
+        if shares.is_empty() {
+            return None;
+        }
+        let rows = by_rows(shares);
+        let mut side = super::SideShare::default();
+        for s in shares {
+            let (share, grad) = if rows {
+                (s.rows, s.rows_grad)
+            } else {
+                (s.solid, s.grad)
+            };
+            let dv = 2.0 * (s.velocity - v_i);
+            side.share += share;
+            side.grad += grad;
+            side.grad_v[0] += dv.x * grad;
+            side.grad_v[1] += dv.y * grad;
+        }
+        Some(side)
+    }
+
+    fn shares_walls(&self) -> bool {
+        true
+    }
+
     #[inline]
     fn summation(&self, i: usize, fluid: f64) -> f64 {
         fluid / self.model.filled_of(i)
@@ -1317,6 +1375,19 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
         // through the sliding rows' disorder); where a void also cuts the
         // support (a free surface beside the wall: the kernel sum more
         // than 5% below `γ_i`) the tangential part returns with the void.
+        if by_rows(shares) {
+            // Beside planes, the stand-ins are the rows themselves: their
+            // sum is `(ρ_i / d) Q̃ n·(v_i − v_w)` per plane, `Q̃ = Σ V F z²`
+            // over its rows (half of those inside a crossing plane's
+            // solid taken out), which is `n·D n` of a lattice filled half
+            // a spacing from each face, the corner's wedge counted once.
+            let mut wall = 0.0;
+            for s in shares {
+                let lever = s.distance.max(self.model.lever_floor);
+                wall += rho_i * s.rows_moment / lever * s.normal.dot(v[i] - s.velocity);
+            }
+            return fluid + wall;
+        }
         let (t, sum) = self.mass_moments(i);
         let k = self.model.lattice_sum * rho_i;
         let d = [k + t[0], t[1], k + t[2]];
@@ -1486,6 +1557,25 @@ mod tests {
         }
     }
 
+    /// The lattice's `Σ F (y − y_0)²` at a row `y_0 = (m + ½) Δ` from a
+    /// plane over the rows behind it: the second moment along the normal
+    /// that the liquid in front misses.
+    fn lattice_moment_behind<K: Kernel>(k: &K, m: usize) -> f64 {
+        let reach = k.support().ceil() as i64 + 1;
+        let y0 = m as f64 + 0.5;
+        let mut sum = 0.0;
+        for j in 0..reach {
+            let y = -(j as f64 + 0.5);
+            for i in -reach..=reach {
+                let r = ((i * i) as f64 + (y - y0) * (y - y0)).sqrt();
+                if r < k.support() {
+                    sum += k.dw_dr(r) / r * (y - y0) * (y - y0);
+                }
+            }
+        }
+        sum
+    }
+
     /// The lattice's kernel sum at a row `(m + ½) Δ` from a plane, over
     /// the rows in front of it (`front`) or over the whole lattice.
     fn lattice_sum<K: Kernel>(k: &K, m: usize, front: bool) -> f64 {
@@ -1528,6 +1618,14 @@ mod tests {
                     let off = fluid + exact.at(d).gamma - full;
                     assert!(off.abs() > 1e-2, "the exact share is off by {off}");
                 }
+                // The rows' second moment is the lattice's behind the
+                // plane, to the linear interpolation's `step²/8 |Q̃''|`
+                // (step 1/124 of a spacing, `|Q̃''|` of order ten).
+                let (q, lattice) = (rows.moment(d), lattice_moment_behind(k, m));
+                assert!(
+                    (q - lattice).abs() < 1e-4,
+                    "row {m}: rows' moment {q}, lattice's {lattice}"
+                );
             }
             // The slope is the value's derivative.
             for &d in &[0.1, 0.5, 0.9, 1.7, 2.3] {
@@ -1587,8 +1685,10 @@ mod tests {
         let own = (DVec2::ZERO, DVec2::Y);
         let tilt = DVec2::from_angle(0.3);
         let other = (DVec2::new(0.3, 0.0), tilt);
-        let brute = |x: DVec2| -> f64 {
-            let mut sum = 0.0;
+        // The share and the moment `Σ V F z²` (`z` the row's distance
+        // from `x` along `own`'s normal) by a midpoint sum along each row.
+        let brute = |x: DVec2| -> (f64, f64) {
+            let (mut sum, mut moment) = (0.0, 0.0);
             for row in 0..4 {
                 let y = -(row as f64 + 0.5);
                 // The row leaves the other solid where it crosses the line
@@ -1602,10 +1702,14 @@ mod tests {
                 let ds = (hi - lo) / n as f64;
                 for a in 0..n {
                     let p = DVec2::new(lo + (a as f64 + 0.5) * ds, y);
-                    sum += k.w((p - x).length()) * ds;
+                    let r = (p - x).length();
+                    sum += k.w(r) * ds;
+                    if r > 0.0 {
+                        moment += k.dw_dr(r) / r * (x.y - y).powi(2) * ds;
+                    }
                 }
             }
-            sum
+            (sum, moment)
         };
         for x in [
             DVec2::new(0.5, 0.5),
@@ -1613,9 +1717,10 @@ mod tests {
             DVec2::new(-0.4, 1.1),
             DVec2::new(0.9, 1.7),
         ] {
-            let (g, grad) = model.rows_within(x, own, 1.0, other);
-            let b = brute(x);
+            let (g, grad, q) = model.rows_within(x, own, 1.0, other);
+            let (b, bq) = brute(x);
             assert!((g - b).abs() < 1e-6, "share at {x}: {g} vs {b}");
+            assert!((q - bq).abs() < 1e-6, "moment at {x}: {q} vs {bq}");
             let e = 1e-5;
             for dir in [DVec2::X, DVec2::Y] {
                 let fd = (model.rows_within(x + e * dir, own, 1.0, other).0

@@ -71,8 +71,9 @@ impl ShiftStage {
     /// The concentration's sums at the current positions (before the
     /// step's drift), on the neighbour list of those positions, with the
     /// wall model's term `wall` (its stand-ins complete the sums beside the
-    /// walls where it has them). Returns whether they do
-    /// ([`WallTerm::fills_walls`]), for [`Self::apply`].
+    /// walls where it has them). Returns whether they are complete beside
+    /// every wall ([`sph_core::shifting::concentration`]), for
+    /// [`Self::apply`].
     pub(crate) fn measure<K: Kernel, W: WallTerm>(
         &mut self,
         k: &K,
@@ -92,8 +93,7 @@ impl ShiftStage {
             wall,
             (&self.shifting.law, self.dx),
             &mut self.concentration,
-        );
-        wall.fills_walls()
+        )
     }
 
     /// Shifts the particles by the sums [`Self::measure`] took (`filled`:
