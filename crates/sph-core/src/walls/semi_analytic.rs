@@ -244,9 +244,10 @@ fn hermite(v0: f64, s0: f64, v1: f64, s1: f64, t: f64, h: f64) -> (f64, f64) {
 /// `S_W(z) = Δ Σ_i W(√((iΔ)² + z²))`: a particle `d` from the face is
 /// missing `γ̃_s(d) = Δ Σ_k S_W(z_k)`, `z_k = d + (k + ½) Δ`, with slope
 /// `Δ Σ_k z_k S_F(z_k)` (`S_F` the same sum of `F = W'/r`), and the
-/// second moment `Q̃(d) = Δ Σ_k z_k² S_F(z_k)` of the rows along the
-/// normal (`Σ V F z²` over the stand-ins, negative), which the
-/// continuity's completion takes.
+/// second moments `Q̃(d) = Δ Σ_k z_k² S_F(z_k)` of the rows along the
+/// normal and `T̃(d) = Δ Σ_k S_{Ft²}(z_k)` along the face (`Σ V F z²` and
+/// `Σ V F t²` over the stand-ins, both negative; `S_{Ft²}` the row's sum
+/// of `F (iΔ)²`), which the continuity's and the shear's completions take.
 ///
 /// On a lattice filled half a spacing from the face, the fluid's kernel
 /// sum and these rows add up to the full lattice's at every row, and so do
@@ -261,8 +262,8 @@ pub struct RowTable {
     low: f64,
     support: f64,
     step: f64,
-    /// Per node: `(γ̃_s, dγ̃_s/dd, Q̃)`.
-    nodes: Vec<[f64; 3]>,
+    /// Per node: `(γ̃_s, dγ̃_s/dd, Q̃, T̃)`.
+    nodes: Vec<[f64; 4]>,
 }
 
 impl RowTable {
@@ -275,40 +276,44 @@ impl RowTable {
         let reach = (support / spacing).ceil() as i64;
         // A row's stand-ins in register with the particle's own column,
         // `spacing` apart along it.
-        let row_sums = |z: f64| -> (f64, f64) {
-            let (mut lw, mut lf) = (0.0, 0.0);
+        let row_sums = |z: f64| -> (f64, f64, f64) {
+            let (mut lw, mut lf, mut lt) = (0.0, 0.0, 0.0);
             for i in -reach..=reach {
-                let r = ((i as f64 * spacing).powi(2) + z * z).sqrt();
+                let t = i as f64 * spacing;
+                let r = (t * t + z * z).sqrt();
                 if r >= support {
                     continue;
                 }
                 lw += k.w(r);
-                lf += if r > 0.0 {
+                let f = if r > 0.0 {
                     k.dw_dr(r) / r
                 } else {
                     let e = 1e-6 * k.h();
                     k.dw_dr(e) / e
                 };
+                lf += f;
+                lt += f * t * t;
             }
-            (spacing * lw, spacing * lf)
+            (spacing * lw, spacing * lf, spacing * lt)
         };
         let nodes = (0..=nodes)
             .map(|n| {
                 let d = low + n as f64 * step;
-                let (mut g, mut s, mut q) = (0.0, 0.0, 0.0);
+                let (mut g, mut s, mut q, mut tt) = (0.0, 0.0, 0.0, 0.0);
                 let mut row = 0;
                 loop {
                     let z = d + (row as f64 + 0.5) * spacing;
                     if z >= support {
                         break;
                     }
-                    let (lw, lf) = row_sums(z);
+                    let (lw, lf, lt) = row_sums(z);
                     g += spacing * lw;
                     s += spacing * z * lf;
                     q += spacing * z * z * lf;
+                    tt += spacing * lt;
                     row += 1;
                 }
-                [g, s, q]
+                [g, s, q, tt]
             })
             .collect();
         Self {
@@ -334,18 +339,19 @@ impl RowTable {
         hermite(p[0], p[1], q[0], q[1], t, self.step)
     }
 
-    /// `Q̃(d)`, the rows' second moment along the normal, at distance `d`
-    /// in front of the face (held as [`Self::at`] holds the share),
-    /// interpolated linearly between the nodes.
-    pub fn moment(&self, d: f64) -> f64 {
+    /// `(Q̃, T̃)`, the rows' second moments along the normal and along the
+    /// face, at distance `d` in front of the face (held as [`Self::at`]
+    /// holds the share), interpolated linearly between the nodes.
+    pub fn moments(&self, d: f64) -> (f64, f64) {
         if d >= self.support {
-            return 0.0;
+            return (0.0, 0.0);
         }
         let u = ((d - self.low) / self.step).max(0.0);
         let n = self.nodes.len() - 1;
         let k = (u as usize).min(n - 1);
         let t = (u - k as f64).min(1.0);
-        (1.0 - t) * self.nodes[k][2] + t * self.nodes[k + 1][2]
+        let (p, q) = (self.nodes[k], self.nodes[k + 1]);
+        ((1.0 - t) * p[2] + t * q[2], (1.0 - t) * p[3] + t * q[3])
     }
 }
 
@@ -385,7 +391,9 @@ struct Wall {
 /// c_ij r_ji`, `S2 = Σ_j c_ij r_ji ⊗ r_ji` (`c_ij` the Morris weights),
 /// each face `f` at distance `d_f` and normal `n_f` owes the deficits
 /// `D1_f = −w_f S1·n_f` and `D2_f = w_f (−K − n_f·S2·n_f)` of a full
-/// lattice, and the quadratic continuation of the velocity through it
+/// lattice (beside a corner of planes, `S1` and `S2` less the moments of
+/// the other planes' rows, so that each face owes its own solid's deficit
+/// and not its neighbour's), and the quadratic continuation of the velocity through it
 /// turns them into `−(2ν/K)(D1_f/d_f)(v_i − v_w,f) + (1/K)(g − a_w,f)_t
 /// (d_f D1_f + D2_f)`. The face sums below are the coefficients of that
 /// expression in `S1` and `S2`.
@@ -416,9 +424,9 @@ pub struct WallShare {
     pub rows: f64,
     /// `∇γ̃_s` (pointing into the solid).
     pub rows_grad: DVec2,
-    /// `Q̃`, the rows' second moment `Σ V F z²` along the plane's normal
-    /// (`z` a stand-in's distance from the particle along it).
-    pub rows_moment: f64,
+    /// The rows' second moment `Σ V F r ⊗ r` (`xx, xy, yy`; `r` from the
+    /// particle to a stand-in).
+    pub rows_moment: [f64; 3],
     /// The plane's unit normal into the liquid (zero for other walls).
     pub normal: DVec2,
     /// Whether the wall's solid is given as rows (a plane).
@@ -650,9 +658,17 @@ impl SemiAnalyticModel {
             (Some(t), Solid::HalfPlane { point, normal }) => {
                 let d = (q - *point).dot(*normal);
                 let (g, slope) = t.at(d);
-                (g, *normal * slope, t.moment(d), *normal)
+                let (along, across) = t.moments(d);
+                let n = turn.rotate(*normal);
+                let f = n.perp();
+                let m = [
+                    along * n.x * n.x + across * f.x * f.x,
+                    along * n.x * n.y + across * f.x * f.y,
+                    along * n.y * n.y + across * f.y * f.y,
+                ];
+                (g, *normal * slope, m, *normal)
             }
-            _ => (solid, grad, 0.0, DVec2::ZERO),
+            _ => (solid, grad, [0.0; 3], DVec2::ZERO),
         };
         let motion = surface.motion();
         Some(WallShare {
@@ -785,25 +801,28 @@ impl SemiAnalyticModel {
                 let (g, d, q) = self.rows_within(x, own, t.spacing, other);
                 row[k].rows -= 0.5 * g;
                 row[k].rows_grad -= 0.5 * d;
-                row[k].rows_moment -= 0.5 * q;
+                for (m, q) in row[k].rows_moment.iter_mut().zip(q) {
+                    *m -= 0.5 * q;
+                }
             }
         }
     }
 
-    /// The share, its gradient and its second moment along `own`'s normal
-    /// that the rows of stand-ins behind the plane `own` (`(point,
+    /// The share, its gradient and its second moment `Σ V F r ⊗ r` (`xx,
+    /// xy, yy`) that the rows of stand-ins behind the plane `own` (`(point,
     /// normal)`, rows `spacing` apart) fill within the solid of the plane
-    /// `other`, seen from `x`. Along each row, `y(s) = o + s t`, the share
-    /// is `Δ ∫ W(√(z² + s²)) ds` over the part inside the other solid, its
-    /// gradient `Δ (z n ∫ F ds − t [W])` (`F = W'/r`, the bracket the
-    /// kernel at the part's two ends) and its moment `Δ z² ∫ F ds`.
+    /// `other`, seen from `x`. Along each row, `y(s) = o + s t` at `r = −z
+    /// n + s t` from `x`, the share is `Δ ∫ W(√(z² + s²)) ds` over the part
+    /// inside the other solid, its gradient `Δ (z n ∫ F ds − t [W])` (`F =
+    /// W'/r`, the bracket the kernel at the part's two ends) and its moment
+    /// `Δ ∫ F r ⊗ r ds`.
     fn rows_within(
         &self,
         x: DVec2,
         own: (DVec2, DVec2),
         spacing: f64,
         other: (DVec2, DVec2),
-    ) -> (f64, DVec2, f64) {
+    ) -> (f64, DVec2, [f64; 3]) {
         let kernel = &self.radial;
         let breaks = &kernel.breaks;
         let support = self.support;
@@ -811,10 +830,10 @@ impl SemiAnalyticModel {
         let t = n.perp();
         let c1 = t.dot(other.1);
         if c1.abs() < 1e-12 {
-            return (0.0, DVec2::ZERO, 0.0);
+            return (0.0, DVec2::ZERO, [0.0; 3]);
         }
         let d = (x - p).dot(n);
-        let (mut share, mut grad, mut moment) = (0.0, DVec2::ZERO, 0.0);
+        let (mut share, mut grad, mut moment) = (0.0, DVec2::ZERO, [0.0; 3]);
         let mut k = 0;
         loop {
             let z = d + (k as f64 + 0.5) * spacing;
@@ -850,18 +869,23 @@ impl SemiAnalyticModel {
             }
             cuts.push(hi);
             cuts.sort_by(f64::total_cmp);
-            let (mut lw, mut lf) = (0.0, 0.0);
+            let (mut lw, mut lf, mut l1, mut l2) = (0.0, 0.0, 0.0, 0.0);
             for w in cuts.windows(2) {
+                let f = |s: f64| kernel.slope_over_r((z * z + s * s).sqrt());
                 lw += integrate(w[0], w[1], 1, |s| kernel.eval((z * z + s * s).sqrt()));
-                lf += integrate(w[0], w[1], 1, |s| {
-                    kernel.slope_over_r((z * z + s * s).sqrt())
-                });
+                lf += integrate(w[0], w[1], 1, f);
+                l1 += integrate(w[0], w[1], 1, |s| f(s) * s);
+                l2 += integrate(w[0], w[1], 1, |s| f(s) * s * s);
             }
             let ends =
                 kernel.eval((z * z + hi * hi).sqrt()) - kernel.eval((z * z + lo * lo).sqrt());
             share += spacing * lw;
             grad += spacing * (z * lf * n - ends * t);
-            moment += spacing * z * z * lf;
+            // r ⊗ r = z² n ⊗ n − z s (n ⊗ t + t ⊗ n) + s² t ⊗ t.
+            let (zz, zs, ss) = (z * z * lf, z * l1, l2);
+            moment[0] += spacing * (zz * n.x * n.x - 2.0 * zs * n.x * t.x + ss * t.x * t.x);
+            moment[1] += spacing * (zz * n.x * n.y - zs * (n.x * t.y + t.x * n.y) + ss * t.x * t.y);
+            moment[2] += spacing * (zz * n.y * n.y - 2.0 * zs * n.y * t.y + ss * t.y * t.y);
         }
         (share, grad, moment)
     }
@@ -991,6 +1015,36 @@ fn complete_pressure(row: &[WallShare], q: DVec2, t: [f64; 3], k: f64, shallow: 
 #[inline]
 fn by_rows(row: &[WallShare]) -> bool {
     row.iter().all(|s| s.rows_ok || s.solid == 0.0)
+}
+
+/// `n·M n` of the symmetric tensor `m` (`xx, xy, yy`).
+#[inline]
+fn along(m: &[f64; 3], n: DVec2) -> f64 {
+    m[0] * n.x * n.x + 2.0 * m[1] * n.x * n.y + m[2] * n.y * n.y
+}
+
+/// The rows of the planes that cross plane `a` in `row` (planes at an
+/// angle to it within reach): the sums of their gradients `∇γ̃_s` (the
+/// first moments `−Σ V F r` of their stand-ins) and of their second
+/// moments `Σ V F r ⊗ r`, the parts of the fluid's deficits beside a
+/// corner that are theirs and not `a`'s.
+#[inline]
+fn crossing_rows(row: &[WallShare], a: usize) -> (DVec2, [f64; 3]) {
+    let own = &row[a];
+    let (mut g, mut m) = (DVec2::ZERO, [0.0; 3]);
+    if !own.rows_ok || own.normal == DVec2::ZERO {
+        return (g, m);
+    }
+    for (b, s) in row.iter().enumerate() {
+        if b == a || !s.rows_ok || s.solid == 0.0 || own.normal.perp_dot(s.normal).abs() < 0.1 {
+            continue;
+        }
+        g += s.rows_grad;
+        for (m, q) in m.iter_mut().zip(s.rows_moment) {
+            *m += q;
+        }
+    }
+    (g, m)
 }
 
 /// The turn that takes a surface's own frame to the world's.
@@ -1284,7 +1338,18 @@ impl<K> SemiAnalytic<'_, K> {
     /// moments are `m` (the completion in [`WallShare`]'s docs), as the
     /// diagonal coefficient of `v` and the constant.
     #[inline]
-    fn shear_row(&self, s: &WallShare, m: &[f64; 5], nu: f64) -> (f64, DVec2) {
+    fn shear_row(&self, row: &[WallShare], a: usize, m: &[f64; 5], nu: f64) -> (f64, DVec2) {
+        let s = &row[a];
+        // Beside a corner of planes, the fluid's moments less what the
+        // other planes' rows account for: each face's deficit its own.
+        let (g, t) = crossing_rows(row, a);
+        let m = &[
+            m[0] - g.x,
+            m[1] - g.y,
+            m[2] + t[0],
+            m[3] + t[1],
+            m[4] + t[2],
+        ];
         let k = self.model.lattice_sum;
         let s1 = DVec2::new(m[0], m[1]);
         let two_nu_k = 2.0 * nu / k;
@@ -1384,7 +1449,8 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
             let mut wall = 0.0;
             for s in shares {
                 let lever = s.distance.max(self.model.lever_floor);
-                wall += rho_i * s.rows_moment / lever * s.normal.dot(v[i] - s.velocity);
+                let q = along(&s.rows_moment, s.normal);
+                wall += rho_i * q / lever * s.normal.dot(v[i] - s.velocity);
             }
             return fluid + wall;
         }
@@ -1452,7 +1518,7 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
                 a += uniform - (s.grad.length() / total) * hydro;
             }
             if let Some((nu, m)) = moments {
-                let (diag, c) = self.shear_row(s, m, nu);
+                let (diag, c) = self.shear_row(shares, w, m, nu);
                 a += diag * vi + c;
             }
         }
@@ -1471,8 +1537,9 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
             return (0.0, DVec2::ZERO);
         };
         let (mut diag, mut c) = (0.0, DVec2::ZERO);
-        for s in self.model.shares_of(i) {
-            let (d, k) = self.shear_row(s, m, nu);
+        let shares = self.model.shares_of(i);
+        for w in 0..shares.len() {
+            let (d, k) = self.shear_row(shares, w, m, nu);
             diag += d;
             c += k;
         }
@@ -1557,23 +1624,24 @@ mod tests {
         }
     }
 
-    /// The lattice's `Σ F (y − y_0)²` at a row `y_0 = (m + ½) Δ` from a
-    /// plane over the rows behind it: the second moment along the normal
-    /// that the liquid in front misses.
-    fn lattice_moment_behind<K: Kernel>(k: &K, m: usize) -> f64 {
+    /// The lattice's `Σ F (y − y_0)²` and `Σ F x²` at a row `y_0 = (m +
+    /// ½) Δ` from a plane over the rows behind it: the second moments along
+    /// the normal and along the plane that the liquid in front misses.
+    fn lattice_moments_behind<K: Kernel>(k: &K, m: usize) -> (f64, f64) {
         let reach = k.support().ceil() as i64 + 1;
         let y0 = m as f64 + 0.5;
-        let mut sum = 0.0;
+        let (mut along, mut across) = (0.0, 0.0);
         for j in 0..reach {
             let y = -(j as f64 + 0.5);
             for i in -reach..=reach {
                 let r = ((i * i) as f64 + (y - y0) * (y - y0)).sqrt();
                 if r < k.support() {
-                    sum += k.dw_dr(r) / r * (y - y0) * (y - y0);
+                    along += k.dw_dr(r) / r * (y - y0) * (y - y0);
+                    across += k.dw_dr(r) / r * (i * i) as f64;
                 }
             }
         }
-        sum
+        (along, across)
     }
 
     /// The lattice's kernel sum at a row `(m + ½) Δ` from a plane, over
@@ -1621,10 +1689,11 @@ mod tests {
                 // The rows' second moment is the lattice's behind the
                 // plane, to the linear interpolation's `step²/8 |Q̃''|`
                 // (step 1/124 of a spacing, `|Q̃''|` of order ten).
-                let (q, lattice) = (rows.moment(d), lattice_moment_behind(k, m));
+                let (q, t) = rows.moments(d);
+                let lattice = lattice_moments_behind(k, m);
                 assert!(
-                    (q - lattice).abs() < 1e-4,
-                    "row {m}: rows' moment {q}, lattice's {lattice}"
+                    (q - lattice.0).abs() < 1e-4 && (t - lattice.1).abs() < 1e-4,
+                    "row {m}: rows' moments {q}, {t}, lattice's {lattice:?}"
                 );
             }
             // The slope is the value's derivative.
@@ -1685,10 +1754,10 @@ mod tests {
         let own = (DVec2::ZERO, DVec2::Y);
         let tilt = DVec2::from_angle(0.3);
         let other = (DVec2::new(0.3, 0.0), tilt);
-        // The share and the moment `Σ V F z²` (`z` the row's distance
-        // from `x` along `own`'s normal) by a midpoint sum along each row.
-        let brute = |x: DVec2| -> (f64, f64) {
-            let (mut sum, mut moment) = (0.0, 0.0);
+        // The share and the moment `Σ V F r ⊗ r` (`r` from `x` to the
+        // stand-in) by a midpoint sum along each row.
+        let brute = |x: DVec2| -> (f64, [f64; 3]) {
+            let (mut sum, mut moment) = (0.0, [0.0; 3]);
             for row in 0..4 {
                 let y = -(row as f64 + 0.5);
                 // The row leaves the other solid where it crosses the line
@@ -1702,10 +1771,14 @@ mod tests {
                 let ds = (hi - lo) / n as f64;
                 for a in 0..n {
                     let p = DVec2::new(lo + (a as f64 + 0.5) * ds, y);
-                    let r = (p - x).length();
+                    let d = p - x;
+                    let r = d.length();
                     sum += k.w(r) * ds;
                     if r > 0.0 {
-                        moment += k.dw_dr(r) / r * (x.y - y).powi(2) * ds;
+                        let f = k.dw_dr(r) / r * ds;
+                        moment[0] += f * d.x * d.x;
+                        moment[1] += f * d.x * d.y;
+                        moment[2] += f * d.y * d.y;
                     }
                 }
             }
@@ -1720,7 +1793,12 @@ mod tests {
             let (g, grad, q) = model.rows_within(x, own, 1.0, other);
             let (b, bq) = brute(x);
             assert!((g - b).abs() < 1e-6, "share at {x}: {g} vs {b}");
-            assert!((q - bq).abs() < 1e-6, "moment at {x}: {q} vs {bq}");
+            for c in 0..3 {
+                assert!(
+                    (q[c] - bq[c]).abs() < 1e-6,
+                    "moment at {x}: {q:?} vs {bq:?}"
+                );
+            }
             let e = 1e-5;
             for dir in [DVec2::X, DVec2::Y] {
                 let fd = (model.rows_within(x + e * dir, own, 1.0, other).0
@@ -1731,6 +1809,111 @@ mod tests {
                     "gradient at {x} along {dir}: {} vs {fd}",
                     grad.dot(dir)
                 );
+            }
+        }
+    }
+
+    /// At a corner of two planes on a lattice filled half a spacing from
+    /// each, the fluid's first and second moments and both planes' rows
+    /// (the wedge's halves included) add up to the full lattice's: the
+    /// fluid's deficit along each plane's normal, less the other plane's
+    /// rows, is the plane's own. Without the other plane's rows taken out
+    /// the deficit along a normal is off by the other plane's moments.
+    #[test]
+    fn a_corner_s_deficits_split_between_its_planes() {
+        use crate::eos::Linear;
+        use crate::walls::{Setting, WallModel, WallSetup};
+        use crate::{Eos, KernelKind};
+        use sph_boundary::{BoundarySurface, Contact, ContactSpec, HalfPlane, Shape};
+        use sph_neighbors::{Domain, NeighborList};
+        let contact = Contact::new(ContactSpec::Stiffness { k_s: 1.0, b_s: 0.0 }, 1.0);
+        let h = 1.3;
+        let k = CubicSpline::new(h);
+        let walls: Vec<BoundarySurface> = [(DVec2::ZERO, DVec2::X), (DVec2::ZERO, DVec2::Y)]
+            .into_iter()
+            .map(|(p, n)| BoundarySurface::fixed(Shape::HalfPlane(HalfPlane::new(p, n)), contact))
+            .collect();
+        let domain = Domain::new(DVec2::splat(-5.0), DVec2::splat(10.0), [false, false]);
+        let eos = Eos::Linear(Linear {
+            rho0: 1.0,
+            c0: 1.0,
+            background: 0.0,
+        });
+        let behind = vec![false; walls.len()];
+        let setup = WallSetup {
+            walls: &walls,
+            behind: &behind,
+            follow: false,
+            carry_turns: false,
+            kernel: KernelKind::CubicSpline,
+            h,
+            lattice: (DVec2::ZERO, DVec2::ONE),
+            domain: &domain,
+            support: k.support(),
+            eos: &eos,
+            laminar_nu: None,
+            wall_nu: None,
+            laminar_sum: 1.0,
+        };
+        // The lattice's `Σ F r ⊗ r` about `x` over the sites kept by `keep`
+        // and its `Σ F r` (the particle's own site left out).
+        let moments = |x: DVec2, keep: &dyn Fn(DVec2) -> bool| {
+            let (mut s1, mut s2) = (DVec2::ZERO, [0.0; 3]);
+            for i in -8..12 {
+                for j in -8..12 {
+                    let y = DVec2::new(i as f64 + 0.5, j as f64 + 0.5);
+                    let r = y - x;
+                    let len = r.length();
+                    if !keep(y) || len == 0.0 || len >= k.support() {
+                        continue;
+                    }
+                    let f = k.dw_dr(len) / len;
+                    s1 += f * r;
+                    s2[0] += f * r.x * r.x;
+                    s2[1] += f * r.x * r.y;
+                    s2[2] += f * r.y * r.y;
+                }
+            }
+            (s1, s2)
+        };
+        let x: Vec<DVec2> = [(0.5, 0.5), (1.5, 0.5), (0.5, 1.5), (1.5, 1.5), (2.5, 0.5)]
+            .into_iter()
+            .map(|(a, b)| DVec2::new(a, b))
+            .collect();
+        let list = NeighborList::default();
+        let mut model = super::SemiAnalyticModel::build(&setup, None);
+        let setting = Setting {
+            domain: &domain,
+            list: &list,
+            body_force: DVec2::ZERO,
+            eos: &eos,
+        };
+        model.prepare(&walls, &x, k.support(), None, setting);
+        for (i, &xi) in x.iter().enumerate() {
+            let (s1, s2) = moments(xi, &|y| y.x > 0.0 && y.y > 0.0);
+            let (_, full) = moments(xi, &|_| true);
+            let shares = model.shares(i).1;
+            for (a, own) in shares.iter().enumerate() {
+                let n = own.normal;
+                let (g, m) = super::crossing_rows(shares, a);
+                // The fluid's deficits along `n`, less the other plane's
+                // rows, against the plane's own rows.
+                let first = (s1 - g).dot(n);
+                let second = super::along(&[s2[0] + m[0], s2[1] + m[1], s2[2] + m[2]], n);
+                let own_first = own.rows_grad.dot(n);
+                let own_second = super::along(&full, n) - super::along(&own.rows_moment, n);
+                // The wedge's rows are taken as spread evenly along
+                // themselves where the lattice's are discrete: 3.5e-3 at
+                // most on these sites, against the other plane's second
+                // moment along `n` of up to 0.22.
+                assert!(
+                    (first - own_first).abs() < 5e-3 && (second - own_second).abs() < 5e-3,
+                    "{xi} plane {a}: first {first} vs {own_first}, second {second} vs {own_second}"
+                );
+                if i == 1 && a == 0 {
+                    let other = super::along(&m, n).abs();
+                    assert!(other > 0.15, "the other plane's moment {other}");
+                }
             }
         }
     }
