@@ -63,7 +63,7 @@
 //! The paper's penalty contact stays as a backstop at a quarter of a
 //! spacing from the surface, inside the band where the liquid rests.
 
-use super::solid_fraction::{DiscTable, SolidIntegrals, integrate};
+use super::solid_fraction::{DiscTable, SolidIntegrals, hermite, integrate};
 use super::{WallModel, WallSetup, WallTerm};
 use crate::forces::Fields;
 use crate::viscosity::PairViscosity;
@@ -220,22 +220,6 @@ fn line_integrals<K: Kernel>(k: &K, breaks: &[f64], z: f64) -> (f64, f64) {
     (2.0 * lw, 2.0 * lf)
 }
 
-/// Cubic Hermite interpolation on `[0, 1]` of step `h`: value and
-/// derivative from the end values `v0, v1` and slopes `s0, s1`.
-#[inline]
-fn hermite(v0: f64, s0: f64, v1: f64, s1: f64, t: f64, h: f64) -> (f64, f64) {
-    let (t2, t3) = (t * t, t * t * t);
-    let value = (2.0 * t3 - 3.0 * t2 + 1.0) * v0
-        + (t3 - 2.0 * t2 + t) * h * s0
-        + (-2.0 * t3 + 3.0 * t2) * v1
-        + (t3 - t2) * h * s1;
-    let slope = (6.0 * t2 - 6.0 * t) / h * v0
-        + (3.0 * t2 - 4.0 * t + 1.0) * s0
-        + (-6.0 * t2 + 6.0 * t) / h * v1
-        + (3.0 * t2 - 2.0 * t) * s1;
-    (value, slope)
-}
-
 /// The solid behind a straight face as the liquid's lattice sees it:
 /// rows of stand-ins at depths `(k + ½) Δ` behind the face (`Δ` the
 /// lattice spacing), each row's stand-ins `Δ` apart and in register with
@@ -325,33 +309,35 @@ impl RowTable {
         }
     }
 
-    /// `(γ̃_s, dγ̃_s/dd)` at distance `d` in front of the face (held at
-    /// its value half a spacing behind it; zero from the support on).
-    pub fn at(&self, d: f64) -> (f64, f64) {
+    /// The two nodes about distance `d` and the place `t ∈ [0, 1]`
+    /// between them (held at the first node half a spacing behind the
+    /// face); `None` from the support on.
+    fn around(&self, d: f64) -> Option<(&[f64; 4], &[f64; 4], f64)> {
         if d >= self.support {
-            return (0.0, 0.0);
+            return None;
         }
         let u = ((d - self.low) / self.step).max(0.0);
         let n = self.nodes.len() - 1;
         let k = (u as usize).min(n - 1);
         let t = (u - k as f64).min(1.0);
-        let (p, q) = (self.nodes[k], self.nodes[k + 1]);
-        hermite(p[0], p[1], q[0], q[1], t, self.step)
+        Some((&self.nodes[k], &self.nodes[k + 1], t))
+    }
+
+    /// `(γ̃_s, dγ̃_s/dd)` at distance `d` in front of the face (held at
+    /// its value half a spacing behind it; zero from the support on).
+    pub fn at(&self, d: f64) -> (f64, f64) {
+        self.around(d).map_or((0.0, 0.0), |(p, q, t)| {
+            hermite(p[0], p[1], q[0], q[1], t, self.step)
+        })
     }
 
     /// `(Q̃, T̃)`, the rows' second moments along the normal and along the
     /// face, at distance `d` in front of the face (held as [`Self::at`]
     /// holds the share), interpolated linearly between the nodes.
     pub fn moments(&self, d: f64) -> (f64, f64) {
-        if d >= self.support {
-            return (0.0, 0.0);
-        }
-        let u = ((d - self.low) / self.step).max(0.0);
-        let n = self.nodes.len() - 1;
-        let k = (u as usize).min(n - 1);
-        let t = (u - k as f64).min(1.0);
-        let (p, q) = (self.nodes[k], self.nodes[k + 1]);
-        ((1.0 - t) * p[2] + t * q[2], (1.0 - t) * p[3] + t * q[3])
+        self.around(d).map_or((0.0, 0.0), |(p, q, t)| {
+            ((1.0 - t) * p[2] + t * q[2], (1.0 - t) * p[3] + t * q[3])
+        })
     }
 }
 

@@ -206,6 +206,22 @@ const GAUSS16: [(f64, f64); 8] = [
     (0.989_400_934_991_649_9, 0.027_152_459_411_754_095),
 ];
 
+/// Cubic Hermite interpolation on `[0, 1]` of step `h`: value and
+/// derivative from the end values `v0, v1` and slopes `s0, s1`.
+#[inline]
+pub(crate) fn hermite(v0: f64, s0: f64, v1: f64, s1: f64, t: f64, h: f64) -> (f64, f64) {
+    let (t2, t3) = (t * t, t * t * t);
+    let value = (2.0 * t3 - 3.0 * t2 + 1.0) * v0
+        + (t3 - 2.0 * t2 + t) * h * s0
+        + (-2.0 * t3 + 3.0 * t2) * v1
+        + (t3 - t2) * h * s1;
+    let slope = (6.0 * t2 - 6.0 * t) / h * v0
+        + (3.0 * t2 - 4.0 * t + 1.0) * s0
+        + (-6.0 * t2 + 6.0 * t) / h * v1
+        + (3.0 * t2 - 2.0 * t) * s1;
+    (value, slope)
+}
+
 /// `∫_lo^hi f` by 16-point Gauss–Legendre in `θ` with `x = lo + (hi − lo)
 /// (1 − cos θ)/2`, on `pieces` equal parts of `[0, π]`.
 pub(crate) fn integrate(lo: f64, hi: f64, pieces: usize, f: impl Fn(f64) -> f64) -> f64 {
@@ -265,15 +281,7 @@ impl DiscTable {
         let t = (d - self.nodes[k]) / step;
         let ((g0, s0), (g1, s1)) = (self.values[k], self.values[k + 1]);
         // Cubic Hermite on [D_k, D_k+1].
-        let (t2, t3) = (t * t, t * t * t);
-        let g = (2.0 * t3 - 3.0 * t2 + 1.0) * g0
-            + (t3 - 2.0 * t2 + t) * step * s0
-            + (-2.0 * t3 + 3.0 * t2) * g1
-            + (t3 - t2) * step * s1;
-        let slope = (6.0 * t2 - 6.0 * t) / step * g0
-            + (3.0 * t2 - 4.0 * t + 1.0) * s0
-            + (-6.0 * t2 + 6.0 * t) / step * g1
-            + (3.0 * t2 - 2.0 * t) * s1;
+        let (g, slope) = hermite(g0, s0, g1, s1, t, step);
         let dir = if d > 0.0 { r / d } else { DVec2::ZERO };
         (g, dir * slope)
     }
