@@ -1,10 +1,11 @@
 //! Density diffusion: the δ-SPH term of Molteni & Colagrossi (2009) in the
 //! continuity equation (10), with the hydrostatic part of the density
 //! taken out of the differences (after Antuono et al. 2010 and Fourtakas et
-//! al. 2019, linearised):
+//! al. 2019, with the equation of state's own compliance):
 //!
 //! `D_i = δ h c0 Σ_j V_j ψ_ij · ∇_i W_ij`,
-//! `ψ_ij = 2 [(ρ_j − ρ_i) − (ρ0/c0²) g·(x_j − x_i)] (x_j − x_i) / |x_j − x_i|²`.
+//! `ψ_ij = 2 [(ρ_j − ρ_i) − κ̄_ij g·(x_j − x_i)] (x_j − x_i) / |x_j − x_i|²`,
+//! `κ̄_ij = (κ_i + κ_j)/2`, `κ = ρ/c(ρ)²`.
 //!
 //! A weakly compressible liquid's density carries acoustic noise at the
 //! spacing's scale: the continuity equation has no dissipation, and its
@@ -13,11 +14,16 @@
 //! disorders the particles and damps the flow. `D_i` is a Laplacian of the
 //! density (a diffusion of coefficient `δ h c0`), so it removes the noise at
 //! the spacing's scale and vanishes to second order in `h` on a smooth
-//! field; the hydrostatic part `ρ0 g·x/c0²` of a liquid at rest under the
-//! body force `g` is linear, and is taken out so that the term leaves a
-//! hydrostatic column alone. The sum runs over the liquid only: in the
-//! difference form a missing wall side takes nothing from a uniform or
-//! hydrostatic field. Molteni & Colagrossi's `δ = 0.1` is the usual choice.
+//! field. A liquid at rest under the body force `g` holds `∇p = ρ g`, so
+//! its density rises as `∇ρ = κ g` with the compliance `κ = ρ/c(ρ)²` of
+//! its equation of state (`ρ0/c0²` only where the equation is linear in
+//! the density and the column shallow); that part is taken out, the pair's
+//! `κ` at its midpoint, so that the term leaves a hydrostatic column
+//! alone to the second order in the spacing under any equation of state
+//! (the linearised `ρ0/c0²` would drive Tait's column at `g H/c0² = 1%`
+//! toward a floor pressure 2.9% above the column's weight). The sum runs
+//! over the liquid only: in the difference form a missing wall side takes
+//! nothing from a uniform or hydrostatic field. Molteni & Colagrossi's `δ = 0.1` is the usual choice.
 
 use crate::{Kernel, par};
 use glam::DVec2;
@@ -34,8 +40,11 @@ pub struct DiffusionInputs<'a> {
     pub rho: &'a [f64],
     /// `δ h c0` (m²/s).
     pub coefficient: f64,
-    /// `ρ0 g / c0²`: the hydrostatic density gradient (kg/m⁴).
-    pub hydrostatic: DVec2,
+    /// The body force `g` (m/s²) of the hydrostatic part.
+    pub body: DVec2,
+    /// Each particle's compliance `κ_i = ρ_i/c(ρ_i)²` (s²/m²); empty where
+    /// the body force is zero.
+    pub compliance: &'a [f64],
 }
 
 /// Each particle's density rate `D_i` (kg/m³/s).
@@ -51,8 +60,10 @@ pub fn rate<K: Kernel>(
         m,
         rho,
         coefficient,
-        hydrostatic,
+        body,
+        compliance,
     } = p;
+    let hydrostatic = !compliance.is_empty() && body != DVec2::ZERO;
     out.resize(x.len(), 0.0);
     let image = domain.image();
     par::for_each_mut(out, |i, o| {
@@ -67,7 +78,10 @@ pub fn rate<K: Kernel>(
                 continue;
             }
             let g = kernel.grad(rij, r2.sqrt());
-            let excess = (rho[j] - rho[i]) + hydrostatic.dot(rij);
+            let mut excess = rho[j] - rho[i];
+            if hydrostatic {
+                excess += 0.5 * (compliance[i] + compliance[j]) * body.dot(rij);
+            }
             s += (m[j] / rho[j]) * (-2.0 * excess / r2) * rij.dot(g);
         }
         *o = coefficient * s;
@@ -101,36 +115,70 @@ mod tests {
         let (domain, x, list, kernel) = lattice(n, dx);
         let m = vec![1000.0 * dx * dx; x.len()];
         let mut out = Vec::new();
-        let run = |rho: &[f64], hydrostatic: DVec2, out: &mut Vec<f64>| {
+        let run = |rho: &[f64], body: DVec2, compliance: &[f64], out: &mut Vec<f64>| {
             let inputs = DiffusionInputs {
                 x: &x,
                 m: &m,
                 rho,
                 coefficient: 1.0,
-                hydrostatic,
+                body,
+                compliance,
             };
             rate(&kernel, &list, &domain, inputs, out);
         };
-        run(&vec![1000.0; x.len()], DVec2::ZERO, &mut out);
+        run(&vec![1000.0; x.len()], DVec2::ZERO, &[], &mut out);
         assert!(out.iter().all(|d| d.abs() < 1e-9), "uniform");
-        // A linear density rise along y, the hydrostatic one of the body
-        // force it is told about (away from the periodic seam, where the
-        // linear field jumps): no rate.
+        // A linear density rise along y under a linear equation's constant
+        // compliance, the hydrostatic one of the body force it is told
+        // about (away from the periodic seam, where the linear field
+        // jumps): no rate.
         let grad = 5.0;
         let rho: Vec<f64> = x.iter().map(|p| 1000.0 + grad * p.y).collect();
-        run(&rho, DVec2::new(0.0, grad), &mut out);
+        let g = DVec2::new(0.0, -10.0);
+        let uniform = vec![-grad / g.y; x.len()];
+        run(&rho, g, &uniform, &mut out);
+        let inner = |k: usize| (3..n - 3).contains(&(k / n));
         for (k, d) in out.iter().enumerate() {
-            if (3..n - 3).contains(&(k / n)) {
+            if inner(k) {
                 assert!(d.abs() < 1e-9, "hydrostatic {d}");
             }
         }
+        // Tait's column at rest (γ = 7, ∇p = ρ g, so `(ρ/ρ0)^(γ−1) = 1 +
+        // (γ − 1) g (H − y)/c0²`), deep enough that its compliance falls by
+        // a quarter down the lattice: with each particle's `κ = ρ/c²` it
+        // does not diffuse, to the midpoint rule's second order; with
+        // `ρ0/c0²` everywhere it would.
+        use crate::eos::EquationOfState;
+        let tait = crate::eos::Tait {
+            rho0: 1000.0,
+            c0: 20.0,
+            gamma: 7.0,
+            background: 0.0,
+        };
+        let height = n as f64 * dx;
+        let rho: Vec<f64> = (x.iter())
+            .map(|p| 1000.0 * (1.0 + 6.0 * 10.0 * (height - p.y) / 400.0).powf(1.0 / 6.0))
+            .collect();
+        let kappa: Vec<f64> = rho.iter().map(|&r| r / tait.sound_speed(r).powi(2)).collect();
+        run(&rho, g, &kappa, &mut out);
+        let exact = out.clone();
+        run(&rho, g, &vec![1000.0 / 400.0; x.len()], &mut out);
+        let (mut worst, mut linear) = (0.0f64, 0.0f64);
+        for k in (0..x.len()).filter(|&k| inner(k)) {
+            worst = worst.max(exact[k].abs());
+            linear = linear.max(out[k].abs());
+        }
+        assert!(
+            worst < 1e-3 * linear,
+            "Tait's column: {worst} against the linear part's {linear}"
+        );
         // One particle denser than the rest: it loses density, its
         // neighbours gain it, and the total is conserved (the pair terms
         // are antisymmetric at equal volumes to first order).
         let k = 12 * n + 12;
         let mut rho = vec![1000.0; x.len()];
         rho[k] += 1.0;
-        run(&rho, DVec2::ZERO, &mut out);
+        run(&rho, DVec2::ZERO, &[], &mut out);
         assert!(out[k] < 0.0);
         assert!(out[k + 1] > 0.0 && out[k + n] > 0.0);
         let total: f64 = out.iter().sum();

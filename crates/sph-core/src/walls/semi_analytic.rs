@@ -6,9 +6,11 @@
 //! A particle `i` beside a wall is missing the share `γ_s,i = ∫_S W` of its
 //! kernel support that lies in the wall's solid `S`; the liquid fills
 //! `γ_i = 1 − Σ_w γ_s,w`. [`crate::walls::solid_fraction`] gives `γ_s` and
-//! `∇γ_s` in closed form for half-planes and polygons (boxes included) and
-//! from an exact table for discs, recomputed from the walls' pose at every
-//! evaluation (no `γ` equation is integrated in time).
+//! `∇γ_s` in closed form for half-planes and polygons and from an exact
+//! table for discs, recomputed from the walls' pose at every evaluation
+//! (no `γ` equation is integrated in time). A box (the liquid inside) is
+//! taken as the four half-planes behind its sides, whose union is its
+//! solid: each side is a plane below, and its loads are the box's.
 //!
 //! A plane's solid is also given as the rows of stand-ins the liquid's
 //! lattice would put behind it, spread along the plane ([`RowTable`]:
@@ -368,6 +370,12 @@ struct Wall {
     anchor: Option<DVec2>,
     /// The solid as rows of stand-ins (a plane's).
     rows: Option<RowTable>,
+    /// The scene's wall this one is part of: a box is integrated as its
+    /// four sides' half-planes, whose union is the box's outside.
+    source: usize,
+    /// Whether the wall is one side of a box, whose distance and nearest
+    /// point are the side's line's rather than the box's.
+    side: bool,
 }
 
 /// Wall `w`'s share of the sums of a particle beside it.
@@ -478,8 +486,36 @@ impl SemiAnalyticModel {
         let integrals = SolidIntegrals::new(k);
         let plane = HalfPlaneTable::new(k, TABLE_NODES);
         let mut discs = Vec::new();
-        let walls = (s.walls.iter())
-            .map(|w| {
+        let rows_of = |n: DVec2| {
+            let spacing =
+                1.0 / ((n.x / s.lattice.1.x).powi(2) + (n.y / s.lattice.1.y).powi(2)).sqrt();
+            RowTable::new(k, spacing, TABLE_NODES)
+        };
+        let mut walls = Vec::new();
+        for (source, w) in s.walls.iter().enumerate() {
+            if let Shape::Box(b) = &w.shape {
+                // The liquid inside a box: its solid is the union of the
+                // four half-planes behind its sides, each integrated as a
+                // plane (rows included), the corners' wedges counted once.
+                for face in w.shape.faces() {
+                    let Shape::HalfPlane(p) = &face else {
+                        unreachable!("a box's faces are half-planes")
+                    };
+                    walls.push(Wall {
+                        solid: Solid::HalfPlane {
+                            point: p.point,
+                            normal: p.normal,
+                        },
+                        rows: Some(rows_of(p.normal)),
+                        faces: vec![face.clone()],
+                        anchor: Some(0.5 * (b.min + b.max)),
+                        source,
+                        side: true,
+                    });
+                }
+                continue;
+            }
+            walls.push({
                 let (solid, anchor) = match &w.shape {
                     Shape::HalfPlane(p) => (
                         Solid::HalfPlane {
@@ -499,18 +535,7 @@ impl SemiAnalyticModel {
                             Some(c.center),
                         )
                     }
-                    Shape::Box(b) => (
-                        Solid::Polygon {
-                            vertices: vec![
-                                b.min,
-                                DVec2::new(b.max.x, b.min.y),
-                                b.max,
-                                DVec2::new(b.min.x, b.max.y),
-                            ],
-                            outside: true,
-                        },
-                        Some(0.5 * (b.min + b.max)),
-                    ),
+                    Shape::Box(_) => unreachable!("boxes are taken as their sides"),
                     Shape::Polygon(p) => {
                         let v = p.vertices().to_vec();
                         let c = v.iter().copied().sum::<DVec2>() / v.len() as f64;
@@ -537,13 +562,7 @@ impl SemiAnalyticModel {
                     shape => shape.faces(),
                 };
                 let rows = match &w.shape {
-                    Shape::HalfPlane(p) => {
-                        let n = p.normal;
-                        let spacing = 1.0
-                            / ((n.x / s.lattice.1.x).powi(2) + (n.y / s.lattice.1.y).powi(2))
-                                .sqrt();
-                        Some(RowTable::new(k, spacing, TABLE_NODES))
-                    }
+                    Shape::HalfPlane(p) => Some(rows_of(p.normal)),
                     _ => None,
                 };
                 Wall {
@@ -551,13 +570,15 @@ impl SemiAnalyticModel {
                     faces,
                     anchor,
                     rows,
+                    source,
+                    side: false,
                 }
-            })
-            .collect();
+            });
+        }
         let spacing = s.lattice.1.x.min(s.lattice.1.y);
-        let planes: Vec<(usize, DVec2)> = (s.walls.iter().enumerate())
-            .filter_map(|(k, w)| match &w.shape {
-                Shape::HalfPlane(p) => Some((k, p.normal)),
+        let planes: Vec<(usize, DVec2)> = (walls.iter().enumerate())
+            .filter_map(|(k, w)| match &w.solid {
+                Solid::HalfPlane { normal, .. } => Some((k, *normal)),
                 _ => None,
             })
             .collect();
@@ -634,11 +655,20 @@ impl SemiAnalyticModel {
     ) -> Option<WallShare> {
         let wall = &self.walls[k];
         let x = self.image_of(wall, surface, x, domain);
-        let nearest = surface.project(x);
-        if nearest.distance >= self.support {
+        let (q, turn) = local(surface, x);
+        let (foot, distance) = match (&wall.solid, wall.side) {
+            (Solid::HalfPlane { point, normal }, true) => {
+                let d = (q - *point).dot(*normal);
+                (surface.to_world(q - d * *normal), d.abs())
+            }
+            _ => {
+                let nearest = surface.project(x);
+                (nearest.point, nearest.distance)
+            }
+        };
+        if distance >= self.support {
             return None;
         }
-        let (q, turn) = local(surface, x);
         let (solid, grad) = self.solid_at(wall, q);
         let (rows, rows_grad, rows_moment, normal) = match (&wall.rows, &wall.solid) {
             (Some(t), Solid::HalfPlane { point, normal }) => {
@@ -665,9 +695,9 @@ impl SemiAnalyticModel {
             rows_moment,
             normal: turn.rotate(normal),
             rows_ok: wall.rows.is_some(),
-            velocity: motion.velocity_at(nearest.point),
-            forcing: g - motion.acceleration_at(nearest.point),
-            distance: nearest.distance,
+            velocity: motion.velocity_at(foot),
+            forcing: g - motion.acceleration_at(foot),
+            distance,
             ..WallShare::default()
         })
     }
@@ -762,14 +792,14 @@ impl SemiAnalyticModel {
             if row[a].solid == 0.0 || row[b].solid == 0.0 {
                 continue;
             }
-            let line = |w: &BoundarySurface| match &w.shape {
-                Shape::HalfPlane(p) => {
-                    let (point, turn) = (w.to_world(p.point), rotation(w));
-                    (point, turn.rotate(p.normal))
+            let line = |k: usize| match &self.walls[k].solid {
+                Solid::HalfPlane { point, normal } => {
+                    let w = &walls[self.walls[k].source];
+                    (w.to_world(*point), rotation(w).rotate(*normal))
                 }
                 _ => unreachable!("crossings pair half-planes"),
             };
-            let (la, lb) = (line(&walls[a]), line(&walls[b]));
+            let (la, lb) = (line(a), line(b));
             let Some((gamma, grad)) = self.integrals.wedge(x, la, lb) else {
                 continue;
             };
@@ -1082,14 +1112,15 @@ impl WallModel for SemiAnalyticModel {
                 let xi = x[pool[k] as usize];
                 *f = (0..nw).any(|w| {
                     let wall = &this.walls[w];
+                    let surface = &walls[wall.source];
                     let xe = match wall.anchor {
                         Some(a) => {
-                            let a = walls[w].to_world(a);
+                            let a = surface.to_world(a);
                             a + domain.min_image(xi - a)
                         }
                         None => xi,
                     };
-                    walls[w].project(xe).distance < this.support
+                    surface.project(xe).distance < this.support
                 });
             });
         }
@@ -1116,7 +1147,8 @@ impl WallModel for SemiAnalyticModel {
             par::for_each_mut(&mut rows, |k, row| {
                 let i = this.near[k] as usize;
                 for (w, out) in row.iter_mut().enumerate() {
-                    *out = (this.share(w, &walls[w], x[i], domain, g)).unwrap_or_default();
+                    let surface = &walls[this.walls[w].source];
+                    *out = (this.share(w, surface, x[i], domain, g)).unwrap_or_default();
                 }
                 this.count_overlaps_once(walls, x[i], row);
             });
@@ -1207,7 +1239,7 @@ impl WallModel for SemiAnalyticModel {
             };
             let drive = g - grad_p * inv_i;
             for (w, share) in row.iter_mut().enumerate() {
-                this.shear_faces(w, &surfaces[w], xi, domain, drive, share);
+                this.shear_faces(w, &surfaces[this.walls[w].source], xi, domain, drive, share);
             }
             let deficit = [k_lattice + t[0], t[1], k_lattice + t[2]];
             // The hydrostatic continuation along a wall stops at the free
@@ -1490,7 +1522,7 @@ impl<K: Kernel> WallTerm for SemiAnalytic<'_, K> {
         let mut a = DVec2::ZERO;
         let rows = by_rows(shares);
         for (w, s) in shares.iter().enumerate() {
-            if only.is_some_and(|o| o != w) {
+            if only.is_some_and(|o| o != self.model.walls[w].source) {
                 continue;
             }
             if total > 0.0 {
@@ -1904,9 +1936,11 @@ mod tests {
         }
     }
 
-    /// The model's `γ` beside a box equals that beside the box's four
-    /// sides given as crossing planes (each corner's overlap counted once),
-    /// and a box corner's liquid share is the quadrant's.
+    /// The model takes a box as its four sides' crossing planes (each
+    /// corner's overlap counted once): its `γ` equals that beside the four
+    /// planes given as walls and the kernel's integral over the box's
+    /// polygon in closed form, and a box corner's liquid share is the
+    /// quadrant's.
     #[test]
     fn a_box_and_its_four_planes_give_one_share() {
         use crate::eos::Linear;
@@ -1977,8 +2011,7 @@ mod tests {
         };
         let (a, b) = (gamma_of(&boxed), gamma_of(&planes));
         for (k, (ga, gb)) in a.iter().zip(&b).enumerate() {
-            // The planes' shares are read from the half-plane table, within
-            // 1e-10 of the closed form the box's edges use.
+            // One integration: the box is its four planes.
             assert!(
                 (ga - gb).abs() < 1e-10,
                 "particle {k}: box {ga}, planes {gb}"
@@ -1996,6 +2029,16 @@ mod tests {
             DVec2::new(0.0, 5.0),
         ];
         let expected = s.polygon(x[1], &quadrant).0;
-        assert!((a[1] - expected).abs() < 1e-12, "{} vs {expected}", a[1]);
+        // The half-plane table's 1e-10 in each side's share, and the
+        // wedges' quadrature.
+        assert!((a[1] - expected).abs() < 1e-10, "{} vs {expected}", a[1]);
+        let outline = [lo, DVec2::new(hi.x, lo.y), hi, DVec2::new(lo.x, hi.y)];
+        for (k, (&ga, &xk)) in a.iter().zip(&x).enumerate() {
+            let exact = s.polygon(xk, &outline).0;
+            assert!(
+                (ga - exact).abs() < 1e-10,
+                "particle {k}: planes {ga}, the box's polygon {exact}"
+            );
+        }
     }
 }

@@ -259,7 +259,7 @@ fn stages(scene: &Scene, d: &Derived, eos: &Eos, contact_period: Option<f64>) ->
             .map(|law| ShiftStage::new(law, d, scene.density == DensityMode::Summation)),
         diffusion: match scene.density_diffusion {
             DiffusionSpec::Molteni { delta } => {
-                Some(DiffusionStage::new(delta, d.h, eos.c0(), eos.rho0(), body))
+                Some(DiffusionStage::new(delta, d.h, *eos, body))
             }
             DiffusionSpec::None => None,
         },

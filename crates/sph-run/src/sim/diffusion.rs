@@ -5,27 +5,33 @@
 
 use glam::DVec2;
 use sph_core::density_diffusion::{DiffusionInputs, rate};
-use sph_core::{Domain, Kernel, NeighborList, Particles};
+use sph_core::{Domain, Eos, EquationOfState, Kernel, NeighborList, Particles};
 
-/// The diffusion's coefficients and its scratch array.
+/// The diffusion's coefficients and its scratch arrays.
 #[derive(Debug, Clone)]
 pub(crate) struct DiffusionStage {
     /// `δ h c0` (m²/s).
     coefficient: f64,
-    /// `ρ0 g / c0²`, the hydrostatic density gradient the diffusion leaves
-    /// as it is.
-    hydrostatic: DVec2,
+    /// The body force whose hydrostatic density profile the diffusion
+    /// leaves as it is.
+    body: DVec2,
+    /// The equation of state, for each particle's compliance `ρ/c²`.
+    eos: Eos,
+    /// Each particle's compliance (empty without a body force).
+    compliance: Vec<f64>,
     /// Each particle's rate.
     rates: Vec<f64>,
 }
 
 impl DiffusionStage {
-    /// Diffusion of strength `delta` at smoothing length `h`, sound speed
-    /// `c0`, reference density `rho0` and body force `body`.
-    pub(crate) fn new(delta: f64, h: f64, c0: f64, rho0: f64, body: DVec2) -> Self {
+    /// Diffusion of strength `delta` at smoothing length `h` under the
+    /// equation of state `eos` and body force `body`.
+    pub(crate) fn new(delta: f64, h: f64, eos: Eos, body: DVec2) -> Self {
         Self {
-            coefficient: delta * h * c0,
-            hydrostatic: rho0 * body / (c0 * c0),
+            coefficient: delta * h * eos.c0(),
+            body,
+            eos,
+            compliance: Vec::new(),
             rates: Vec::new(),
         }
     }
@@ -39,6 +45,12 @@ impl DiffusionStage {
         p: &mut Particles,
         dt: f64,
     ) {
+        self.compliance.clear();
+        if self.body != DVec2::ZERO {
+            let eos = &self.eos;
+            self.compliance
+                .extend(p.rho.iter().map(|&r| r / eos.sound_speed(r).powi(2)));
+        }
         rate(
             k,
             list,
@@ -48,7 +60,8 @@ impl DiffusionStage {
                 m: &p.m,
                 rho: &p.rho,
                 coefficient: self.coefficient,
-                hydrostatic: self.hydrostatic,
+                body: self.body,
+                compliance: &self.compliance,
             },
             &mut self.rates,
         );
