@@ -172,14 +172,20 @@ fn the_paper_s_tube_runs_beside_the_surfaces() {
     let _ = std::fs::remove_dir_all(out);
 }
 
-/// The hydrostatic tank (a box, a free surface, continuity, artificial
-/// viscosity): the pressure at every particle against `ρ0 g (H − y)`.
+/// The hydrostatic tank (a box taken as its four sides' planes, a free
+/// surface, continuity, artificial viscosity): the pressure at every
+/// particle against `ρ0 g (H − y)`.
+///
+/// Under the case's own settings (cubic spline at `h/dx = 1.3`, `c0 = 10`
+/// m/s) the bulk's error binds, not the walls': the kernel's lattice
+/// moment `Σ V r ⊗ ∇W` is 1.05% off the identity at `h/dx = 1.3` (0.09% at
+/// 2.0), which scales the hydrostatic gradient the particles settle to,
+/// and the column's compression is `g H/c0² = 1%`. At `h/dx = 2`, `c0 =
+/// 40` m/s and δ-SPH the bulk is accurate and the walls are measured.
 #[test]
 fn the_tank_holds_its_hydrostatic_pressure() {
-    // Measured at 400 particles: pressure L2 0.51% of ρ0 g H (mirror
-    // walls 0.33%, dummy 0.29%), density deviation 0.94%; at 1,000 0.86%.
-    // Before the continuity's completion carried the no-slip
-    // continuation the watchdog stopped the run at t = 0.14 s.
+    // Measured at 400 particles, the case's settings: pressure L2 0.83% of
+    // ρ0 g H, the same as the tank of three planes.
     let scene = case(
         "hydrostatic",
         &["wall_model=semi_analytic", "resolution.particles=400"],
@@ -188,7 +194,55 @@ fn the_tank_holds_its_hydrostatic_pressure() {
     assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
     assert_eq!(s.particles_outside, 0);
     let e = s.reference_errors.expect("a reference").l2;
-    assert!(e < 1e-2, "pressure L2 {e}");
+    assert!(e < 1.5e-2, "pressure L2 {e}");
+    let _ = std::fs::remove_dir_all(out);
+    // The bulk made accurate: measured 0.10% at 400 particles (dummy walls
+    // 0.23%), 0.090% at 1,024 and at 2,025 (dummy 0.15%, 0.13%): the
+    // lattice moment's 0.09% floor. The target is 0.3%.
+    let scene = case(
+        "hydrostatic",
+        &[
+            "wall_model=semi_analytic",
+            "resolution.particles=400",
+            "h_over_dx=2.0",
+            "material.sound_speed=40",
+            "density_diffusion.molteni.delta=0.1",
+        ],
+    );
+    let (s, out) = run(&scene, "semi-tank-bulk");
+    assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
+    let e = s.reference_errors.expect("a reference").l2;
+    assert!(e < 3e-3, "pressure L2 {e}");
+    let _ = std::fs::remove_dir_all(out);
+}
+
+/// A box's corners at a wide support: the liquid in the box, cubic spline
+/// at `h/dx = 1.7` (four spacings' reach), runs to its end with the
+/// density near `ρ0 (1 + g H/c0²)`.
+#[test]
+fn a_box_s_corners_hold_at_a_wide_support() {
+    // Measured at 400 particles: completes, density deviation 0.97%,
+    // pressure L2 0.74%. When the box was integrated as its polygon, with
+    // the fluid's deficit at its corners, the watchdog stopped it at t =
+    // 0.03 s by a lower corner (and at h/dx = 2.0).
+    let scene = case(
+        "hydrostatic",
+        &[
+            "wall_model=semi_analytic",
+            "resolution.particles=400",
+            "h_over_dx=1.7",
+            "density_diffusion.molteni.delta=0.1",
+        ],
+    );
+    let (s, out) = run(&scene, "semi-box-wide");
+    assert!(matches!(s.status, Status::Completed), "{:?}", s.status);
+    assert!(
+        s.max_density_deviation < 1.5e-2,
+        "density deviation {}",
+        s.max_density_deviation
+    );
+    let e = s.reference_errors.expect("a reference").l2;
+    assert!(e < 1.5e-2, "pressure L2 {e}");
     let _ = std::fs::remove_dir_all(out);
 }
 

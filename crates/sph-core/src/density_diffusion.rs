@@ -128,14 +128,14 @@ mod tests {
         };
         run(&vec![1000.0; x.len()], DVec2::ZERO, &[], &mut out);
         assert!(out.iter().all(|d| d.abs() < 1e-9), "uniform");
-        // A linear density rise along y under a linear equation's constant
+        // A linear density fall along y under a linear equation's constant
         // compliance, the hydrostatic one of the body force it is told
         // about (away from the periodic seam, where the linear field
         // jumps): no rate.
         let grad = 5.0;
-        let rho: Vec<f64> = x.iter().map(|p| 1000.0 + grad * p.y).collect();
+        let rho: Vec<f64> = x.iter().map(|p| 1000.0 - grad * p.y).collect();
         let g = DVec2::new(0.0, -10.0);
-        let uniform = vec![-grad / g.y; x.len()];
+        let uniform = vec![grad / -g.y; x.len()];
         run(&rho, g, &uniform, &mut out);
         let inner = |k: usize| (3..n - 3).contains(&(k / n));
         for (k, d) in out.iter().enumerate() {
@@ -159,7 +159,10 @@ mod tests {
         let rho: Vec<f64> = (x.iter())
             .map(|p| 1000.0 * (1.0 + 6.0 * 10.0 * (height - p.y) / 400.0).powf(1.0 / 6.0))
             .collect();
-        let kappa: Vec<f64> = rho.iter().map(|&r| r / tait.sound_speed(r).powi(2)).collect();
+        let kappa: Vec<f64> = rho
+            .iter()
+            .map(|&r| r / tait.sound_speed(r).powi(2))
+            .collect();
         run(&rho, g, &kappa, &mut out);
         let exact = out.clone();
         run(&rho, g, &vec![1000.0 / 400.0; x.len()], &mut out);

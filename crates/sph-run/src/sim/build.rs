@@ -258,9 +258,7 @@ fn stages(scene: &Scene, d: &Derived, eos: &Eos, contact_period: Option<f64>) ->
         shift: (scene.particle_shifting.law())
             .map(|law| ShiftStage::new(law, d, scene.density == DensityMode::Summation)),
         diffusion: match scene.density_diffusion {
-            DiffusionSpec::Molteni { delta } => {
-                Some(DiffusionStage::new(delta, d.h, *eos, body))
-            }
+            DiffusionSpec::Molteni { delta } => Some(DiffusionStage::new(delta, d.h, *eos, body)),
             DiffusionSpec::None => None,
         },
         implicit: (scene.viscous_scheme.theta())
