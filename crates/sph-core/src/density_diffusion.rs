@@ -23,7 +23,8 @@
 //! (the linearised `ρ0/c0²` would drive Tait's column at `g H/c0² = 1%`
 //! toward a floor pressure 2.9% above the column's weight). The sum runs
 //! over the liquid only: in the difference form a missing wall side takes
-//! nothing from a uniform or hydrostatic field. Molteni & Colagrossi's `δ = 0.1` is the usual choice.
+//! nothing from a uniform or hydrostatic field. Molteni & Colagrossi's
+//! `δ = 0.1` is the usual choice.
 
 use crate::{Kernel, par};
 use glam::DVec2;
